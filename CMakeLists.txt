@@ -1,0 +1,64 @@
+cmake_minimum_required(VERSION 3.20)
+project(vdbmarch VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(VDBMARCH_WERROR "Treat warnings as errors" ON)
+option(VDBMARCH_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(VDBMARCH_TESTS "Build the GoogleTest suite" ON)
+
+# Debian ships FindOpenVDB.cmake here instead of a config package (toolchain.md).
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+find_package(OpenVDB REQUIRED)
+find_package(TBB REQUIRED)
+find_package(PkgConfig REQUIRED)
+# OIIO's exported CMake target drags in OpenCV include dirs; OCIO's has a bogus one.
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET OpenColorIO)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(fmt REQUIRED)
+
+set(VDBMARCH_WARNINGS -Wall -Wextra)
+if(VDBMARCH_WERROR)
+  list(APPEND VDBMARCH_WARNINGS -Werror)
+endif()
+if(VDBMARCH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+file(GLOB_RECURSE VDBMARCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/vdbmarch/*.cpp)
+add_library(vdbmarch_lib STATIC ${VDBMARCH_SOURCES})
+target_include_directories(vdbmarch_lib PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_compile_options(vdbmarch_lib PRIVATE ${VDBMARCH_WARNINGS})
+target_compile_definitions(vdbmarch_lib PUBLIC
+  VDBMARCH_VERSION="${PROJECT_VERSION}"
+  VDBMARCH_DEFAULT_OCIO_CONFIG="${PROJECT_SOURCE_DIR}/data/ocio/config.ocio")
+# OpenVDB headers warn under -Wextra; mark them as system headers.
+get_target_property(_ovdb_inc OpenVDB::openvdb INTERFACE_INCLUDE_DIRECTORIES)
+if(_ovdb_inc)
+  target_include_directories(vdbmarch_lib SYSTEM PRIVATE ${_ovdb_inc})
+endif()
+target_link_libraries(vdbmarch_lib
+  PUBLIC fmt::fmt nlohmann_json::nlohmann_json
+  PRIVATE OpenVDB::openvdb TBB::tbb PkgConfig::OIIO PkgConfig::OCIO)
+
+add_executable(vdbmarch tools/vdbmarch/main.cpp)
+target_compile_options(vdbmarch PRIVATE ${VDBMARCH_WARNINGS})
+target_link_libraries(vdbmarch PRIVATE vdbmarch_lib CLI11::CLI11)
+
+add_executable(vdbmarch_make_sample tools/make_sample/main.cpp)
+target_compile_options(vdbmarch_make_sample PRIVATE ${VDBMARCH_WARNINGS})
+target_include_directories(vdbmarch_make_sample SYSTEM PRIVATE ${_ovdb_inc})
+target_link_libraries(vdbmarch_make_sample PRIVATE OpenVDB::openvdb TBB::tbb)
+
+if(VDBMARCH_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,95 @@
+#include "vdbmarch/app/RenderCommand.h"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <filesystem>
+#include <optional>
+
+#include "vdbmarch/core/Error.h"
+#include "vdbmarch/medium/SparseMedium.h"
+#include "vdbmarch/output/PendingFile.h"
+#include "vdbmarch/output/Preview.h"
+#include "vdbmarch/scene/SceneJson.h"
+#include "vdbmarch/volume/VolumeLoader.h"
+
+namespace vdbmarch {
+
+namespace {
+std::string mib(double bytes) { return fmt::format("{:.1f} MiB", bytes / (1024.0 * 1024.0)); }
+}  // namespace
+
+void runRender(RenderRequest request, const RenderLog& log) {
+    const auto start = std::chrono::steady_clock::now();
+    Scene& scene = request.scene;
+    if (scene.vdb.empty()) throw usageError("no input .vdb: give IN.vdb or a scene file with a \"vdb\" field");
+    if (request.output.empty()) throw usageError("no output: give -o OUT.exr");
+    validateScene(scene);
+    validateExrCompression(request.exr.compression);
+    // Fail on unwritable outputs and a broken colour config before a long render.
+    checkWritableDirectory(request.output);
+    std::optional<DisplayConfig> display;
+    if (!request.preview.empty()) {
+        checkWritableDirectory(request.preview);
+        if (std::filesystem::absolute(request.preview) == std::filesystem::absolute(request.output))
+            throw usageError(fmt::format("--preview {} is the same file as -o", request.preview));
+        display = resolveDisplayConfig();
+    }
+
+    std::error_code ec;
+    const auto absolute = std::filesystem::absolute(scene.vdb, ec);
+    if (!ec) scene.vdb = absolute.lexically_normal().string();
+
+    const LoadedVolume volume = loadVolume(scene.vdb, scene.grid, scene.render.interpolation);
+    const LoadReport& report = volume.report;
+    for (const auto& w : report.warnings) log.warning(w);
+    scene.grid = report.gridLabel;
+    const MediumGeometry& geom = volume.medium->geometry();
+    if (log.verbose) {
+        log.verbose(fmt::format("loaded grid '{}' ({}) in {:.3f} s: {} active voxels, {} in memory, voxel size {:g}",
+                                report.gridLabel, report.grid.describe(), report.seconds, geom.activeVoxels,
+                                mib(double(report.memoryBytes)), geom.voxelSize));
+        if (report.negative > 0) log.verbose(fmt::format("{} negative values read as 0", report.negative));
+    }
+
+    RenderOutput out = renderScene(scene, *volume.medium, request.options);
+    const RenderStats& st = out.stats;
+    if (log.verbose) {
+        log.verbose(fmt::format("traversal: {}; occupancy {:.1f}%, dense copy {} (budget {})", st.traversal.reason,
+                                100.0 * st.traversal.occupancy, mib(double(st.traversal.denseBytes)),
+                                mib(double(st.traversal.budgetBytes))));
+        if (st.traversal.dense) log.verbose(fmt::format("dense copy built in {:.3f} s", st.setupSeconds));
+        const double s = std::max(st.renderSeconds, 1e-9);
+        log.verbose(fmt::format("rendered {}x{} spp {} in {:.3f} s: {:.3g} rays/s, {:.3g} samples/s "
+                                "({} camera + {} shadow samples)",
+                                out.image.width, out.image.height, scene.render.spp, st.renderSeconds,
+                                double(st.cameraRays) / s, double(st.samples + st.shadowSamples) / s, st.samples,
+                                st.shadowSamples));
+    }
+
+    ExrMetadata meta;
+    meta.sceneJson = sceneToJson(scene);
+    meta.worldToCamera = out.worldToCamera;
+    meta.worldToNDC = out.worldToNDC;
+    meta.renderSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+    PendingFile exr(request.output);
+    writeExr(exr.tempPath(), out.image, request.exr, meta);
+    std::optional<PendingFile> preview;
+    if (display) {
+        preview.emplace(request.preview);
+        writePreview(preview->tempPath(), out.image, *display);
+    }
+    exr.commit();
+    if (preview) {
+        try {
+            preview->commit();
+        } catch (const Error&) {
+            std::filesystem::remove(request.output, ec);  // all outputs or none
+            throw;
+        }
+    }
+    if (log.verbose) log.verbose(fmt::format("wrote {}{}", request.output, preview ? " and " + request.preview : ""));
+}
+
+}  // namespace vdbmarch

@@ -1,0 +1,94 @@
+#pragma once
+/// @file DenseMedium.h
+/// The medium copied into a flat array over the lattice points of M (∏(bᵢ − aᵢ + 3)
+/// points), with a per-cell occupancy mask walked by the dense Amanatides–Woo DDA.
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "vdbmarch/medium/MediumGeometry.h"
+#include "vdbmarch/medium/Trilinear.h"
+#include "vdbmarch/traverse/Ray.h"
+#include "vdbmarch/traverse/Span.h"
+
+namespace vdbmarch {
+
+class DenseMedium {
+public:
+    /// @brief Takes `values` over lattice points [a − 1, b + 1]³, x slowest, z fastest.
+    DenseMedium(const MediumGeometry& geometry, std::vector<float> values);
+
+    const MediumGeometry& geometry() const { return mGeometry; }
+    std::size_t bytes() const { return mValues.size() * sizeof(float) + mOccupied.size(); }
+
+    /// @brief Value at lattice point (i, j, k) (absolute index coordinates), 0 outside.
+    float value(int i, int j, int k) const {
+        i -= mLo[0]; j -= mLo[1]; k -= mLo[2];
+        if (unsigned(i) >= unsigned(mDim[0]) || unsigned(j) >= unsigned(mDim[1]) || unsigned(k) >= unsigned(mDim[2]))
+            return 0.0f;
+        return mValues[(std::size_t(i) * mDim[1] + j) * mDim[2] + k];
+    }
+
+    class Sampler {
+    public:
+        explicit Sampler(const DenseMedium& m) : mM(m) {}
+        double density(const Vec3& p) const {
+            if (mM.mGeometry.interpolation == Interpolation::Nearest)
+                return mM.value(int(std::floor(p.x + 0.5)), int(std::floor(p.y + 0.5)), int(std::floor(p.z + 0.5)));
+            const double bx = std::floor(p.x), by = std::floor(p.y), bz = std::floor(p.z);
+            const int i = int(bx) - mM.mLo[0], j = int(by) - mM.mLo[1], k = int(bz) - mM.mLo[2];
+            float v[8];
+            if (i >= 0 && j >= 0 && k >= 0 && i + 1 < mM.mDim[0] && j + 1 < mM.mDim[1] && k + 1 < mM.mDim[2]) {
+                const std::size_t sy = mM.mDim[2], sx = std::size_t(mM.mDim[1]) * mM.mDim[2];
+                const float* d = &mM.mValues[i * sx + j * sy + k];
+                v[0] = d[0];      v[1] = d[1];
+                v[2] = d[sy];     v[3] = d[sy + 1];
+                v[4] = d[sx];     v[5] = d[sx + 1];
+                v[6] = d[sx + sy]; v[7] = d[sx + sy + 1];
+            } else {
+                for (int c = 0; c < 8; ++c)
+                    v[c] = mM.value(int(bx) + ((c >> 2) & 1), int(by) + ((c >> 1) & 1), int(bz) + (c & 1));
+            }
+            return trilinear(v, p.x - bx, p.y - by, p.z - bz);
+        }
+
+    private:
+        const DenseMedium& mM;
+    };
+
+    Sampler sampler() const { return Sampler(*this); }
+
+    /// @brief Spans within [t0, t1] made of consecutive occupied cells (dense DDA).
+    void spans(const Ray& ray, double t0, double t1, SpanList& out) const;
+
+    /// @brief The DDA itself: calls visit(cell, ta, tb) for every cell of the cell grid
+    /// crossed in [t0, t1] ∩ grid, in order. Cells are the unit cells between lattice
+    /// points (trilinear) or the voxels' own cells (nearest); see cellOrigin().
+    template <class Visit>
+    void walk(const Ray& ray, double t0, double t1, Visit&& visit) const;
+
+    Vec3 cellOrigin() const { return mCellOrigin; }
+    const std::array<int, 3>& cellDims() const { return mCellDims; }
+    bool occupied(int i, int j, int k) const {
+        return mOccupied[(std::size_t(i) * mCellDims[1] + j) * mCellDims[2] + k] != 0;
+    }
+
+private:
+    MediumGeometry mGeometry;
+    std::vector<float> mValues;
+    std::array<int, 3> mLo{}, mDim{};
+    Vec3 mCellOrigin;
+    std::array<int, 3> mCellDims{};
+    std::vector<std::uint8_t> mOccupied;
+};
+
+}  // namespace vdbmarch
+
+#include "vdbmarch/traverse/CellWalk.h"
+
+template <class Visit>
+void vdbmarch::DenseMedium::walk(const Ray& ray, double t0, double t1, Visit&& visit) const {
+    Vec3 hi = mCellOrigin + Vec3(mCellDims[0], mCellDims[1], mCellDims[2]);
+    if (!clipToBox(ray, mCellOrigin, hi, t0, t1)) return;
+    walkCells(ray, t0, t1, mCellOrigin, 1.0, mCellDims, visit);
+}

@@ -1,0 +1,70 @@
+#pragma once
+/// @file SparseMedium.h
+/// The medium as the sanitised OpenVDB tree (inactive = 0, NaN/Inf/negative = 0), looked
+/// up through a per-thread accessor, with the hierarchical DDA as its traversal.
+/// Includes OpenVDB: keep it out of widely included headers.
+#include <cmath>
+#include <memory>
+
+#include <openvdb/openvdb.h>
+
+#include "vdbmarch/medium/MediumGeometry.h"
+#include "vdbmarch/medium/Trilinear.h"
+#include "vdbmarch/traverse/Hdda.h"
+
+namespace vdbmarch {
+
+class SparseMedium {
+public:
+    SparseMedium(openvdb::FloatGrid::ConstPtr grid, const MediumGeometry& geometry)
+        : mGrid(std::move(grid)), mGeometry(geometry), mHdda(mGrid->tree()) {}
+
+    const MediumGeometry& geometry() const { return mGeometry; }
+    const openvdb::FloatGrid& grid() const { return *mGrid; }
+
+    /// @brief Per-thread density lookup in index space (not thread-safe; one per thread).
+    class Sampler {
+    public:
+        Sampler(const openvdb::FloatTree& tree, Interpolation interp) : mAcc(tree), mNearest(interp == Interpolation::Nearest) {}
+
+        double density(const Vec3& p) {
+            if (mNearest) {
+                return mAcc.getValue(openvdb::Coord(int(std::floor(p.x + 0.5)), int(std::floor(p.y + 0.5)),
+                                                    int(std::floor(p.z + 0.5))));
+            }
+            const double bx = std::floor(p.x), by = std::floor(p.y), bz = std::floor(p.z);
+            const openvdb::Coord ijk(static_cast<int>(bx), static_cast<int>(by), static_cast<int>(bz));
+            float v[8];
+            const auto* leaf = mAcc.probeConstLeaf(ijk);
+            if (leaf && (ijk.x() & 7) != 7 && (ijk.y() & 7) != 7 && (ijk.z() & 7) != 7) {
+                // All eight corners in one leaf: read its buffer directly.
+                const float* data = leaf->buffer().data();
+                const unsigned n = leaf->coordToOffset(ijk);
+                v[0] = data[n];      v[1] = data[n + 1];
+                v[2] = data[n + 8];  v[3] = data[n + 9];
+                v[4] = data[n + 64]; v[5] = data[n + 65];
+                v[6] = data[n + 72]; v[7] = data[n + 73];
+            } else {
+                for (int c = 0; c < 8; ++c)
+                    v[c] = mAcc.getValue(ijk.offsetBy((c >> 2) & 1, (c >> 1) & 1, c & 1));
+            }
+            return trilinear(v, p.x - bx, p.y - by, p.z - bz);
+        }
+
+    private:
+        openvdb::FloatGrid::ConstAccessor mAcc;
+        bool mNearest;
+    };
+
+    Sampler sampler() const { return Sampler(mGrid->tree(), mGeometry.interpolation); }
+
+    /// @brief Spans of the ray within [t0, t1] that may hold density (hierarchical DDA).
+    void spans(const Ray& ray, double t0, double t1, SpanList& out) const { mHdda.spans(ray, t0, t1, out); }
+
+private:
+    openvdb::FloatGrid::ConstPtr mGrid;
+    MediumGeometry mGeometry;
+    Hdda mHdda;
+};
+
+}  // namespace vdbmarch

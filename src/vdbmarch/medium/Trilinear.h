@@ -1,0 +1,19 @@
+#pragma once
+/// @file Trilinear.h
+/// The one interpolation formula shared by the sparse and dense media, so that both
+/// give bit-identical densities (model.md §6: HDDA and DDA must agree).
+
+namespace vdbmarch {
+
+/// @brief Trilinear blend of corners v[(dx<<2)|(dy<<1)|dz] at fractions (fx, fy, fz).
+inline double trilinear(const float v[8], double fx, double fy, double fz) {
+    const double z00 = v[0] + (v[1] - double(v[0])) * fz;
+    const double z01 = v[2] + (v[3] - double(v[2])) * fz;
+    const double z10 = v[4] + (v[5] - double(v[4])) * fz;
+    const double z11 = v[6] + (v[7] - double(v[6])) * fz;
+    const double y0 = z00 + (z01 - z00) * fy;
+    const double y1 = z10 + (z11 - z10) * fy;
+    return y0 + (y1 - y0) * fx;
+}
+
+}  // namespace vdbmarch

@@ -1,0 +1,37 @@
+#pragma once
+/// @file MarchParams.h
+/// Per-frame constants of the ray marcher, resolved once from the scene and the medium.
+#include <cstdint>
+#include <vector>
+
+#include "vdbmarch/core/Vec3.h"
+#include "vdbmarch/medium/MediumGeometry.h"
+#include "vdbmarch/scene/Scene.h"
+
+namespace vdbmarch {
+
+struct MarchLight {
+    Vec3 dirWorld;   ///< unit, toward the light
+    Vec3 dirIndex;   ///< the same direction in index space (not unit): t stays in world units
+    Rgb irradiance;
+};
+
+struct MarchParams {
+    MediumGeometry geometry;
+    double h = 0;          ///< camera step, world units
+    double hs = 0;         ///< shadow step, world units
+    double minT = 1e-4;
+    double densityScale = 1;
+    double g = 0;
+    Rgb sigmaT;            ///< sigma_a + sigma_s
+    Rgb albedo;            ///< sigma_s / sigma_t, 0 where sigma_t = 0
+    bool greySigmaT = false;  ///< one exp() serves all three channels
+    Rgb background;
+    std::uint32_t seed = 0;
+    std::vector<MarchLight> lights;
+
+    /// @brief Resolves steps, coefficients and light directions (model.md §1–2, §6).
+    static MarchParams fromScene(const Scene& scene, const MediumGeometry& geometry);
+};
+
+}  // namespace vdbmarch

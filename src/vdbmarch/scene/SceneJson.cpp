@@ -1,0 +1,494 @@
+/// @file SceneJson.cpp
+/// Scene file parsing (scene.md) and the range checks shared with command-line scenes.
+#include "vdbmarch/scene/SceneJson.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <vector>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <nlohmann/json.hpp>
+
+#include "vdbmarch/core/Error.h"
+
+namespace vdbmarch {
+namespace {
+
+using json = nlohmann::json;
+namespace fs = std::filesystem;
+
+// ---- Names, values and suggestions
+
+/// Neighbours on a QWERTY keyboard: the likeliest typos, used to break ties.
+bool keyNeighbours(char a, char b) {
+    static const char* rows[] = {"1234567890", "qwertyuiop", "asdfghjkl", "zxcvbnm"};
+    int ra = -1, ca = 0, rb = -1, cb = 0;
+    for (int r = 0; r < 4; ++r) {
+        if (const char* p = std::strchr(rows[r], a); a && p) ra = r, ca = static_cast<int>(p - rows[r]);
+        if (const char* p = std::strchr(rows[r], b); b && p) rb = r, cb = static_cast<int>(p - rows[r]);
+    }
+    if (ra < 0 || rb < 0) return false;
+    if (ra == rb) return std::abs(ca - cb) == 1;
+    if (ra > rb) std::swap(ra, rb), std::swap(ca, cb);      // a is now on the upper row
+    return rb == ra + 1 && (ca == cb || ca == cb + 1);  // rows are staggered to the right
+}
+
+/// Case-insensitive edit distance, in tenths: substituting a neighbouring key costs 9,
+/// so that "sigma_x" suggests "sigma_s" (x is next to s) rather than "sigma_a".
+size_t editDistance(const std::string& a, const std::string& b) {
+    std::vector<size_t> row(b.size() + 1);
+    for (size_t j = 0; j <= b.size(); ++j) row[j] = 10 * j;
+    for (size_t i = 1; i <= a.size(); ++i) {
+        size_t diag = row[0];
+        row[0] = 10 * i;
+        for (size_t j = 1; j <= b.size(); ++j) {
+            const char x = static_cast<char>(std::tolower(static_cast<unsigned char>(a[i - 1])));
+            const char y = static_cast<char>(std::tolower(static_cast<unsigned char>(b[j - 1])));
+            const size_t sub = x == y ? 0 : (keyNeighbours(x, y) ? 9 : 10);
+            const size_t next = std::min({row[j] + 10, row[j - 1] + 10, diag + sub});
+            diag = row[j];
+            row[j] = next;
+        }
+    }
+    return row[b.size()];
+}
+
+std::string closest(const std::string& name, const std::vector<std::string>& known) {
+    return *std::min_element(known.begin(), known.end(), [&](const auto& a, const auto& b) {
+        return editDistance(name, a) < editDistance(name, b);
+    });
+}
+
+/// Errors are one line: control characters from the input must not break them.
+std::string printable(std::string s) {
+    for (char& c : s)
+        if (static_cast<unsigned char>(c) < 0x20) c = '?';
+    return s;
+}
+
+/// The value as written, shortened so that a misplaced object cannot flood the message.
+std::string brief(const json& v) {
+    std::string s = v.dump(-1, ' ', false, json::error_handler_t::replace);
+    return s.size() > 60 ? s.substr(0, 57) + "..." : s;
+}
+
+std::string joinPath(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+}
+
+bool isFinite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+/// Unit vector that survives huge or tiny components (scaling first avoids overflow).
+Vec3 unit(const Vec3& v) {
+    const double m = std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+    return normalize(v / m);
+}
+
+// ---- Ranges of scene.md
+
+struct Range {
+    double lo, hi;
+    bool loOpen, hiOpen;
+    /// False for NaN, so "nan" from any source is out of every range.
+    bool contains(double v) const { return (loOpen ? v > lo : v >= lo) && (hiOpen ? v < hi : v <= hi); }
+    std::string text() const { return fmt::format("{}{}, {}{}", loOpen ? '(' : '[', lo, hi, hiOpen ? ')' : ']'); }
+};
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+const Range kNonNegative{0, kInf, false, true};  // half-open at inf: also "finite"
+const Range kPositive{0, kInf, true, true};
+const Range kG{-1, 1, true, true};
+const Range kFov{0, 180, true, true};
+const Range kResolution{1, kMaxResolution, false, false};
+const Range kSpp{1, kMaxSpp, false, false};
+const Range kSeed{0, 4294967296.0, false, true};
+
+/// Names a field as its source spells it: "medium.g = 1.5" in a file, "--g 1.5" as a flag.
+struct Site {
+    std::string prefix;  ///< "scene.json: " for a file, empty for flags
+    bool flags = false;
+
+    std::string value(double v) const { return fmt::format("{}", v); }
+    std::string value(const Vec3& v) const {
+        return fmt::format(flags ? "{},{},{}" : "[{}, {}, {}]", v.x, v.y, v.z);
+    }
+    std::string subject(const std::string& path, const std::string& flag, const std::string& value) const {
+        return flags ? fmt::format("{} {}", flag, value) : fmt::format("{}{} = {}", prefix, path, value);
+    }
+};
+
+void checkNumber(const Site& s, double v, const Range& r, const std::string& path, const std::string& flag) {
+    if (!r.contains(v))
+        throw usageError(fmt::format("{} is out of range {}", s.subject(path, flag, s.value(v)), r.text()));
+}
+
+void checkRgb(const Site& s, const Rgb& v, const std::string& path, const std::string& flag) {
+    for (int i = 0; i < 3; ++i)
+        if (!kNonNegative.contains(v[i]))
+            throw usageError(fmt::format("{} is out of range {}", s.subject(path, flag, s.value(v)),
+                                         kNonNegative.text()));
+}
+
+void checkDirection(const Site& s, const Vec3& v, const std::string& path, const std::string& flag) {
+    if (!isFinite(v) || v == Vec3(0))
+        throw usageError(fmt::format("{} must be non-zero and finite", s.subject(path, flag, s.value(v))));
+}
+
+void checkCamera(const Site& s, const CameraSpec& c) {
+    if (c.eye && !isFinite(*c.eye))
+        throw usageError(fmt::format("{} must be finite", s.subject("camera.eye", "--eye", s.value(*c.eye))));
+    if (c.lookat && !isFinite(*c.lookat))
+        throw usageError(
+            fmt::format("{} must be finite", s.subject("camera.lookat", "--lookat", s.value(*c.lookat))));
+    checkDirection(s, c.up, "camera.up", "--up");
+    checkNumber(s, c.fov, kFov, "camera.fov", "--fov");
+    checkNumber(s, c.width, kResolution, "camera.width", "--res width");
+    checkNumber(s, c.height, kResolution, "camera.height", "--res height");
+
+    // model.md §4: the default eye sits on +z of lookat, so only an eye-only camera's view
+    // direction is unknown here (it depends on the medium).
+    std::optional<Vec3> view;
+    if (c.eye && c.lookat) {
+        if (*c.eye == *c.lookat)
+            throw usageError(fmt::format("{} equals the lookat point, so the camera has no view direction",
+                                         s.subject("camera.eye", "--eye", s.value(*c.eye))));
+        view = *c.lookat - *c.eye;
+    } else if (!c.eye) {
+        view = Vec3(0, 0, -1);
+    }
+    if (view && length(cross(unit(c.up), unit(*view))) < 1e-6)
+        throw usageError(fmt::format("{} is parallel to the view direction {}",
+                                     s.subject("camera.up", "--up", s.value(c.up)), s.value(unit(*view))));
+}
+
+/// Every range of scene.md; `s` says whether errors name file paths or flags.
+void checkScene(const Site& s, const Scene& sc) {
+    checkCamera(s, sc.camera);
+    checkRgb(s, sc.medium.sigma_a, "medium.sigma_a", "--sigma-a");
+    checkRgb(s, sc.medium.sigma_s, "medium.sigma_s", "--sigma-s");
+    checkNumber(s, sc.medium.g, kG, "medium.g", "--g");
+    checkNumber(s, sc.medium.density_scale, kNonNegative, "medium.density_scale", "--density-scale");
+    for (size_t i = 0; i < sc.lights.size(); ++i) {
+        const LightSpec& l = sc.lights[i];
+        const std::string path = fmt::format("lights[{}].", i), flag = fmt::format("--light #{} ", i + 1);
+        if (l.type != "directional")
+            throw usageError(fmt::format("{} is not one of: directional",
+                                         s.subject(path + "type", flag + "type", brief(json(l.type)))));
+        checkDirection(s, l.dir, path + "dir", flag + "direction");
+        checkRgb(s, l.irradiance, path + "irradiance", flag + "irradiance");
+    }
+    checkRgb(s, sc.background, "background", "--background");
+    checkNumber(s, sc.render.step, kPositive, "render.step", "--step");
+    checkNumber(s, sc.render.shadow_step, kPositive, "render.shadow_step", "--shadow-step");
+    checkNumber(s, sc.render.spp, kSpp, "render.spp", "--spp");
+    checkNumber(s, sc.render.min_transmittance, kNonNegative, "render.min_transmittance", "--min-transmittance");
+}
+
+// ---- JSON reading: types here, ranges in checkScene
+
+/// Reads JSON values into Scene fields; each failure names the field's path and value.
+class Reader {
+public:
+    explicit Reader(std::string prefix) : mPrefix(std::move(prefix)) {}
+
+    [[noreturn]] void fail(const std::string& path, const json& v, const std::string& what) const {
+        throw usageError(fmt::format("{}{} = {} {}", mPrefix, path, brief(v), what));
+    }
+
+    /// Rejects a non-object and any unknown key, suggesting the closest known one.
+    void object(const json& j, const std::string& path, const std::vector<std::string>& known) const {
+        if (!j.is_object()) fail(path, j, "must be an object");
+        for (const auto& item : j.items())
+            if (std::find(known.begin(), known.end(), item.key()) == known.end())
+                throw usageError(fmt::format("{}unknown field '{}' (did you mean '{}'?)", mPrefix,
+                                             printable(joinPath(path, item.key())), closest(item.key(), known)));
+    }
+
+    double number(const json& j, const std::string& path) const {
+        if (!j.is_number()) fail(path, j, "must be a number");
+        return j.get<double>();
+    }
+
+    Vec3 vec3(const json& j, const std::string& path) const {
+        const bool ok = j.is_array() && j.size() == 3 &&
+                        std::all_of(j.begin(), j.end(), [](const json& e) { return e.is_number(); });
+        if (!ok) fail(path, j, "must be an array of 3 numbers");
+        return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+    }
+
+    Rgb rgb(const json& j, const std::string& path) const {
+        if (j.is_number()) return Rgb(j.get<double>());
+        if (!j.is_array()) fail(path, j, "must be a number or an array of 3 numbers");
+        return vec3(j, path);
+    }
+
+    /// Range-checked here, before the cast, so that 1e10 cannot wrap around.
+    long long integer(const json& j, const std::string& path, const Range& r) const {
+        if (!j.is_number()) fail(path, j, "must be an integer");
+        const double v = j.get<double>();  // exact far beyond any range used here
+        if (j.is_number_float() && v != std::floor(v)) fail(path, j, "must be an integer");
+        if (!r.contains(v)) fail(path, j, "is out of range " + r.text());
+        return static_cast<long long>(v);
+    }
+
+    std::string string(const json& j, const std::string& path) const {
+        if (!j.is_string()) fail(path, j, "must be a string");
+        return j.get<std::string>();
+    }
+
+    const std::string& prefix() const { return mPrefix; }
+
+private:
+    std::string mPrefix;
+};
+
+const json* field(const json& j, const char* key) {
+    const auto it = j.find(key);
+    return it == j.end() ? nullptr : &*it;
+}
+
+/// dir/path for a relative path; "." parts are dropped but ".." is kept, since collapsing
+/// it would be wrong when the folder is a symbolic link.
+std::string resolveAgainst(const std::string& path, const std::string& dir) {
+    if (fs::path(path).is_absolute() || dir.empty()) return path;
+    fs::path out;
+    for (const fs::path& part : fs::path(dir) / path)
+        if (part != ".") out /= part;
+    return out.string();
+}
+
+void readCamera(const Reader& r, const json& j, CameraSpec& c) {
+    r.object(j, "camera", {"eye", "lookat", "up", "fov", "width", "height"});
+    if (auto v = field(j, "eye")) c.eye = r.vec3(*v, "camera.eye");
+    if (auto v = field(j, "lookat")) c.lookat = r.vec3(*v, "camera.lookat");
+    if (auto v = field(j, "up")) c.up = r.vec3(*v, "camera.up");
+    if (auto v = field(j, "fov")) c.fov = r.number(*v, "camera.fov");
+    if (auto v = field(j, "width")) c.width = static_cast<int>(r.integer(*v, "camera.width", kResolution));
+    if (auto v = field(j, "height")) c.height = static_cast<int>(r.integer(*v, "camera.height", kResolution));
+}
+
+void readMedium(const Reader& r, const json& j, MediumSpec& m) {
+    r.object(j, "medium", {"sigma_a", "sigma_s", "g", "density_scale"});
+    if (auto v = field(j, "sigma_a")) m.sigma_a = r.rgb(*v, "medium.sigma_a");
+    if (auto v = field(j, "sigma_s")) m.sigma_s = r.rgb(*v, "medium.sigma_s");
+    if (auto v = field(j, "g")) m.g = r.number(*v, "medium.g");
+    if (auto v = field(j, "density_scale")) m.density_scale = r.number(*v, "medium.density_scale");
+}
+
+/// An empty list is accepted: it is explicit intent (e.g. an alpha or transmittance-only
+/// render) and simply leaves only the background, which is not an error.
+void readLights(const Reader& r, const json& j, std::vector<LightSpec>& lights) {
+    if (!j.is_array()) r.fail("lights", j, "must be an array of lights");
+    lights.clear();
+    for (size_t i = 0; i < j.size(); ++i) {
+        const std::string path = fmt::format("lights[{}]", i);
+        const json& e = j[i];
+        r.object(e, path, {"type", "dir", "irradiance"});
+        LightSpec l;
+        if (auto v = field(e, "type")) l.type = r.string(*v, path + ".type");
+        if (auto v = field(e, "dir")) l.dir = r.vec3(*v, path + ".dir");
+        if (auto v = field(e, "irradiance")) l.irradiance = r.rgb(*v, path + ".irradiance");
+        lights.push_back(l);
+    }
+}
+
+void readRender(const Reader& r, const json& j, RenderSpec& rs) {
+    r.object(j, "render", {"step", "shadow_step", "spp", "seed", "traversal", "interpolation", "min_transmittance"});
+    if (auto v = field(j, "step")) rs.step = r.number(*v, "render.step");
+    if (auto v = field(j, "shadow_step")) rs.shadow_step = r.number(*v, "render.shadow_step");
+    if (auto v = field(j, "spp")) rs.spp = static_cast<int>(r.integer(*v, "render.spp", kSpp));
+    if (auto v = field(j, "seed")) rs.seed = static_cast<std::uint32_t>(r.integer(*v, "render.seed", kSeed));
+    if (auto v = field(j, "traversal"))
+        rs.traversal = parseTraversal(r.string(*v, "render.traversal"), r.prefix() + "render.traversal");
+    if (auto v = field(j, "interpolation"))
+        rs.interpolation =
+            parseInterpolation(r.string(*v, "render.interpolation"), r.prefix() + "render.interpolation");
+    if (auto v = field(j, "min_transmittance")) rs.min_transmittance = r.number(*v, "render.min_transmittance");
+}
+
+/// nlohmann silently keeps the last of repeated keys; a repeated field is a mistake to report.
+/// Parser errors become one line with the source name, line and column.
+json parseStrict(const std::string& text, const std::string& prefix) {
+    std::vector<std::set<std::string>> seen;
+    auto onEvent = [&](int, json::parse_event_t event, json& parsed) {
+        if (event == json::parse_event_t::object_start) seen.emplace_back();
+        if (event == json::parse_event_t::object_end) seen.pop_back();
+        if (event == json::parse_event_t::key && !seen.back().insert(parsed.get<std::string>()).second)
+            throw usageError(fmt::format("{}duplicate field '{}'", prefix, printable(parsed.get<std::string>())));
+        return true;
+    };
+    try {
+        return json::parse(text, onEvent);
+    } catch (const json::parse_error& e) {
+        const std::string what = e.what();
+        const size_t at = what.find("line ");
+        throw usageError(fmt::format("{}invalid JSON at {}", prefix,
+                                     printable(at == std::string::npos ? what : what.substr(at))));
+    } catch (const json::exception& e) {  // e.g. "number overflow parsing '1e400'"
+        const std::string what = e.what();
+        const size_t at = what.find("] ");
+        throw usageError(fmt::format("{}invalid JSON: {}", prefix,
+                                     printable(at == std::string::npos ? what : what.substr(at + 2))));
+    }
+}
+
+size_t pickName(const std::string& text, const std::string& what, const std::vector<std::string>& names) {
+    const auto it = std::find(names.begin(), names.end(), text);
+    if (it != names.end()) return static_cast<size_t>(it - names.begin());
+    throw usageError(fmt::format("{} '{}' is not one of: {} (did you mean '{}'?)", what, printable(text),
+                                 fmt::join(names, ", "), closest(text, names)));
+}
+
+using ojson = nlohmann::ordered_json;  // keeps scene.md's field order for diffs
+
+ojson array3(const Vec3& v) { return ojson::array({v.x, v.y, v.z}); }
+
+/// scene.md's layout: one field (or light) per line, so that a diff of two resolved scenes
+/// shows one line per changed value; nlohmann's dump(2) puts every number on its own line.
+void write(const ojson& j, const std::string& indent, bool inlined, std::string& out) {
+    if (j.is_object() && !inlined) {
+        out += "{";
+        const char* sep = "\n";
+        for (const auto& item : j.items()) {
+            out += sep + indent + "  " + ojson(item.key()).dump() + ": ";
+            write(item.value(), indent + "  ", false, out);
+            sep = ",\n";
+        }
+        out += "\n" + indent + "}";
+    } else if (j.is_array() && !inlined && !j.empty() && j[0].is_object()) {  // lights: one a line
+        out += "[";
+        const char* sep = "\n";
+        for (const ojson& e : j) {
+            out += sep + indent + "  ";
+            write(e, indent + "  ", true, out);
+            sep = ",\n";
+        }
+        out += "\n" + indent + "]";
+    } else if (j.is_structured()) {
+        out += j.is_object() ? "{ " : "[";
+        const char* sep = "";
+        for (const auto& item : j.items()) {
+            out += sep;
+            if (j.is_object()) out += ojson(item.key()).dump() + ": ";
+            write(item.value(), indent, true, out);
+            sep = ", ";
+        }
+        out += j.is_object() ? " }" : "]";
+    } else {
+        out += j.dump(-1, ' ', false, ojson::error_handler_t::replace);
+    }
+}
+
+}  // namespace
+
+const char* toString(Traversal t) {
+    switch (t) {
+        case Traversal::Auto: return "auto";
+        case Traversal::Hdda: return "hdda";
+        case Traversal::Dda: return "dda";
+    }
+    return "?";
+}
+
+const char* toString(Interpolation i) {
+    switch (i) {
+        case Interpolation::Trilinear: return "trilinear";
+        case Interpolation::Nearest: return "nearest";
+    }
+    return "?";
+}
+
+// Name order must follow the enum order.
+Traversal parseTraversal(const std::string& text, const std::string& what) {
+    return static_cast<Traversal>(pickName(text, what, {"auto", "hdda", "dda"}));
+}
+
+Interpolation parseInterpolation(const std::string& text, const std::string& what) {
+    return static_cast<Interpolation>(pickName(text, what, {"trilinear", "nearest"}));
+}
+
+Scene sceneFromJson(const std::string& text, const std::string& sceneDir, const std::string& sourceName) {
+    const std::string prefix = sourceName.empty() ? "" : sourceName + ": ";
+    const json j = parseStrict(text, prefix);
+    if (!j.is_object())
+        throw usageError(fmt::format("{}a scene must be a JSON object, not {}", prefix, brief(j)));
+    const Reader r(prefix);
+    r.object(j, "", {"vdb", "grid", "camera", "medium", "lights", "background", "render"});
+
+    Scene s;
+    if (auto v = field(j, "vdb")) {
+        s.vdb = r.string(*v, "vdb");
+        if (s.vdb.empty()) r.fail("vdb", *v, "must be a path");
+        s.vdb = resolveAgainst(s.vdb, sceneDir);
+    }
+    if (auto v = field(j, "grid")) s.grid = r.string(*v, "grid");
+    if (auto v = field(j, "camera")) readCamera(r, *v, s.camera);
+    if (auto v = field(j, "medium")) readMedium(r, *v, s.medium);
+    if (auto v = field(j, "lights")) readLights(r, *v, s.lights);
+    if (auto v = field(j, "background")) s.background = r.rgb(*v, "background");
+    if (auto v = field(j, "render")) readRender(r, *v, s.render);
+
+    checkScene(Site{prefix, false}, s);
+    for (LightSpec& l : s.lights) l.dir = normalizeLightDir(l.dir);  // after the zero check
+    return s;
+}
+
+Scene loadSceneFile(const std::string& path) {
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) throw usageError(fmt::format("scene file '{}' is a folder", path));
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw usageError(fmt::format("cannot read scene file '{}': {}", path, std::strerror(errno)));
+    std::ostringstream text;
+    text << in.rdbuf();
+    if (in.bad()) throw usageError(fmt::format("cannot read scene file '{}'", path));
+    // An absolute folder, so that the resolved `vdb` is absolute (scene.md: EXR header).
+    const fs::path abs = fs::absolute(path, ec);
+    return sceneFromJson(text.str(), (ec ? fs::path(path) : abs).parent_path().string(), path);
+}
+
+std::string sceneToJson(const Scene& s) {
+    ojson j = ojson::object();
+    if (!s.vdb.empty()) j["vdb"] = s.vdb;
+    if (!s.grid.empty()) j["grid"] = s.grid;
+    // Built apart and then moved in: ordered_json's storage is a vector, so references
+    // into `j` would dangle on the next insertion.
+    ojson cam = ojson::object();
+    if (s.camera.eye) cam["eye"] = array3(*s.camera.eye);
+    if (s.camera.lookat) cam["lookat"] = array3(*s.camera.lookat);
+    cam["up"] = array3(s.camera.up);
+    cam["fov"] = s.camera.fov;
+    cam["width"] = s.camera.width;
+    cam["height"] = s.camera.height;
+    j["camera"] = std::move(cam);
+    j["medium"] = {{"sigma_a", array3(s.medium.sigma_a)},
+                   {"sigma_s", array3(s.medium.sigma_s)},
+                   {"g", s.medium.g},
+                   {"density_scale", s.medium.density_scale}};
+    ojson lights = ojson::array();
+    for (const LightSpec& l : s.lights)
+        lights.push_back({{"type", l.type}, {"dir", array3(l.dir)}, {"irradiance", array3(l.irradiance)}});
+    j["lights"] = std::move(lights);
+    j["background"] = array3(s.background);
+    j["render"] = {{"step", s.render.step},
+                   {"shadow_step", s.render.shadow_step},
+                   {"spp", s.render.spp},
+                   {"seed", s.render.seed},
+                   {"traversal", toString(s.render.traversal)},
+                   {"interpolation", toString(s.render.interpolation)},
+                   {"min_transmittance", s.render.min_transmittance}};
+    std::string out;
+    write(j, "", false, out);
+    return out + "\n";
+}
+
+void validateScene(const Scene& s) { checkScene(Site{"", true}, s); }
+
+}  // namespace vdbmarch

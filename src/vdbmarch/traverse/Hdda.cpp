@@ -1,0 +1,134 @@
+#include "vdbmarch/traverse/Hdda.h"
+
+#include <array>
+
+#include "vdbmarch/traverse/CellWalk.h"
+
+namespace vdbmarch {
+
+namespace {
+
+struct Context {
+    const Ray& ray;
+    double t0, t1;  // the ray's overlap with M; every reported span is clipped to it
+    SpanList& out;
+};
+
+/// Box [o − 1, o + dim] in index space: the support of trilinear interpolation of [o, o + dim − 1].
+inline void dilatedBox(const openvdb::Coord& o, int dim, Vec3& lo, Vec3& hi) {
+    lo = Vec3(o.x() - 1.0, o.y() - 1.0, o.z() - 1.0);
+    hi = Vec3(o.x() + double(dim), o.y() + double(dim), o.z() + double(dim));
+}
+
+inline bool hit(const Context& c, const Vec3& lo, const Vec3& hi, double& a, double& b) {
+    a = c.t0;
+    b = c.t1;
+    return clipToBox(c.ray, lo, hi, a, b);
+}
+
+inline void emitBox(Context& c, const openvdb::Coord& o, int dim) {
+    Vec3 lo, hi;
+    dilatedBox(o, dim, lo, hi);
+    double a, b;
+    if (hit(c, lo, hi, a, b) && b > a) c.out.push_back({a, b});
+}
+
+void visitChild(Context& c, const openvdb::FloatTree::LeafNodeType& leaf) {
+    if (!leaf.isEmpty()) emitBox(c, leaf.origin(), int(leaf.DIM));
+}
+
+template <class NodeT>
+void walkNode(Context& c, const NodeT& node, double ta, double tb);
+
+template <class NodeT>
+void visitChild(Context& c, const NodeT& node) {
+    Vec3 lo, hi;
+    dilatedBox(node.origin(), int(NodeT::DIM), lo, hi);
+    double a, b;
+    if (hit(c, lo, hi, a, b)) walkNode(c, node, a, b);
+}
+
+/// Visits every slot of `node` whose dilated box the ray meets in [ta, tb]. The walk runs
+/// over the slot grid padded by one ring of virtual cells, and from each visited cell
+/// also looks at the neighbouring slots the segment comes within one voxel of: a child
+/// the ray only passes near still has density within its dilated box.
+template <class NodeT>
+void walkNode(Context& c, const NodeT& node, double ta, double tb) {
+    using Child = typename NodeT::ChildNodeType;
+    constexpr int kSlots = 1 << NodeT::LOG2DIM;
+    constexpr int kChildDim = Child::DIM;
+    const openvdb::Coord org = node.origin();
+    const Vec3 gridOrigin(org.x() - double(kChildDim), org.y() - double(kChildDim), org.z() - double(kChildDim));
+    const std::array<int, 3> dims{kSlots + 2, kSlots + 2, kSlots + 2};
+    const auto* table = node.getTable();
+
+    std::array<openvdb::Index, 32> recent;  // slots already handled near the current cell
+    std::size_t recentCount = 0;
+    auto seen = [&](openvdb::Index n) {
+        for (std::size_t i = 0; i < std::min(recentCount, recent.size()); ++i)
+            if (recent[i] == n) return true;
+        recent[recentCount++ % recent.size()] = n;
+        return false;
+    };
+
+    walkCells(c.ray, ta, tb, gridOrigin, kChildDim, dims, [&](const std::array<int, 3>& cell, double ca, double cb) {
+        const Vec3 pa = c.ray.at(ca), pb = c.ray.at(cb);
+        int from[3], to[3];
+        for (int i = 0; i < 3; ++i) {
+            const int s = cell[i] - 1;  // real slot index
+            const double cellLo = org[i] + double(s) * kChildDim, cellHi = cellLo + kChildDim;
+            const double lo = std::min(pa[i], pb[i]), hi = std::max(pa[i], pb[i]);
+            // 1.001: a margin over the one-voxel dilation; the exact box test decides.
+            from[i] = std::max(0, lo < cellLo + 1.001 ? s - 1 : s);
+            to[i] = std::min(kSlots - 1, hi > cellHi - 1.001 ? s + 1 : s);
+        }
+        for (int x = from[0]; x <= to[0]; ++x)
+            for (int y = from[1]; y <= to[1]; ++y)
+                for (int z = from[2]; z <= to[2]; ++z) {
+                    const openvdb::Index n = (x << (2 * NodeT::LOG2DIM)) + (y << NodeT::LOG2DIM) + z;
+                    const bool child = node.isChildMaskOn(n);
+                    if (!child && !node.isValueMaskOn(n)) continue;
+                    if (seen(n)) continue;
+                    if (child) {
+                        visitChild(c, *table[n].getChild());
+                    } else {
+                        emitBox(c, org + openvdb::Coord(x * kChildDim, y * kChildDim, z * kChildDim), kChildDim);
+                    }
+                }
+        return true;
+    });
+}
+
+}  // namespace
+
+Hdda::Hdda(const openvdb::FloatTree& tree) {
+    const auto& root = tree.root();
+    for (auto it = root.cbeginChildOn(); it; ++it) {
+        RootEntry e;
+        dilatedBox(it->origin(), int(Node1::DIM), e.lo, e.hi);
+        e.node = &*it;
+        mRoot.push_back(e);
+    }
+    for (auto it = root.cbeginValueOn(); it; ++it) {
+        RootEntry e;
+        dilatedBox(it.getCoord(), int(Node1::DIM), e.lo, e.hi);
+        mRoot.push_back(e);
+    }
+}
+
+void Hdda::spans(const Ray& ray, double t0, double t1, SpanList& out) const {
+    out.clear();
+    Context c{ray, t0, t1, out};
+    for (const auto& e : mRoot) {
+        double a, b;
+        if (!hit(c, e.lo, e.hi, a, b)) continue;
+        if (e.node) {
+            walkNode(c, *e.node, a, b);
+        } else if (b > a) {
+            out.push_back({a, b});
+        }
+    }
+    sortAndMerge(out);
+}
+
+}  // namespace vdbmarch

@@ -1,0 +1,40 @@
+#pragma once
+/// @file GridCatalog.h
+/// What a .vdb file holds, read from its grid descriptors and metadata only, and the
+/// choice of the grid to render (scene.md's `grid` row).
+#include <string>
+#include <vector>
+
+namespace vdbmarch {
+
+/// @brief One grid of a file, as its header describes it (no voxel data read).
+struct GridEntry {
+    std::string name;        ///< the grid's name ("" for unnamed grids)
+    int nameIndex = 0;       ///< N of `name[N]`: its rank among same-named grids, file order
+    int sameNameCount = 1;   ///< how many grids share this name
+    std::string valueType;   ///< OpenVDB value type: float, double, vec3s, int32, ...
+    std::string gridClass;   ///< fog volume, level set, staggered, unknown
+    bool halfStored = false; ///< float values saved as 16-bit half
+    bool linearTransform = true;
+
+    bool isScalar() const { return valueType == "float" || valueType == "double"; }
+    bool isLevelSet() const { return gridClass == "level set"; }
+    /// @brief `name`, or `name[N]` when the name repeats in the file.
+    std::string label() const;
+    /// @brief "name (type, class)" for error messages.
+    std::string describe() const;
+};
+
+/// @brief Reads the grid list of a .vdb file; throws an Input error if it cannot.
+std::vector<GridEntry> readGridCatalog(const std::string& path);
+
+/// @brief "a (float, fog volume), b (vec3s, unknown)" — for one-line error messages.
+std::string describeGrids(const std::vector<GridEntry>& grids);
+
+/// @brief Index of the grid that `request` names (`name` or `name[N]`) or -1.
+int findGrid(const std::vector<GridEntry>& grids, const std::string& request);
+
+/// @brief The name File::readGrid takes for exactly this grid (`name[N]` when repeated).
+std::string uniqueReadName(const GridEntry& grid);
+
+}  // namespace vdbmarch

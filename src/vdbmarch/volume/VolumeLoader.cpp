@@ -1,0 +1,201 @@
+#include "vdbmarch/volume/VolumeLoader.h"
+
+#include <fmt/format.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <map>
+
+#include <openvdb/tree/LeafManager.h>
+
+#include "vdbmarch/core/Error.h"
+#include "vdbmarch/medium/SparseMedium.h"
+#include "vdbmarch/volume/VdbFile.h"
+
+namespace vdbmarch {
+
+namespace {
+
+using openvdb::FloatGrid;
+using openvdb::FloatTree;
+
+std::string oneLine(std::string s) {
+    for (char& c : s)
+        if (c == '\n' || c == '\r') c = ' ';
+    return s;
+}
+
+/// A usable grid: the default choice may skip what a named request must refuse.
+std::string unusableReason(const GridEntry& g) {
+    if (!g.isScalar()) return fmt::format("is {}, not a scalar float or double grid", g.valueType);
+    if (g.isLevelSet()) return "is a level set (a signed distance field), not a fog volume";
+    if (!g.linearTransform) return "has a non-linear (frustum) transform, which vdbmarch does not support";
+    return {};
+}
+
+struct Counts {
+    std::atomic<std::uint64_t> nonFinite{0}, negative{0};
+};
+
+inline float sanitise(double v, std::uint64_t& nonFinite, std::uint64_t& negative) {
+    if (!std::isfinite(v)) {
+        ++nonFinite;
+        return 0.0f;
+    }
+    if (v < 0) {
+        ++negative;
+        return 0.0f;
+    }
+    const float f = static_cast<float>(v);
+    return std::isfinite(f) ? f : (++nonFinite, 0.0f);
+}
+
+/// Copies the active topology of `src` into a float tree whose inactive values are all 0
+/// and whose active values are sanitised (model.md §1), leaf by leaf in parallel.
+template <class SrcGridT>
+FloatGrid::Ptr sanitisedCopy(const SrcGridT& src, Counts& counts) {
+    auto out = FloatGrid::create(std::make_shared<FloatTree>(src.tree(), 0.0f, openvdb::TopologyCopy()));
+    out->setTransform(src.transform().copy());
+    out->setName(src.getName());
+
+    openvdb::tree::LeafManager<FloatTree> leaves(out->tree());
+    leaves.foreach([&](FloatTree::LeafNodeType& leaf, std::size_t) {
+        std::uint64_t nf = 0, neg = 0;
+        const auto* srcLeaf = src.tree().probeConstLeaf(leaf.origin());
+        for (auto it = leaf.beginValueOn(); it; ++it)
+            it.setValue(sanitise(double(srcLeaf->getValue(it.pos())), nf, neg));
+        counts.nonFinite += nf;
+        counts.negative += neg;
+    });
+    // Active tiles above the leaf level read as their (sanitised) value.
+    auto tiles = out->tree().beginValueOn();
+    tiles.setMaxDepth(FloatTree::ValueOnIter::LEAF_DEPTH - 1);
+    typename SrcGridT::ConstAccessor acc = src.getConstAccessor();
+    std::uint64_t nf = 0, neg = 0;
+    for (; tiles; ++tiles) tiles.setValue(sanitise(double(acc.getValue(tiles.getCoord())), nf, neg));
+    counts.nonFinite += nf;
+    counts.negative += neg;
+    return out;
+}
+
+Affine affineOf(const openvdb::math::Transform& xf) {
+    const openvdb::Mat4d m = xf.baseMap()->getAffineMap()->getMat4();
+    Affine a;
+    // OpenVDB multiplies row vectors (p' = p·M); Affine multiplies column vectors.
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) a.m[r][c] = m(c, r);
+    a.t = Vec3(m(3, 0), m(3, 1), m(3, 2));
+    return a;
+}
+
+int chooseDefault(const std::string& path, const std::vector<GridEntry>& grids, openvdb::io::File& file) {
+    const int density = findGrid(grids, "density");
+    if (density >= 0) return density;
+    bool sawLevelSet = false, sawEmpty = false;
+    for (std::size_t i = 0; i < grids.size(); ++i) {
+        const auto& g = grids[i];
+        if (!g.isScalar()) continue;
+        if (g.isLevelSet()) {
+            sawLevelSet = true;
+            continue;
+        }
+        if (g.gridClass != "fog volume" && g.gridClass != "unknown") continue;
+        // Emptiness needs the tree: metadata such as file_bbox can lie.
+        auto grid = file.readGrid(uniqueReadName(g));
+        if (grid->activeVoxelCount() == 0) {
+            sawEmpty = true;
+            continue;
+        }
+        return static_cast<int>(i);
+    }
+    if (grids.empty()) throw inputError(fmt::format("{}: the file holds no grids", path));
+    if (sawEmpty)
+        throw inputError(fmt::format("{}: every scalar grid is empty (0 active voxels); grids: {}", path,
+                                     describeGrids(grids)));
+    if (sawLevelSet)
+        throw inputError(fmt::format("{}: no fog volume to render, only level set grids (use a fog volume, "
+                                     "e.g. convert with vdb_tool); grids: {}", path, describeGrids(grids)));
+    throw inputError(fmt::format("{}: no scalar grid (float or double fog volume) to render; grids: {}", path,
+                                 describeGrids(grids)));
+}
+
+}  // namespace
+
+LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest, Interpolation interp) {
+    const auto start = std::chrono::steady_clock::now();
+    auto file = openVdbFile(path);
+    try {
+        const std::vector<GridEntry> grids = catalogFromMetadata(*readAllMetadata(*file, path));
+        int index;
+        if (gridRequest.empty()) {
+            index = chooseDefault(path, grids, *file);
+        } else {
+            index = findGrid(grids, gridRequest);
+            if (index < 0)
+                throw inputError(fmt::format("{}: no grid named '{}'; grids: {}", path, gridRequest, describeGrids(grids)));
+        }
+        const GridEntry& entry = grids[index];
+        if (const std::string why = unusableReason(entry); !why.empty())
+            throw inputError(fmt::format("{}: grid '{}' {}; grids: {}", path, entry.label(), why, describeGrids(grids)));
+
+        openvdb::GridBase::Ptr base = file->readGrid(uniqueReadName(entry));
+        if (base->activeVoxelCount() == 0)
+            throw inputError(fmt::format("{}: grid '{}' is empty (0 active voxels; bounding-box metadata is not "
+                                         "trusted); grids: {}", path, entry.label(), describeGrids(grids)));
+
+        Counts counts;
+        LoadReport report;
+        FloatGrid::Ptr grid;
+        if (auto f = openvdb::gridPtrCast<FloatGrid>(base)) {
+            report.background = f->background();
+            grid = sanitisedCopy(*f, counts);
+        } else if (auto d = openvdb::gridPtrCast<openvdb::DoubleGrid>(base)) {
+            report.background = d->background();
+            grid = sanitisedCopy(*d, counts);
+        } else {
+            throw inputError(fmt::format("{}: grid '{}' has an unsupported tree layout ({})", path, entry.label(),
+                                         base->type()));
+        }
+        base.reset();
+
+        MediumGeometry geom;
+        geom.indexToWorld = affineOf(grid->transform());
+        if (!(std::abs(geom.indexToWorld.determinant()) > 0))
+            throw inputError(fmt::format("{}: grid '{}' has a singular transform", path, entry.label()));
+        geom.worldToIndex = geom.indexToWorld.inverse();
+        geom.voxelSize = std::min({length(geom.indexToWorld.column(0)), length(geom.indexToWorld.column(1)),
+                                   length(geom.indexToWorld.column(2))});
+        const openvdb::CoordBBox bbox = grid->evalActiveVoxelBoundingBox();
+        for (int i = 0; i < 3; ++i) {
+            geom.activeLo[i] = bbox.min()[i];
+            geom.activeHi[i] = bbox.max()[i];
+        }
+        geom.activeVoxels = grid->activeVoxelCount();
+        geom.setSupport(interp);
+
+        report.grid = entry;
+        report.gridLabel = entry.label();
+        report.nonFinite = counts.nonFinite;
+        report.negative = counts.negative;
+        report.memoryBytes = grid->memUsage();
+        if (report.nonFinite > 0)
+            report.warnings.push_back(fmt::format("grid '{}': {} NaN/Inf values read as 0", entry.label(), report.nonFinite));
+        if (report.background != 0)
+            report.warnings.push_back(fmt::format("grid '{}': non-zero background {} ignored (inactive space reads as 0)",
+                                                  entry.label(), report.background));
+        report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+        LoadedVolume out;
+        out.medium = std::make_shared<SparseMedium>(grid, geom);
+        out.report = std::move(report);
+        return out;
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw inputError(fmt::format("{}: cannot read grid data ({}); the file may be truncated or corrupt", path,
+                                     oneLine(e.what())));
+    }
+}
+
+}  // namespace vdbmarch

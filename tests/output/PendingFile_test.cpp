@@ -1,0 +1,146 @@
+#include "output/OutputTestSupport.h"
+#include "vdbmarch/core/Error.h"
+#include "vdbmarch/output/PendingFile.h"
+
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <filesystem>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace vdbmarch {
+namespace {
+
+using test::readText;
+using test::ScratchDir;
+using test::writeText;
+namespace fs = std::filesystem;
+
+template <typename F>
+ErrorKind kindThrownBy(F&& f) {
+    try {
+        f();
+    } catch (const Error& e) {
+        return e.kind();
+    }
+    ADD_FAILURE() << "no vdbmarch::Error thrown";
+    return ErrorKind::Other;
+}
+
+TEST(PendingFile, TempPathIsHiddenBesideTargetAndKeepsExtension) {
+    ScratchDir dir;
+    PendingFile a(dir.file("beauty.exr"));
+    PendingFile b(dir.file("beauty.exr"));
+    const fs::path temp(a.tempPath());
+    EXPECT_EQ(temp.parent_path(), fs::path(dir.path()));
+    EXPECT_EQ(temp.extension(), ".exr");
+    EXPECT_EQ(temp.filename().string().rfind(".beauty.vdbmarch-tmp-" + std::to_string(::getpid()) + "-", 0), 0u)
+        << a.tempPath();
+    EXPECT_NE(a.tempPath(), b.tempPath());
+    EXPECT_EQ(a.finalPath(), dir.file("beauty.exr"));
+    EXPECT_TRUE(dir.entries().empty()) << "constructing must not create files";
+}
+
+TEST(PendingFile, UncommittedTempIsRemoved) {
+    ScratchDir dir;
+    {
+        PendingFile pending(dir.file("out.png"));
+        writeText(pending.tempPath(), "partial");
+        ASSERT_TRUE(fs::exists(pending.tempPath()));
+    }
+    EXPECT_TRUE(dir.entries().empty());
+}
+
+TEST(PendingFile, CommitRenamesOntoFinalPathReplacingOldFile) {
+    ScratchDir dir;
+    const std::string final = dir.file("out.exr");
+    writeText(final, "old");
+    {
+        PendingFile pending(final);
+        writeText(pending.tempPath(), "new");
+        pending.commit();
+        EXPECT_FALSE(fs::exists(pending.tempPath()));
+    }
+    EXPECT_EQ(readText(final), "new");
+    EXPECT_EQ(dir.entries(), std::vector<std::string>{"out.exr"});
+}
+
+TEST(PendingFile, CommitFailureIsOutputErrorNamingPath) {
+    ScratchDir dir;
+    const std::string final = dir.file("never-written.exr");
+    PendingFile pending(final);
+    try {
+        pending.commit();  // the writer never produced the temp file
+        FAIL() << "commit of a missing temp file succeeded";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::Output);
+        EXPECT_NE(std::string(e.what()).find(final), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("No such file"), std::string::npos) << e.what();
+    }
+}
+
+TEST(CheckWritableDirectory, AcceptsWritableFolder) {
+    ScratchDir dir;
+    EXPECT_NO_THROW(checkWritableDirectory(dir.file("out.exr")));
+    EXPECT_TRUE(dir.entries().empty());
+}
+
+TEST(CheckWritableDirectory, RejectsMissingFolderDirectoryTargetAndFileAsFolder) {
+    ScratchDir dir;
+    writeText(dir.file("plain"), "x");
+    fs::create_directory(dir.file("sub"));
+    EXPECT_EQ(kindThrownBy([&] { checkWritableDirectory(dir.file("missing/out.exr")); }),
+              ErrorKind::Output);
+    EXPECT_EQ(kindThrownBy([&] { checkWritableDirectory(dir.file("sub")); }), ErrorKind::Output);
+    EXPECT_EQ(kindThrownBy([&] { checkWritableDirectory(dir.file("plain/out.exr")); }),
+              ErrorKind::Output);
+}
+
+TEST(CheckWritableDirectory, RejectsReadOnlyFolder) {
+    if (::geteuid() == 0) GTEST_SKIP() << "root ignores folder permissions";
+    ScratchDir dir;
+    const std::string locked = dir.file("locked");
+    fs::create_directory(locked);
+    ::chmod(locked.c_str(), 0555);
+    EXPECT_EQ(kindThrownBy([&] { checkWritableDirectory(locked + "/out.exr"); }), ErrorKind::Output);
+    ::chmod(locked.c_str(), 0755);
+}
+
+// Forks a child that leaves a temp file behind and kills itself with `sig`;
+// returns the child's wait status.
+int dieWithPendingFile(const ScratchDir& dir, int sig, bool cleanup) {
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+        if (cleanup) installSignalCleanup();
+        PendingFile pending(dir.file("render.exr"));
+        writeText(pending.tempPath(), "half-written");
+        ::kill(::getpid(), sig);
+        ::_exit(0);  // not reached when the signal terminates the child
+    }
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    return status;
+}
+
+TEST(SignalCleanup, InterruptRemovesTempAndKeepsSignalStatus) {
+    for (int sig : {SIGINT, SIGTERM}) {
+        ScratchDir dir;
+        const int status = dieWithPendingFile(dir, sig, true);
+        ASSERT_TRUE(WIFSIGNALED(status)) << "status " << status;
+        EXPECT_EQ(WTERMSIG(status), sig);
+        EXPECT_TRUE(dir.entries().empty()) << dir.entries().front();
+    }
+}
+
+TEST(SignalCleanup, WithoutHandlersTheTempStays) {
+    // The control for the test above: proves the child really leaves litter.
+    ScratchDir dir;
+    const int status = dieWithPendingFile(dir, SIGTERM, false);
+    ASSERT_TRUE(WIFSIGNALED(status));
+    EXPECT_EQ(dir.entries().size(), 1u);
+}
+
+}  // namespace
+}  // namespace vdbmarch

@@ -1,0 +1,200 @@
+// vdbmarch_make_sample: writes the deterministic cumulus-like fog volume that the docs,
+// examples and benchmarks render, so the repository needs no binary sample checked in.
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/Prune.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+constexpr double kVoxelSize = 0.05;
+// Index box searched for cloud (192 x 128 x 128 voxels, a margin around the ~160 x 100 x
+// 100 cloud); the transform centres it on the origin.
+const openvdb::Coord kDomainMin(0, 0, 0), kDomainMax(191, 127, 127);
+
+std::uint32_t hash(std::uint32_t x) {
+    // A 32-bit integer finaliser: every input bit affects every output bit.
+    x ^= x >> 16;
+    x *= 0x7feb352dU;
+    x ^= x >> 15;
+    x *= 0x846ca68bU;
+    x ^= x >> 16;
+    return x;
+}
+
+float unitHash(std::uint32_t seed, std::int32_t i, std::int32_t j, std::int32_t k) {
+    std::uint32_t h = hash(seed ^ 0x9e3779b9U);
+    h = hash(h ^ static_cast<std::uint32_t>(i));
+    h = hash(h ^ static_cast<std::uint32_t>(j));
+    h = hash(h ^ static_cast<std::uint32_t>(k));
+    return static_cast<float>(h >> 8) * (1.0f / 16777216.0f);  // [0, 1)
+}
+
+float fade(float t) { return t * t * t * (t * (t * 6 - 15) + 10); }  // C2 at lattice points
+float lerp(float a, float b, float t) { return a + (b - a) * t; }
+
+// Value noise in [0, 1): random lattice values blended with a C2 fade.
+float valueNoise(std::uint32_t seed, float x, float y, float z) {
+    const float fx = std::floor(x), fy = std::floor(y), fz = std::floor(z);
+    const auto i = static_cast<std::int32_t>(fx), j = static_cast<std::int32_t>(fy),
+               k = static_cast<std::int32_t>(fz);
+    const float u = fade(x - fx), v = fade(y - fy), w = fade(z - fz);
+    float c[2][2];
+    for (int dj = 0; dj < 2; ++dj) {
+        for (int dk = 0; dk < 2; ++dk) {
+            c[dj][dk] = lerp(unitHash(seed, i, j + dj, k + dk), unitHash(seed, i + 1, j + dj, k + dk), u);
+        }
+    }
+    return lerp(lerp(c[0][0], c[1][0], v), lerp(c[0][1], c[1][1], v), w);
+}
+
+// Four octaves, roughly in [0, 1); octaves get their own seeds so they don't align.
+float fbm(std::uint32_t seed, float x, float y, float z) {
+    float sum = 0, amplitude = 0.5f, norm = 0;
+    for (int octave = 0; octave < 4; ++octave) {
+        sum += amplitude * valueNoise(seed + 101U * octave, x, y, z);
+        norm += amplitude;
+        x = x * 2.03f + 17.1f;  // non-integer lacunarity hides the lattice
+        y = y * 2.03f + 3.7f;
+        z = z * 2.03f + 11.3f;
+        amplitude *= 0.5f;
+    }
+    return sum / norm;
+}
+
+float smoothstep(float e0, float e1, float x) {
+    const float t = std::clamp((x - e0) / (e1 - e0), 0.0f, 1.0f);
+    return t * t * (3 - 2 * t);
+}
+
+struct Puff {
+    openvdb::Vec3f centre;
+    float radius;
+};
+
+// Big puffs along a common base, smaller ones on top: a cumulus silhouette.
+std::vector<Puff> makePuffs(std::uint32_t seed) {
+    std::vector<Puff> puffs;
+    for (int n = 0; n < 12; ++n) {
+        const bool top = n >= 7;
+        const float t = top ? (n - 7 + 0.5f) / 5.0f : (n + 0.5f) / 7.0f;
+        const float jx = unitHash(seed, n, 1, 0) - 0.5f, jy = unitHash(seed, n, 2, 0) - 0.5f,
+                    jz = unitHash(seed, n, 3, 0) - 0.5f, jr = unitHash(seed, n, 4, 0);
+        const float span = top ? 4.2f : 5.8f;
+        const float radius = top ? 1.2f + 0.3f * jr : 1.5f + 0.3f * jr;
+        const float y = top ? 0.85f + 0.4f * jy : -0.5f + 0.2f * jy;
+        puffs.push_back({{(t - 0.5f) * span + 0.4f * jx, y, 2.2f * jz}, radius});
+    }
+    return puffs;
+}
+
+float cloudDensity(const std::vector<Puff>& puffs, std::uint32_t seed, const openvdb::Vec3f& p) {
+    // Smooth union: summed compact bumps blend where puffs overlap instead of creasing.
+    float field = 0;
+    for (const Puff& puff : puffs) {
+        const float q = (p - puff.centre).lengthSqr() / (puff.radius * puff.radius);
+        if (q < 1) field += (1 - q) * (1 - q);
+    }
+    if (field <= 0) return 0;  // far from every puff, noise can't reach: stay empty
+    const float detail = fbm(seed, p.x() * 1.6f, p.y() * 1.6f, p.z() * 1.6f);
+    // Erode the edges with noise, then flatten the underside (condensation level).
+    float f = field + 0.5f * (detail - 0.5f) - 0.15f;
+    f *= smoothstep(-2.05f, -1.6f, p.y());
+    return smoothstep(0.0f, 0.35f, f);
+}
+
+int usage(const char* message) {
+    std::fprintf(stderr, "vdbmarch_make_sample: %s\nusage: vdbmarch_make_sample OUT.vdb [--seed N]\n",
+                 message);
+    return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::string out;
+    std::uint32_t seed = 1;
+    for (int a = 1; a < argc; ++a) {
+        const std::string arg = argv[a];
+        if (arg == "-h" || arg == "--help") {
+            std::printf("usage: vdbmarch_make_sample OUT.vdb [--seed N]\n"
+                        "Writes a deterministic cloud-like fog volume grid 'density' "
+                        "(voxel size %g, seed default 1).\n", kVoxelSize);
+            return 0;
+        }
+        if (arg == "--seed") {
+            if (a + 1 >= argc) return usage("--seed needs a value");
+            char* end = nullptr;
+            errno = 0;
+            const unsigned long long v = std::strtoull(argv[++a], &end, 10);
+            if (errno || *end || end == argv[a] || argv[a][0] == '-' || v > 0xffffffffULL) {
+                return usage("--seed must be an integer in [0, 4294967295]");
+            }
+            seed = static_cast<std::uint32_t>(v);
+        } else if (!arg.empty() && arg[0] == '-') {
+            return usage(("unknown option '" + arg + "'").c_str());
+        } else if (out.empty()) {
+            out = arg;
+        } else {
+            return usage("only one output file may be given");
+        }
+    }
+    if (out.empty()) return usage("missing OUT.vdb");
+
+    const auto start = std::chrono::steady_clock::now();
+    openvdb::initialize();
+    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(0.0f);
+    openvdb::math::Transform::Ptr xform = openvdb::math::Transform::createLinearTransform(kVoxelSize);
+    const openvdb::Vec3d halfExtent = (kDomainMax - kDomainMin).asVec3d() * kVoxelSize * 0.5;
+    xform->postTranslate(-halfExtent);
+    grid->setTransform(xform);
+    grid->setName("density");
+    grid->setGridClass(openvdb::GRID_FOG_VOLUME);
+    grid->insertMeta("generator", openvdb::StringMetadata("vdbmarch_make_sample --seed " +
+                                                          std::to_string(seed)));
+
+    const std::vector<Puff> puffs = makePuffs(seed);
+    openvdb::FloatGrid::Accessor acc = grid->getAccessor();
+    for (openvdb::Coord ijk = kDomainMin; ijk.x() <= kDomainMax.x(); ++ijk.x()) {
+        for (ijk.y() = kDomainMin.y(); ijk.y() <= kDomainMax.y(); ++ijk.y()) {
+            for (ijk.z() = kDomainMin.z(); ijk.z() <= kDomainMax.z(); ++ijk.z()) {
+                const openvdb::Vec3f p(xform->indexToWorld(ijk));
+                const float d = cloudDensity(puffs, seed, p);
+                if (d > 0) acc.setValue(ijk, d);  // only cloud voxels are active
+            }
+        }
+    }
+    openvdb::tools::pruneInactive(grid->tree());
+
+    try {
+        openvdb::io::File file(out);
+        file.write({grid});  // default compression (Blosc or zip), full float precision
+        file.close();
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "vdbmarch_make_sample: cannot write '%s': %s\n", out.c_str(), e.what());
+        return 4;
+    }
+
+    const openvdb::CoordBBox box = grid->evalActiveVoxelBoundingBox();
+    const openvdb::BBoxd world = xform->indexToWorld(box);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::ostringstream boxText;
+    boxText << box.min() << ".." << box.max() << " (" << box.dim() << ")";
+    std::printf("wrote %s: grid 'density', %llu active voxels, index bbox %s, "
+                "world bbox [%.3f %.3f %.3f]..[%.3f %.3f %.3f], seed %u, %.2f s\n",
+                out.c_str(), static_cast<unsigned long long>(grid->activeVoxelCount()),
+                boxText.str().c_str(), world.min().x(), world.min().y(), world.min().z(),
+                world.max().x(), world.max().y(), world.max().z(), seed, seconds);
+    return 0;
+}
