@@ -36,8 +36,8 @@ TEST(PendingFile, TempPathIsHiddenBesideTargetAndKeepsExtension) {
     const fs::path temp(a.tempPath());
     EXPECT_EQ(temp.parent_path(), fs::path(dir.path()));
     EXPECT_EQ(temp.extension(), ".exr");
-    EXPECT_EQ(temp.filename().string().rfind(".beauty.vdbmarch-tmp-" + std::to_string(::getpid()) + "-", 0), 0u)
-        << a.tempPath();
+    const std::string prefix = ".beauty.vdbmarch-tmp-" + std::to_string(::getpid()) + "-";
+    EXPECT_EQ(temp.filename().string().rfind(prefix, 0), 0u) << a.tempPath();
     EXPECT_NE(a.tempPath(), b.tempPath());
     EXPECT_EQ(a.finalPath(), dir.file("beauty.exr"));
     EXPECT_TRUE(dir.entries().empty()) << "constructing must not create files";

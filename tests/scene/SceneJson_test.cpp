@@ -212,7 +212,8 @@ INSTANTIATE_TEST_SUITE_P(Ranges, SceneJsonRejects, testing::Values(
             "camera.up = [-1, 0, 0] is parallel to the view direction [1, 0, 0]"},
     BadCase{R"({"render": {"step": 0}})", "render.step = 0 is out of range (0, inf)"},
     BadCase{R"({"render": {"shadow_step": -1}})", "render.shadow_step = -1 is out of range (0, inf)"},
-    BadCase{R"({"render": {"min_transmittance": -1e-9}})", "render.min_transmittance = -1e-09 is out of range [0, inf)"},
+    BadCase{R"({"render": {"min_transmittance": -1e-9}})",
+            "render.min_transmittance = -1e-09 is out of range [0, inf)"},
     BadCase{R"({"render": {"spp": 0}})", "render.spp = 0 is out of range [1, 1048576]"},
     BadCase{R"({"render": {"spp": 1048577}})", "render.spp = 1048577 is out of range [1, 1048576]"},
     BadCase{R"({"render": {"seed": -1}})", "render.seed = -1 is out of range [0, 4294967296)"},
@@ -370,7 +371,8 @@ TEST(ValidateScene, MessagesNameTheFlagAndValue) {
     EXPECT_EQ(message([](Scene& s) { s.medium.g = 1.5; }), "--g 1.5 is out of range (-1, 1)");
     EXPECT_EQ(message([](Scene& s) { s.camera.fov = std::nan(""); }), "--fov nan is out of range (0, 180)");
     EXPECT_EQ(message([](Scene& s) { s.medium.sigma_a = Rgb(1, -1, 1); }), "--sigma-a 1,-1,1 is out of range [0, inf)");
-    EXPECT_EQ(message([](Scene& s) { s.background = Rgb(INFINITY); }), "--background inf,inf,inf is out of range [0, inf)");
+    EXPECT_EQ(message([](Scene& s) { s.background = Rgb(INFINITY); }),
+              "--background inf,inf,inf is out of range [0, inf)");
     EXPECT_EQ(message([](Scene& s) { s.render.spp = 0; }), "--spp 0 is out of range [1, 1048576]");
     EXPECT_EQ(message([](Scene& s) { s.camera.height = -3; }), "--res height -3 is out of range [1, 65536]");
     EXPECT_EQ(message([](Scene& s) { s.render.min_transmittance = -1; }),

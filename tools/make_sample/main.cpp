@@ -52,7 +52,8 @@ float valueNoise(std::uint32_t seed, float x, float y, float z) {
     float c[2][2];
     for (int dj = 0; dj < 2; ++dj) {
         for (int dk = 0; dk < 2; ++dk) {
-            c[dj][dk] = lerp(unitHash(seed, i, j + dj, k + dk), unitHash(seed, i + 1, j + dj, k + dk), u);
+            c[dj][dk] = lerp(unitHash(seed, i, j + dj, k + dk),
+                             unitHash(seed, i + 1, j + dj, k + dk), u);
         }
     }
     return lerp(lerp(c[0][0], c[1][0], v), lerp(c[0][1], c[1][1], v), w);

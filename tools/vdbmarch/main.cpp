@@ -62,7 +62,7 @@ struct SceneFlags {
         if (has(app, "--background")) s.background = parseRgbFlag("--background", text("--background"));
         if (has(app, "--step")) s.render.step = num("--step");
         if (has(app, "--shadow-step")) s.render.shadow_step = num("--shadow-step");
-        if (has(app, "--spp")) s.render.spp = int(parseIntegerFlag("--spp", text("--spp"), 1, 1 << 20));
+        if (has(app, "--spp")) s.render.spp = int(parseIntegerFlag("--spp", text("--spp"), 1, kMaxSpp));
         if (has(app, "--seed"))
             s.render.seed = std::uint32_t(parseIntegerFlag("--seed", text("--seed"), 0, 4294967295LL));
         if (has(app, "--traversal")) s.render.traversal = parseTraversal(text("--traversal"), "--traversal");

@@ -10,16 +10,12 @@
 #include <fmt/format.h>
 
 #include "vdbmarch/core/Error.h"
+#include "vdbmarch/scene/SceneCheck.h"
 
 namespace vdbmarch {
 namespace {
 
-/// Errors are one line: control characters from the command line must not break them.
-std::string printable(std::string s) {
-    for (char& c : s)
-        if (static_cast<unsigned char>(c) < 0x20) c = '?';
-    return s;
-}
+using scenecheck::printable;
 
 [[noreturn]] void bad(const std::string& flag, const std::string& text, const std::string& expected) {
     throw usageError(fmt::format("{} '{}' is not {}", flag, printable(text), expected));
