@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -33,6 +34,38 @@ openvdb::FloatGrid::Ptr makeBox(const openvdb::Coord& lo, const openvdb::Coord& 
         for (int y = lo.y(); y <= hi.y(); ++y)
             for (int z = lo.z(); z <= hi.z(); ++z) acc.setValueOn(openvdb::Coord(x, y, z), value);
     return grid;
+}
+
+openvdb::FloatGrid::Ptr sampleFunction(const openvdb::math::Transform::Ptr& xform, const openvdb::Vec3d& worldLo,
+                                       const openvdb::Vec3d& worldHi, const std::function<float(const openvdb::Vec3d&)>& f) {
+    openvdb::initialize();
+    auto grid = openvdb::FloatGrid::create(0.0f);
+    grid->setName("density");
+    grid->setGridClass(openvdb::GRID_FOG_VOLUME);
+    grid->setTransform(xform);
+    openvdb::Vec3d lo(1e30), hi(-1e30);
+    for (int c = 0; c < 8; ++c) {
+        const openvdb::Vec3d w((c & 1) ? worldHi.x() : worldLo.x(), (c & 2) ? worldHi.y() : worldLo.y(),
+                               (c & 4) ? worldHi.z() : worldLo.z());
+        const openvdb::Vec3d i = xform->worldToIndex(w);
+        lo = openvdb::math::minComponent(lo, i);
+        hi = openvdb::math::maxComponent(hi, i);
+    }
+    auto acc = grid->getAccessor();
+    for (int x = int(std::floor(lo.x())); x <= int(std::ceil(hi.x())); ++x)
+        for (int y = int(std::floor(lo.y())); y <= int(std::ceil(hi.y())); ++y)
+            for (int z = int(std::floor(lo.z())); z <= int(std::ceil(hi.z())); ++z) {
+                const openvdb::Coord ijk(x, y, z);
+                const float v = f(xform->indexToWorld(ijk));
+                if (v > 0) acc.setValueOn(ijk, v);
+            }
+    return grid;
+}
+
+float blobDensity(const openvdb::Vec3d& p) {
+    const double r2 = p.lengthSqr();
+    if (r2 >= 1) return 0.0f;
+    return float((1 - r2) * (1 - r2) * (0.6 + 0.4 * std::sin(3 * p.x()) * std::cos(2 * p.y())));
 }
 
 std::string writeVdb(const std::string& fileName, const openvdb::GridPtrVec& grids) {

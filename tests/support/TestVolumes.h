@@ -1,6 +1,7 @@
 #pragma once
 /// @file TestVolumes.h
 /// Small real VDB files made with OpenVDB for the tests, and paths to ../shared data.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,15 @@ std::string tempDir();
 /// @brief A float fog grid with `value` on every voxel of the inclusive index box [lo, hi].
 openvdb::FloatGrid::Ptr makeBox(const openvdb::Coord& lo, const openvdb::Coord& hi, float value,
                                 const std::string& name = "density");
+
+/// @brief A fog grid sampling world-space density `f` at the voxel centres of `xform`
+/// whose world positions fall in [worldLo, worldHi]; voxels with f > 0 are active.
+openvdb::FloatGrid::Ptr sampleFunction(const openvdb::math::Transform::Ptr& xform, const openvdb::Vec3d& worldLo,
+                                       const openvdb::Vec3d& worldHi, const std::function<float(const openvdb::Vec3d&)>& f);
+
+/// @brief A smooth, compactly supported blob of radius 1 at the origin with lobes, for
+/// image tests: f = (1 − r²)² · (0.6 + 0.4 sin(3x) cos(2y)) inside the unit sphere.
+float blobDensity(const openvdb::Vec3d& p);
 
 /// @brief Writes grids to tempDir()/fileName and returns the path.
 std::string writeVdb(const std::string& fileName, const openvdb::GridPtrVec& grids);

@@ -49,9 +49,9 @@ void visitChild(Context& c, const NodeT& node) {
 }
 
 /// Visits every slot of `node` whose dilated box the ray meets in [ta, tb]. The walk runs
-/// over the slot grid padded by one ring of virtual cells, and from each visited cell
-/// also looks at the neighbouring slots the segment comes within one voxel of: a child
-/// the ray only passes near still has density within its dilated box.
+/// over the slot grid padded by a ring of virtual cells, and from each visited cell also
+/// looks at the slot above it in each axis when the segment comes within one voxel of
+/// it: a child the ray only passes beside still has density within its dilated box.
 template <class NodeT>
 void walkNode(Context& c, const NodeT& node, double ta, double tb) {
     using Child = typename NodeT::ChildNodeType;
@@ -76,10 +76,12 @@ void walkNode(Context& c, const NodeT& node, double ta, double tb) {
         int from[3], to[3];
         for (int i = 0; i < 3; ++i) {
             const int s = cell[i] - 1;  // real slot index
-            const double cellLo = org[i] + double(s) * kChildDim, cellHi = cellLo + kChildDim;
-            const double lo = std::min(pa[i], pb[i]), hi = std::max(pa[i], pb[i]);
-            // 1.001: a margin over the one-voxel dilation; the exact box test decides.
-            from[i] = std::max(0, lo < cellLo + 1.001 ? s - 1 : s);
+            const double cellHi = org[i] + double(s + 1) * kChildDim;
+            const double hi = std::max(pa[i], pb[i]);
+            // A slot's dilated box [o − 1, o + dim] reaches one voxel below the slot and
+            // not above it, so only the next slot up can be near; 1.001 is a margin, the
+            // exact box test decides.
+            from[i] = std::max(0, s);
             to[i] = std::min(kSlots - 1, hi > cellHi - 1.001 ? s + 1 : s);
         }
         for (int x = from[0]; x <= to[0]; ++x)
