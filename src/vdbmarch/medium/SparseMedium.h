@@ -45,13 +45,27 @@ public:
                 v[4] = data[n + 64]; v[5] = data[n + 65];
                 v[6] = data[n + 72]; v[7] = data[n + 73];
             } else {
-                for (int c = 0; c < 8; ++c)
-                    v[c] = mAcc.getValue(ijk.offsetBy((c >> 2) & 1, (c >> 1) & 1, c & 1));
+                // Corners straddle leaves: probe each distinct leaf once, not each corner.
+                openvdb::Coord origins[8];
+                const LeafT* leaves[8];
+                int count = 0;
+                for (int c = 0; c < 8; ++c) {
+                    const openvdb::Coord q = ijk.offsetBy((c >> 2) & 1, (c >> 1) & 1, c & 1);
+                    const openvdb::Coord origin = q & ~7;
+                    int k = 0;
+                    while (k < count && origins[k] != origin) ++k;
+                    if (k == count) {
+                        origins[count] = origin;
+                        leaves[count++] = mAcc.probeConstLeaf(q);
+                    }
+                    v[c] = leaves[k] ? leaves[k]->getValue(q) : mAcc.getValue(q);
+                }
             }
             return trilinear(v, p.x - bx, p.y - by, p.z - bz);
         }
 
     private:
+        using LeafT = openvdb::FloatTree::LeafNodeType;
         openvdb::FloatGrid::ConstAccessor mAcc;
         bool mNearest;
     };

@@ -45,6 +45,7 @@ public:
 
 private:
     Rgb shadowTransmittance(const Vec3& x, const MarchLight& light, double u);
+    Rgb transmittanceOf(double opticalDepthPerSigma) const;
 
     // Span ends are widened by a hair: a sample that rounding puts just outside a span
     // has density 0 or within rounding of it, and both traversals must take it alike.
@@ -95,10 +96,18 @@ Radiance RayMarcher<MediumT>::radiance(const Vec3& eye, const Vec3& dir, const S
                 const double ul = hashUniform(p.seed, key.pixel, key.sample, shadowStream(k, int(l)));
                 inscatter += mPhaseE[l] * shadowTransmittance(x, p.lights[l], ul);
             }
-            for (int c = 0; c < 3; ++c) {
-                const double tau = p.sigmaT[c] * d * h;
-                L[c] += T[c] * p.albedo[c] * -std::expm1(-tau) * inscatter[c];
-                T[c] *= std::exp(-tau);
+            if (p.greySigmaT) {
+                const double tau = p.sigmaT[0] * d * h, absorbed = -std::expm1(-tau), kept = std::exp(-tau);
+                for (int c = 0; c < 3; ++c) {
+                    L[c] += T[c] * p.albedo[c] * absorbed * inscatter[c];
+                    T[c] *= kept;
+                }
+            } else {
+                for (int c = 0; c < 3; ++c) {
+                    const double tau = p.sigmaT[c] * d * h;
+                    L[c] += T[c] * p.albedo[c] * -std::expm1(-tau) * inscatter[c];
+                    T[c] *= std::exp(-tau);
+                }
             }
             if (std::max(T[0], std::max(T[1], T[2])) < p.minT) {
                 opaque = true;
@@ -120,7 +129,11 @@ Rgb RayMarcher<MediumT>::shadowTransmittance(const Vec3& x, const MarchLight& li
     if (!clipToBox(ray, g.boxLo, g.boxHi, s0, s1)) return Rgb(1.0);
     mMedium.spans(ray, s0, s1, mShadowSpans);
     const double hs = p.hs, pad = kPad * hs;
-    double T[3] = {1, 1, 1};
+    // Σ d·h_s instead of a product of exponentials: the same T_l up to rounding, one exp()
+    // per shadow ray; T_l < min_T exactly when σ_t,max · Σ d·h_s > −ln(min_T).
+    const double tauStop = p.minT > 0 ? -std::log(p.minT) : std::numeric_limits<double>::infinity();
+    const double sigmaMax = maxComponent(p.sigmaT);
+    double depth = 0;
     std::int64_t m = 0;
     for (const Span& s : mShadowSpans) {
         const double first = std::ceil((s.t0 - pad) / hs - u);
@@ -131,16 +144,18 @@ Rgb RayMarcher<MediumT>::shadowTransmittance(const Vec3& x, const MarchLight& li
             const double d = mSampler.density(ray.at(t)) * p.densityScale;
             ++mCounters.shadowSamples;
             if (!(d > 0)) continue;
-            if (p.greySigmaT) {
-                T[0] *= std::exp(-p.sigmaT[0] * d * hs);
-                T[1] = T[2] = T[0];
-            } else {
-                for (int c = 0; c < 3; ++c) T[c] *= std::exp(-p.sigmaT[c] * d * hs);
-            }
-            if (std::max(T[0], std::max(T[1], T[2])) < p.minT) return Rgb(T[0], T[1], T[2]);
+            depth += d * hs;
+            if (sigmaMax * depth > tauStop) return transmittanceOf(depth);
         }
     }
-    return Rgb(T[0], T[1], T[2]);
+    return transmittanceOf(depth);
+}
+
+template <class MediumT>
+Rgb RayMarcher<MediumT>::transmittanceOf(double depth) const {
+    const Rgb& s = mParams.sigmaT;
+    if (mParams.greySigmaT) return Rgb(std::exp(-s.x * depth));
+    return Rgb(std::exp(-s.x * depth), std::exp(-s.y * depth), std::exp(-s.z * depth));
 }
 
 }  // namespace vdbmarch

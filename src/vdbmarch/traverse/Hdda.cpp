@@ -62,7 +62,9 @@ void walkNode(Context& c, const NodeT& node, double ta, double tb) {
     const std::array<int, 3> dims{kSlots + 2, kSlots + 2, kSlots + 2};
     const auto* table = node.getTable();
 
-    std::array<openvdb::Index, 32> recent;  // slots already handled near the current cell
+    // Internal children already walked from a neighbouring cell; repeated leaves are
+    // cheaper to emit twice (the merge absorbs them) than to look up.
+    std::array<openvdb::Index, 32> recent;
     std::size_t recentCount = 0;
     auto seen = [&](openvdb::Index n) {
         for (std::size_t i = 0; i < std::min(recentCount, recent.size()); ++i)
@@ -70,6 +72,7 @@ void walkNode(Context& c, const NodeT& node, double ta, double tb) {
         recent[recentCount++ % recent.size()] = n;
         return false;
     };
+    constexpr bool kLeafChildren = Child::LEVEL == 0;
 
     walkCells(c.ray, ta, tb, gridOrigin, kChildDim, dims, [&](const std::array<int, 3>& cell, double ca, double cb) {
         const Vec3 pa = c.ray.at(ca), pb = c.ray.at(cb);
@@ -90,8 +93,8 @@ void walkNode(Context& c, const NodeT& node, double ta, double tb) {
                     const openvdb::Index n = (x << (2 * NodeT::LOG2DIM)) + (y << NodeT::LOG2DIM) + z;
                     const bool child = node.isChildMaskOn(n);
                     if (!child && !node.isValueMaskOn(n)) continue;
-                    if (seen(n)) continue;
                     if (child) {
+                        if (!kLeafChildren && seen(n)) continue;
                         visitChild(c, *table[n].getChild());
                     } else {
                         emitBox(c, org + openvdb::Coord(x * kChildDim, y * kChildDim, z * kChildDim), kChildDim);
