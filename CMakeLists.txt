@@ -20,6 +20,8 @@ find_package(PkgConfig REQUIRED)
 # OIIO's exported CMake target drags in OpenCV include dirs; OCIO's has a bogus one.
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET OpenColorIO)
+# OpenVDB logs through log4cplus (to stdout); we silence it, so we link it directly.
+pkg_check_modules(LOG4CPLUS REQUIRED IMPORTED_TARGET log4cplus)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
@@ -47,7 +49,7 @@ if(_ovdb_inc)
 endif()
 target_link_libraries(vdbmarch_lib
   PUBLIC fmt::fmt nlohmann_json::nlohmann_json
-  PRIVATE OpenVDB::openvdb TBB::tbb PkgConfig::OIIO PkgConfig::OCIO)
+  PRIVATE OpenVDB::openvdb TBB::tbb PkgConfig::OIIO PkgConfig::OCIO PkgConfig::LOG4CPLUS)
 
 add_executable(vdbmarch tools/vdbmarch/main.cpp)
 target_compile_options(vdbmarch PRIVATE ${VDBMARCH_WARNINGS})

@@ -8,8 +8,8 @@ PACKAGES=(
   libopenimageio-dev openimageio-tools libopenexr-dev libimath-dev
   libopencolorio-dev opencolorio-tools
   libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev
-  libcli11-dev nlohmann-json3-dev libfmt-dev libspdlog-dev libblosc-dev
-  clang libclang-rt-14-dev hyperfine
+  libcli11-dev nlohmann-json3-dev libfmt-dev libspdlog-dev libblosc-dev liblog4cplus-dev
+  clang libclang-rt-14-dev hyperfine python3
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

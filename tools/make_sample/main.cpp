@@ -115,7 +115,7 @@ float cloudDensity(const std::vector<Puff>& puffs, std::uint32_t seed, const ope
 }
 
 int usage(const char* message) {
-    std::fprintf(stderr, "vdbmarch_make_sample: %s\nusage: vdbmarch_make_sample OUT.vdb [--seed N]\n",
+    std::fprintf(stderr, "vdbmarch_make_sample: %s\nusage: vdbmarch_make_sample OUT.vdb [--seed N] [--dense N]\n",
                  message);
     return 2;
 }
@@ -125,15 +125,24 @@ int usage(const char* message) {
 int main(int argc, char** argv) {
     std::string out;
     std::uint32_t seed = 1;
+    int dense = 0;
     for (int a = 1; a < argc; ++a) {
         const std::string arg = argv[a];
         if (arg == "-h" || arg == "--help") {
-            std::printf("usage: vdbmarch_make_sample OUT.vdb [--seed N]\n"
+            std::printf("usage: vdbmarch_make_sample OUT.vdb [--seed N] [--dense N]\n"
                         "Writes a deterministic cloud-like fog volume grid 'density' "
-                        "(voxel size %g, seed default 1).\n", kVoxelSize);
+                        "(voxel size %g, seed default 1).\n"
+                        "--dense N writes instead a fully active N^3 block of noisy density\n"
+                        "(the dense benchmark case; 1 world unit across).\n", kVoxelSize);
             return 0;
         }
-        if (arg == "--seed") {
+        if (arg == "--dense") {
+            if (a + 1 >= argc) return usage("--dense needs a value");
+            char* end = nullptr;
+            const long v = std::strtol(argv[++a], &end, 10);
+            if (*end || end == argv[a] || v < 2 || v > 1024) return usage("--dense must be an integer in [2, 1024]");
+            dense = int(v);
+        } else if (arg == "--seed") {
             if (a + 1 >= argc) return usage("--seed needs a value");
             char* end = nullptr;
             errno = 0;
@@ -164,14 +173,28 @@ int main(int argc, char** argv) {
     grid->insertMeta("generator", openvdb::StringMetadata("vdbmarch_make_sample --seed " +
                                                           std::to_string(seed)));
 
-    const std::vector<Puff> puffs = makePuffs(seed);
-    openvdb::FloatGrid::Accessor acc = grid->getAccessor();
-    for (openvdb::Coord ijk = kDomainMin; ijk.x() <= kDomainMax.x(); ++ijk.x()) {
-        for (ijk.y() = kDomainMin.y(); ijk.y() <= kDomainMax.y(); ++ijk.y()) {
-            for (ijk.z() = kDomainMin.z(); ijk.z() <= kDomainMax.z(); ++ijk.z()) {
-                const openvdb::Vec3f p(xform->indexToWorld(ijk));
-                const float d = cloudDensity(puffs, seed, p);
-                if (d > 0) acc.setValue(ijk, d);  // only cloud voxels are active
+    if (dense > 0) {
+        // Every voxel active: the case where the dense DDA is the better traversal.
+        xform = openvdb::math::Transform::createLinearTransform(1.0 / dense);
+        xform->postTranslate(openvdb::Vec3d(-0.5));
+        grid->setTransform(xform);
+        openvdb::FloatGrid::Accessor acc = grid->getAccessor();
+        for (openvdb::Coord ijk(0); ijk.x() < dense; ++ijk.x())
+            for (ijk.y() = 0; ijk.y() < dense; ++ijk.y())
+                for (ijk.z() = 0; ijk.z() < dense; ++ijk.z()) {
+                    const openvdb::Vec3f p = openvdb::Vec3f(ijk.asVec3s()) * (8.0f / dense);
+                    acc.setValue(ijk, 0.05f + 0.95f * fbm(seed, p.x(), p.y(), p.z()));
+                }
+    } else {
+        const std::vector<Puff> puffs = makePuffs(seed);
+        openvdb::FloatGrid::Accessor acc = grid->getAccessor();
+        for (openvdb::Coord ijk = kDomainMin; ijk.x() <= kDomainMax.x(); ++ijk.x()) {
+            for (ijk.y() = kDomainMin.y(); ijk.y() <= kDomainMax.y(); ++ijk.y()) {
+                for (ijk.z() = kDomainMin.z(); ijk.z() <= kDomainMax.z(); ++ijk.z()) {
+                    const openvdb::Vec3f p(xform->indexToWorld(ijk));
+                    const float d = cloudDensity(puffs, seed, p);
+                    if (d > 0) acc.setValue(ijk, d);  // only cloud voxels are active
+                }
             }
         }
     }

@@ -24,15 +24,8 @@ const char* kExitCodes =
     "Exit codes: 0 success, 1 other error, 2 usage error (bad flag, value or scene file),\n"
     "            3 input error (missing, unreadable, corrupt or unsuitable .vdb), 4 output error.";
 
-std::string oneLine(std::string s) {
-    for (char& c : s)
-        if (c == '\n' || c == '\r') c = ' ';
-    while (!s.empty() && s.back() == ' ') s.pop_back();
-    return s;
-}
-
 int fail(const std::string& message, int code) {
-    std::fprintf(stderr, "vdbmarch: error: %s\n", oneLine(message).c_str());
+    std::fprintf(stderr, "vdbmarch: error: %s\n", singleLine(message, 4000).c_str());
     return code;
 }
 
@@ -126,7 +119,8 @@ int main(int argc, char** argv) {
     render->add_option("--light", flags.lights,
                        "directional light X,Y,Z,R,G,B or X,Y,Z,E (toward the light); repeatable, replaces the "
                        "default light normalize(0.3,0.8,0.52) with irradiance 3")
-        ->expected(1);
+        ->allow_extra_args(false)
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
 
     CLI::App* info = app.add_subcommand("info", "list the grids of a .vdb file");
     std::string infoInput;
@@ -157,7 +151,7 @@ int main(int argc, char** argv) {
         request.exr.compression = compression;
         request.options.threads = int(parseIntegerFlag("--threads", threadsText, 0, 4096));
         RenderLog log;
-        log.warning = [](const std::string& m) { std::fprintf(stderr, "vdbmarch: warning: %s\n", oneLine(m).c_str()); };
+        log.warning = [](const std::string& m) { std::fprintf(stderr, "vdbmarch: warning: %s\n", singleLine(m).c_str()); };
         if (verbose) log.verbose = [](const std::string& m) { std::fprintf(stderr, "vdbmarch: %s\n", m.c_str()); };
         runRender(std::move(request), log);
         return 0;

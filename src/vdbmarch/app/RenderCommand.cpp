@@ -25,7 +25,11 @@ void runRender(RenderRequest request, const RenderLog& log) {
     if (scene.vdb.empty()) throw usageError("no input .vdb: give IN.vdb or a scene file with a \"vdb\" field");
     if (request.output.empty()) throw usageError("no output: give -o OUT.exr");
     validateScene(scene);
-    validateExrCompression(request.exr.compression);
+    try {
+        validateExrCompression(request.exr.compression);
+    } catch (const Error& e) {
+        throw usageError(std::string("--compression: ") + e.what());
+    }
     // Fail on unwritable outputs and a broken colour config before a long render.
     checkWritableDirectory(request.output);
     std::optional<DisplayConfig> display;

@@ -25,6 +25,17 @@ private:
     ErrorKind mKind;
 };
 
+/// @brief `text` folded onto one line and cut to `maxChars` (library messages can hold
+/// newlines or, from a corrupt file, megabytes of garbage).
+inline std::string singleLine(std::string text, std::size_t maxChars = 300) {
+    for (char& c : text)
+        if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+        else if (static_cast<unsigned char>(c) < 0x20) c = '?';
+    while (!text.empty() && text.back() == ' ') text.pop_back();
+    if (text.size() > maxChars) text = text.substr(0, maxChars) + "...";
+    return text;
+}
+
 inline Error usageError(const std::string& m) { return Error(ErrorKind::Usage, m); }
 inline Error inputError(const std::string& m) { return Error(ErrorKind::Input, m); }
 inline Error outputError(const std::string& m) { return Error(ErrorKind::Output, m); }

@@ -1,5 +1,7 @@
 #include "vdbmarch/medium/DenseMedium.h"
 
+#include <algorithm>
+
 namespace vdbmarch {
 
 DenseMedium::DenseMedium(const MediumGeometry& geometry, std::vector<float> values)
@@ -27,17 +29,51 @@ DenseMedium::DenseMedium(const MediumGeometry& geometry, std::vector<float> valu
                 }
                 mOccupied[(std::size_t(i) * mCellDims[1] + j) * mCellDims[2] + k] = any;
             }
+    buildBricks();
+}
+
+void DenseMedium::buildBricks() {
+    for (int a = 0; a < 3; ++a) mBrickDims[a] = (mCellDims[a] + kBrick - 1) / kBrick;
+    mBricks.assign(std::size_t(mBrickDims[0]) * mBrickDims[1] * mBrickDims[2], kEmpty);
+    for (int bi = 0; bi < mBrickDims[0]; ++bi)
+        for (int bj = 0; bj < mBrickDims[1]; ++bj)
+            for (int bk = 0; bk < mBrickDims[2]; ++bk) {
+                // Cells past the grid's end are empty, so a clipped brick is never full.
+                std::size_t count = 0, total = std::size_t(kBrick) * kBrick * kBrick;
+                for (int i = bi * kBrick; i < std::min((bi + 1) * kBrick, mCellDims[0]); ++i)
+                    for (int j = bj * kBrick; j < std::min((bj + 1) * kBrick, mCellDims[1]); ++j)
+                        for (int k = bk * kBrick; k < std::min((bk + 1) * kBrick, mCellDims[2]); ++k)
+                            count += occupied(i, j, k);
+                mBricks[(std::size_t(bi) * mBrickDims[1] + bj) * mBrickDims[2] + bk] =
+                    count == 0 ? kEmpty : (count == total ? kFull : kPartial);
+            }
 }
 
 void DenseMedium::spans(const Ray& ray, double t0, double t1, SpanList& out) const {
     out.clear();
-    walk(ray, t0, t1, [&](const std::array<int, 3>& c, double ta, double tb) {
-        if (!occupied(c[0], c[1], c[2])) return true;
+    auto add = [&](double ta, double tb) {
         if (!out.empty() && out.back().t1 >= ta) {
-            out.back().t1 = tb;
+            out.back().t1 = std::max(out.back().t1, tb);
         } else {
             out.push_back({ta, tb});
         }
+    };
+    const Vec3 hi = mCellOrigin + Vec3(mBrickDims[0], mBrickDims[1], mBrickDims[2]) * double(kBrick);
+    if (!clipToBox(ray, mCellOrigin, hi, t0, t1)) return;
+    walkCells(ray, t0, t1, mCellOrigin, kBrick, mBrickDims, [&](const std::array<int, 3>& b, double ta, double tb) {
+        const auto state = mBricks[(std::size_t(b[0]) * mBrickDims[1] + b[1]) * mBrickDims[2] + b[2]];
+        if (state == kFull) add(ta, tb);
+        if (state != kPartial) return true;
+        const Vec3 origin = mCellOrigin + Vec3(b[0], b[1], b[2]) * double(kBrick);
+        const std::array<int, 3> dims{std::min(kBrick, mCellDims[0] - b[0] * kBrick),
+                                      std::min(kBrick, mCellDims[1] - b[1] * kBrick),
+                                      std::min(kBrick, mCellDims[2] - b[2] * kBrick)};
+        double ca = ta, cb = tb;
+        if (!clipToBox(ray, origin, origin + Vec3(dims[0], dims[1], dims[2]), ca, cb)) return true;
+        walkCells(ray, ca, cb, origin, 1.0, dims, [&](const std::array<int, 3>& c, double sa, double sb) {
+            if (occupied(b[0] * kBrick + c[0], b[1] * kBrick + c[1], b[2] * kBrick + c[2])) add(sa, sb);
+            return true;
+        });
         return true;
     });
 }

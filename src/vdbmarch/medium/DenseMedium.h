@@ -58,7 +58,9 @@ public:
 
     Sampler sampler() const { return Sampler(*this); }
 
-    /// @brief Spans within [t0, t1] made of consecutive occupied cells (dense DDA).
+    /// @brief Spans within [t0, t1] made of consecutive occupied cells (dense DDA). The
+    /// walk runs over 8³-cell bricks first: empty bricks are skipped, full bricks are
+    /// reported whole, and only partly occupied bricks are walked cell by cell.
     void spans(const Ray& ray, double t0, double t1, SpanList& out) const;
 
     /// @brief The DDA itself: calls visit(cell, ta, tb) for every cell of the cell grid
@@ -80,6 +82,12 @@ private:
     Vec3 mCellOrigin;
     std::array<int, 3> mCellDims{};
     std::vector<std::uint8_t> mOccupied;
+
+    static constexpr int kBrick = 8;
+    enum BrickState : std::uint8_t { kEmpty = 0, kPartial = 1, kFull = 2 };
+    std::array<int, 3> mBrickDims{};
+    std::vector<std::uint8_t> mBricks;
+    void buildBricks();
 };
 
 }  // namespace vdbmarch

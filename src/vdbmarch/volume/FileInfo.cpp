@@ -10,17 +10,17 @@
 namespace vdbmarch {
 
 std::vector<GridReport> inspectFile(const std::string& path) {
-    auto file = openVdbFile(path);
-    const auto catalog = catalogFromMetadata(*readAllMetadata(*file, path));
+    VdbFile vdb = openVdbFile(path);
+    const auto catalog = catalogFromMetadata(readAllMetadata(vdb));
     std::vector<GridReport> out;
     for (const auto& entry : catalog) {
         GridReport r;
         r.entry = entry;
         openvdb::GridBase::Ptr grid;
         try {
-            grid = file->readGrid(uniqueReadName(entry));
+            grid = vdb.file->readGrid(uniqueReadName(entry));
         } catch (const std::exception& e) {
-            throw inputError(fmt::format("{}: cannot read grid '{}' ({})", path, entry.label(), e.what()));
+            throw inputError(fmt::format("{}: cannot read grid '{}' ({})", path, entry.label(), singleLine(e.what())));
         }
         const auto vs = grid->voxelSize();
         r.voxelSize = {vs.x(), vs.y(), vs.z()};

@@ -17,7 +17,9 @@ std::string GridEntry::label() const {
 
 std::string GridEntry::describe() const {
     const std::string shown = name.empty() ? std::string("\"\"") : label();
-    return fmt::format("{} ({}{}, {})", shown, valueType, halfStored ? " as half" : "", gridClass);
+    // Only floating-point values can be stored as half; the flag means nothing elsewhere.
+    const bool half = halfStored && valueType.find("int") == std::string::npos && valueType != "bool";
+    return fmt::format("{} ({}{}, {})", shown, valueType, half ? " as half" : "", gridClass);
 }
 
 std::string describeGrids(const std::vector<GridEntry>& grids) {
@@ -48,8 +50,8 @@ std::vector<GridEntry> catalogFromMetadata(const openvdb::GridPtrVec& grids) {
 }
 
 std::vector<GridEntry> readGridCatalog(const std::string& path) {
-    auto file = openVdbFile(path);
-    return catalogFromMetadata(*readAllMetadata(*file, path));
+    VdbFile vdb = openVdbFile(path);
+    return catalogFromMetadata(readAllMetadata(vdb));
 }
 
 int findGrid(const std::vector<GridEntry>& grids, const std::string& request) {

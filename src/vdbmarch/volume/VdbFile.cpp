@@ -8,23 +8,21 @@
 #include <fstream>
 #include <mutex>
 
+#include <log4cplus/logger.h>
 #include <openvdb/openvdb.h>
 
 #include "vdbmarch/core/Error.h"
 
 namespace vdbmarch {
 
-namespace {
-std::string oneLine(std::string s) {
-    for (char& c : s)
-        if (c == '\n' || c == '\r') c = ' ';
-    return s;
-}
-}  // namespace
-
-std::unique_ptr<openvdb::io::File> openVdbFile(const std::string& path) {
+VdbFile openVdbFile(const std::string& path) {
     static std::once_flag once;
-    std::call_once(once, [] { openvdb::initialize(); });
+    std::call_once(once, [] {
+        openvdb::initialize();
+        // OpenVDB logs warnings to stdout, which would corrupt `info --json`; every
+        // problem we care about surfaces as an exception or a check of our own.
+        log4cplus::Logger::getInstance(LOG4CPLUS_TEXT("openvdb")).setLogLevel(log4cplus::OFF_LOG_LEVEL);
+    });
 
     namespace fs = std::filesystem;
     std::error_code ec;
@@ -35,22 +33,41 @@ std::unique_ptr<openvdb::io::File> openVdbFile(const std::string& path) {
         std::ifstream probe(path, std::ios::binary);
         if (!probe) throw inputError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
     }
-    auto file = std::make_unique<openvdb::io::File>(path);
+    VdbFile vdb;
+    vdb.path = path;
+    vdb.layout = readVdbLayout(path);
+    vdb.file = std::make_unique<openvdb::io::File>(path);
     try {
         // Delayed loading would keep the file mapped and defer errors into the render.
-        file->open(/*delayLoad=*/false);
+        vdb.file->open(/*delayLoad=*/false);
     } catch (const std::exception& e) {
-        throw inputError(fmt::format("{}: not a readable VDB file ({})", path, oneLine(e.what())));
+        throw inputError(fmt::format("{}: not a readable VDB file ({})", path, singleLine(e.what())));
     }
-    return file;
+    return vdb;
 }
 
-openvdb::GridPtrVecPtr readAllMetadata(openvdb::io::File& file, const std::string& path) {
+openvdb::GridPtrVec readAllMetadata(VdbFile& vdb) {
+    openvdb::GridPtrVecPtr sorted;
     try {
-        return file.readAllGridMetadata();
+        sorted = vdb.file->readAllGridMetadata();
     } catch (const std::exception& e) {
-        throw inputError(fmt::format("{}: corrupt grid metadata ({})", path, oneLine(e.what())));
+        throw inputError(fmt::format("{}: corrupt grid metadata ({})", vdb.path, singleLine(e.what())));
     }
+    const auto& order = vdb.layout.gridNames;
+    if (order.size() != sorted->size()) return *sorted;  // order unknown (stream-written file)
+    // OpenVDB lists grids by name (same names in file order): restore the file's order.
+    openvdb::GridPtrVec out;
+    std::vector<bool> used(sorted->size(), false);
+    for (const auto& name : order) {
+        for (std::size_t i = 0; i < sorted->size(); ++i) {
+            if (!used[i] && (*sorted)[i]->getName() == name) {
+                used[i] = true;
+                out.push_back((*sorted)[i]);
+                break;
+            }
+        }
+    }
+    return out.size() == sorted->size() ? out : *sorted;
 }
 
 }  // namespace vdbmarch

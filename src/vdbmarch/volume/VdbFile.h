@@ -8,15 +8,24 @@
 #include <openvdb/io/File.h>
 
 #include "vdbmarch/volume/GridCatalog.h"
+#include "vdbmarch/volume/VdbLayout.h"
 
 namespace vdbmarch {
 
-/// @brief Opens `path` for reading (delayed loading off); throws an Input error naming
-/// the file when it is missing, not a regular file, unreadable or not a VDB.
-std::unique_ptr<openvdb::io::File> openVdbFile(const std::string& path);
+/// @brief An open file and its grid order as stored on disk.
+struct VdbFile {
+    std::string path;
+    std::unique_ptr<openvdb::io::File> file;
+    VdbLayout layout;
+};
 
-/// @brief The grids' metadata and transforms, in file order.
-openvdb::GridPtrVecPtr readAllMetadata(openvdb::io::File& file, const std::string& path);
+/// @brief Checks the layout (VdbLayout.h), then opens `path` with OpenVDB (no delayed
+/// loading); throws an Input error naming the file when it is missing, not a regular
+/// file, unreadable, truncated or not a VDB.
+VdbFile openVdbFile(const std::string& path);
+
+/// @brief The grids' metadata and transforms, in file order (OpenVDB sorts by name).
+openvdb::GridPtrVec readAllMetadata(VdbFile& vdb);
 
 /// @brief Catalog entries (names, N of name[N], types, classes) of `grids`, in order.
 std::vector<GridEntry> catalogFromMetadata(const openvdb::GridPtrVec& grids);

@@ -20,11 +20,6 @@ namespace {
 using openvdb::FloatGrid;
 using openvdb::FloatTree;
 
-std::string oneLine(std::string s) {
-    for (char& c : s)
-        if (c == '\n' || c == '\r') c = ' ';
-    return s;
-}
 
 /// A usable grid: the default choice may skip what a named request must refuse.
 std::string unusableReason(const GridEntry& g) {
@@ -124,9 +119,10 @@ int chooseDefault(const std::string& path, const std::vector<GridEntry>& grids, 
 
 LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest, Interpolation interp) {
     const auto start = std::chrono::steady_clock::now();
-    auto file = openVdbFile(path);
+    VdbFile vdb = openVdbFile(path);
+    openvdb::io::File* file = vdb.file.get();
     try {
-        const std::vector<GridEntry> grids = catalogFromMetadata(*readAllMetadata(*file, path));
+        const std::vector<GridEntry> grids = catalogFromMetadata(readAllMetadata(vdb));
         int index;
         if (gridRequest.empty()) {
             index = chooseDefault(path, grids, *file);
@@ -194,7 +190,7 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
         throw;
     } catch (const std::exception& e) {
         throw inputError(fmt::format("{}: cannot read grid data ({}); the file may be truncated or corrupt", path,
-                                     oneLine(e.what())));
+                                     singleLine(e.what())));
     }
 }
 
