@@ -41,11 +41,11 @@ def traversal(log):
     return m.group(1) if m else "?"
 
 
-def case(name, vdb, eye, lookat, res, sigma_s, voxel, threads, traversals, repeat):
+def case(name, vdb, eye, lookat, res, sigma_s, voxel, threads, traversals, repeat, extra=()):
     rows = []
     common = ["--eye", ",".join(map(str, eye)), "--lookat", ",".join(map(str, lookat)),
               "--fov", "40", "--res", res, "--sigma-s", str(sigma_s), "--step", "0.5",
-              "--shadow-step", "1", "--light", "0.3,0.8,0.52,3", "-v"]
+              "--shadow-step", "1", "--light", "0.3,0.8,0.52,3", "-v"] + list(extra)
     for t in threads:
         vr = ["vdb_render", vdb, os.path.join(OUT, f"{name}-vdb_render.exr"), "-res", res,
               "-translate", ",".join(map(str, eye)), "-lookat", ",".join(map(str, lookat)),
@@ -57,7 +57,8 @@ def case(name, vdb, eye, lookat, res, sigma_s, voxel, threads, traversals, repea
             cmd = [VDBMARCH, "render", vdb, "-o", os.path.join(OUT, f"{name}-{trav}-{t}.exr"),
                    "--threads", str(t), "--traversal", trav] + common
             wall, log = best(cmd, repeat)
-            rows.append((name, res, t, trav, traversal(log), wall, samples_per_second(log), ref))
+            label = trav + "".join(" " + e for e in extra)
+            rows.append((name, res, t, label, traversal(log), wall, samples_per_second(log), ref))
     return rows
 
 
@@ -66,24 +67,41 @@ def main():
     ap.add_argument("--quick", action="store_true", help="640x360, one run each (smoke test of the script)")
     ap.add_argument("--repeat", type=int, default=1, help="runs per command; the best is kept")
     ap.add_argument("--out", default=os.path.join(ROOT, "bench", "results.md"))
+    ap.add_argument("--cases", default="sample,dense128,smoke1,scatter,lightcache",
+                    help="comma-separated subset of: %(default)s")
     a = ap.parse_args()
+    cases = set(a.cases.split(","))
     os.makedirs(OUT, exist_ok=True)
     sample = os.path.join(ROOT, "data", "sample_cloud.vdb")
     dense = os.path.join(OUT, "dense128.vdb")
     subprocess.run([MAKE_SAMPLE, sample], check=True, capture_output=True)
     subprocess.run([MAKE_SAMPLE, dense, "--dense", "128"], check=True, capture_output=True)
+    scatter = os.path.join(OUT, "scatter60.vdb")
+    subprocess.run([MAKE_SAMPLE, scatter, "--scatter", "60"], check=True, capture_output=True)
     res = "640x360" if a.quick else "1280x720"
     rows = []
     # The sample cloud (sparse: 37 % of its box active, empty space around it).
-    rows += case("sample", sample, (0, 0.2, 12), (0, 0.2, 0), res, 1.0, 0.05, [1, 2],
-                 ["auto", "hdda", "dda"], a.repeat)
-    # A fully dense 128^3 float block: the dense DDA's home ground.
-    rows += case("dense128", dense, (0, 0, 2.6), (0, 0, 0), res, 8.0, 1 / 128, [2],
-                 ["auto", "hdda", "dda"], a.repeat)
-    smoke = os.path.join(SHARED, "openvdb_sample_smoke1_houdini_lib1.1.vdb")
-    if os.path.exists(smoke):
-        rows += case("smoke1", smoke, (-7.4, 40.5, 260), (-7.4, 40.5, 0.5), res, 2.0, 0.47619, [2],
+    if "sample" in cases:
+        rows += case("sample", sample, (0, 0.2, 12), (0, 0.2, 0), res, 1.0, 0.05, [1, 2],
                      ["auto", "hdda", "dda"], a.repeat)
+    # A fully dense 128^3 float block: the dense DDA's home ground.
+    # vdb_render needs minutes for exact shadows through a dense block: half the pixels.
+    small = "640x360" if not a.quick else "320x180"
+    if "dense128" in cases:
+        rows += case("dense128", dense, (0, 0, 2.6), (0, 0, 0), small, 8.0, 1 / 128, [2],
+                     ["auto", "hdda", "dda"], a.repeat)
+    smoke = os.path.join(SHARED, "openvdb_sample_smoke1_houdini_lib1.1.vdb")
+    if "smoke1" in cases and os.path.exists(smoke):
+        rows += case("smoke1", smoke, (-7.4, 40.5, 260), (-7.4, 40.5, 0.5), small, 2.0, 0.47619, [2],
+                     ["auto", "hdda", "dda"], a.repeat)
+    # Very sparse: 60 puffs in a 16-unit cube, 0.2 % of the box active (auto picks HDDA).
+    if "scatter" in cases:
+        rows += case("scatter60", scatter, (0, 0, 24), (0, 0, 0), res, 8.0, 0.05, [2], ["auto", "hdda", "dda"],
+                     a.repeat)
+    # The option beyond the model: cached shadow depth instead of exact shadow rays.
+    if "lightcache" in cases:
+        rows += case("sample", sample, (0, 0.2, 12), (0, 0.2, 0), res, 1.0, 0.05, [2], ["auto"], a.repeat,
+                     extra=("--light-cache",))
 
     lines = ["| volume | res | threads | --traversal | chosen | vdbmarch s | samples/s | vdb_render s | speed-up |",
              "|---|---|---|---|---|---|---|---|---|"]

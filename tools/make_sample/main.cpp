@@ -115,7 +115,7 @@ float cloudDensity(const std::vector<Puff>& puffs, std::uint32_t seed, const ope
 }
 
 int usage(const char* message) {
-    std::fprintf(stderr, "vdbmarch_make_sample: %s\nusage: vdbmarch_make_sample OUT.vdb [--seed N] [--dense N]\n",
+    std::fprintf(stderr, "vdbmarch_make_sample: %s\nusage: vdbmarch_make_sample OUT.vdb [--seed N] [--dense N | --scatter N]\n",
                  message);
     return 2;
 }
@@ -125,15 +125,17 @@ int usage(const char* message) {
 int main(int argc, char** argv) {
     std::string out;
     std::uint32_t seed = 1;
-    int dense = 0;
+    int dense = 0, scatter = 0;
     for (int a = 1; a < argc; ++a) {
         const std::string arg = argv[a];
         if (arg == "-h" || arg == "--help") {
-            std::printf("usage: vdbmarch_make_sample OUT.vdb [--seed N] [--dense N]\n"
+            std::printf("usage: vdbmarch_make_sample OUT.vdb [--seed N] [--dense N | --scatter N]\n"
                         "Writes a deterministic cloud-like fog volume grid 'density' "
                         "(voxel size %g, seed default 1).\n"
                         "--dense N writes instead a fully active N^3 block of noisy density\n"
-                        "(the dense benchmark case; 1 world unit across).\n", kVoxelSize);
+                        "(the dense benchmark case; 1 world unit across).\n"
+                        "--scatter N writes instead N small puffs strewn through a 16-unit cube\n"
+                        "(the sparse benchmark case: well under 1%% of its box active).\n", kVoxelSize);
             return 0;
         }
         if (arg == "--dense") {
@@ -142,6 +144,12 @@ int main(int argc, char** argv) {
             const long v = std::strtol(argv[++a], &end, 10);
             if (*end || end == argv[a] || v < 2 || v > 1024) return usage("--dense must be an integer in [2, 1024]");
             dense = int(v);
+        } else if (arg == "--scatter") {
+            if (a + 1 >= argc) return usage("--scatter needs a value");
+            char* end = nullptr;
+            const long v = std::strtol(argv[++a], &end, 10);
+            if (*end || end == argv[a] || v < 1 || v > 10000) return usage("--scatter must be an integer in [1, 10000]");
+            scatter = int(v);
         } else if (arg == "--seed") {
             if (a + 1 >= argc) return usage("--seed needs a value");
             char* end = nullptr;
@@ -185,6 +193,25 @@ int main(int argc, char** argv) {
                     const openvdb::Vec3f p = openvdb::Vec3f(ijk.asVec3s()) * (8.0f / dense);
                     acc.setValue(ijk, 0.05f + 0.95f * fbm(seed, p.x(), p.y(), p.z()));
                 }
+    } else if (scatter > 0) {
+        // Small noisy puffs far apart: almost all of the box is empty space.
+        openvdb::FloatGrid::Accessor acc = grid->getAccessor();
+        const float radius = 0.3f, side = 16.0f;
+        for (int n = 0; n < scatter; ++n) {
+            const openvdb::Vec3f c((unitHash(seed, n, 11, 0) - 0.5f) * side, (unitHash(seed, n, 12, 0) - 0.5f) * side,
+                                   (unitHash(seed, n, 13, 0) - 0.5f) * side);
+            const openvdb::Coord lo = xform->worldToIndexCellCentered(c - openvdb::Vec3d(radius));
+            const openvdb::Coord hi = xform->worldToIndexCellCentered(c + openvdb::Vec3d(radius));
+            for (openvdb::Coord ijk = lo; ijk.x() <= hi.x(); ++ijk.x())
+                for (ijk.y() = lo.y(); ijk.y() <= hi.y(); ++ijk.y())
+                    for (ijk.z() = lo.z(); ijk.z() <= hi.z(); ++ijk.z()) {
+                        const openvdb::Vec3f p(xform->indexToWorld(ijk));
+                        const float q = (p - c).lengthSqr() / (radius * radius);
+                        if (q >= 1) continue;
+                        const float d = (1 - q) * (0.4f + 0.6f * fbm(seed, p.x() * 4, p.y() * 4, p.z() * 4));
+                        if (d > acc.getValue(ijk)) acc.setValue(ijk, d);
+                    }
+        }
     } else {
         const std::vector<Puff> puffs = makePuffs(seed);
         openvdb::FloatGrid::Accessor acc = grid->getAccessor();

@@ -81,9 +81,12 @@ int main(int argc, char** argv) {
     CLI::App app{"vdbmarch: physically based single-scattering renderer for OpenVDB fog volumes"};
     app.require_subcommand(1);
     app.set_version_flag("--version", versionLine());
-    app.footer(std::string(kExitCodes) + "\n" + versionLine() + "\nColour: " + describeDisplayConfig());
+    // Computed only when help is shown: loading the OCIO config costs every run otherwise.
+    const auto footer = [] { return std::string(kExitCodes) + "\n" + versionLine() + "\nColour: " + describeDisplayConfig(); };
+    app.footer(footer);
 
     CLI::App* render = app.add_subcommand("render", "render a .vdb to a linear EXR (and an optional preview)");
+    render->footer(footer);
     std::string input, scenePath, preview, compression = "zip", threadsText = "0";
     RenderRequest request;
     bool verbose = false;
@@ -95,6 +98,10 @@ int main(int argc, char** argv) {
     render->add_option("--compression", compression, "EXR compression: none, rle, zips, zip, piz, pxr24, b44, b44a, "
                                                      "dwaa, dwab (default: zip)");
     render->add_option("--threads", threadsText, "worker threads, 0 = all cores (default: 0); pixels do not depend on it");
+    bool lightCache = false;
+    render->add_flag("--light-cache", lightCache,
+                     "option beyond the model: precompute shadow depth per light on the voxel lattice instead of "
+                     "a shadow ray per sample (faster, approximate; see docs/model.md)");
     render->add_flag("-v,--verbose", verbose, "log load time, memory, traversal choice, rays/s and samples/s");
     SceneFlags flags;
     flags.add(*render, "--grid", "grid name, or name[N] for repeated names (default: 'density', else the first "
@@ -123,6 +130,7 @@ int main(int argc, char** argv) {
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
 
     CLI::App* info = app.add_subcommand("info", "list the grids of a .vdb file");
+    info->footer(footer);
     std::string infoInput;
     bool json = false;
     info->add_option("input", infoInput, "the .vdb file")->required();
@@ -146,6 +154,7 @@ int main(int argc, char** argv) {
         installSignalCleanup();
         if (!scenePath.empty()) request.scene = loadSceneFile(scenePath);
         flags.apply(*render, request.scene);
+        if (lightCache) request.scene.render.light_cache = true;
         if (!input.empty()) request.scene.vdb = input;
         request.preview = preview;
         request.exr.compression = compression;

@@ -63,6 +63,9 @@ void runRender(RenderRequest request, const RenderLog& log) {
                                 100.0 * st.traversal.occupancy, mib(double(st.traversal.denseBytes)),
                                 mib(double(st.traversal.budgetBytes))));
         if (st.traversal.dense) log.verbose(fmt::format("dense copy built in {:.3f} s", st.setupSeconds));
+        if (st.lightCacheBytes > 0)
+            log.verbose(fmt::format("light cache ({}) built in {:.3f} s", mib(double(st.lightCacheBytes)),
+                                    st.lightCacheSeconds));
         const double s = std::max(st.renderSeconds, 1e-9);
         log.verbose(fmt::format("rendered {}x{} spp {} in {:.3f} s: {:.3g} rays/s, {:.3g} samples/s "
                                 "({} camera + {} shadow samples)",

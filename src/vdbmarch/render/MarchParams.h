@@ -16,6 +16,8 @@ struct MarchLight {
     Rgb irradiance;
 };
 
+class LightCache;
+
 struct MarchParams {
     MediumGeometry geometry;
     double h = 0;          ///< camera step, world units
@@ -29,6 +31,7 @@ struct MarchParams {
     Rgb background;
     std::uint32_t seed = 0;
     std::vector<MarchLight> lights;
+    const LightCache* lightCache = nullptr;  ///< set: shadow depths come from the cache
 
     /// @brief Resolves steps, coefficients and light directions (model.md §1–2, §6).
     static MarchParams fromScene(const Scene& scene, const MediumGeometry& geometry);

@@ -8,6 +8,7 @@
 #include <limits>
 #include <vector>
 
+#include "vdbmarch/render/LightCache.h"
 #include "vdbmarch/render/MarchParams.h"
 #include "vdbmarch/render/Phase.h"
 #include "vdbmarch/render/SampleHash.h"
@@ -41,10 +42,13 @@ public:
     /// @brief Radiance and transmittance along the world ray eye + t·dir, |dir| = 1.
     Radiance radiance(const Vec3& eye, const Vec3& dir, const SampleKey& key);
 
+    /// @brief Σ d·h_s along the shadow ray from index point x toward `light` with offset
+    /// u (model.md §6); stops once exp(−σt,max·Σ) < min_transmittance.
+    double shadowDepth(const Vec3& x, const MarchLight& light, double u);
+
     const MarchCounters& counters() const { return mCounters; }
 
 private:
-    Rgb shadowTransmittance(const Vec3& x, const MarchLight& light, double u);
     Rgb transmittanceOf(double opticalDepthPerSigma) const;
 
     // Span ends are widened by a hair: a sample that rounding puts just outside a span
@@ -93,8 +97,14 @@ Radiance RayMarcher<MediumT>::radiance(const Vec3& eye, const Vec3& dir, const S
             if (!(d > 0)) continue;
             Rgb inscatter(0.0);
             for (std::size_t l = 0; l < nLights; ++l) {
-                const double ul = hashUniform(p.seed, key.pixel, key.sample, shadowStream(k, int(l)));
-                inscatter += mPhaseE[l] * shadowTransmittance(x, p.lights[l], ul);
+                double depth;
+                if (p.lightCache) {
+                    depth = p.lightCache->depth(l, x);
+                } else {
+                    const double ul = hashUniform(p.seed, key.pixel, key.sample, shadowStream(k, int(l)));
+                    depth = shadowDepth(x, p.lights[l], ul);
+                }
+                inscatter += mPhaseE[l] * transmittanceOf(depth);
             }
             if (p.greySigmaT) {
                 const double tau = p.sigmaT[0] * d * h, absorbed = -std::expm1(-tau), kept = std::exp(-tau);
@@ -121,12 +131,12 @@ Radiance RayMarcher<MediumT>::radiance(const Vec3& eye, const Vec3& dir, const S
 }
 
 template <class MediumT>
-Rgb RayMarcher<MediumT>::shadowTransmittance(const Vec3& x, const MarchLight& light, double u) {
+double RayMarcher<MediumT>::shadowDepth(const Vec3& x, const MarchLight& light, double u) {
     const MarchParams& p = mParams;
     const MediumGeometry& g = p.geometry;
     const Ray ray{x, light.dirIndex};
     double s0 = 0, s1 = std::numeric_limits<double>::infinity();
-    if (!clipToBox(ray, g.boxLo, g.boxHi, s0, s1)) return Rgb(1.0);
+    if (!clipToBox(ray, g.boxLo, g.boxHi, s0, s1)) return 0.0;
     mMedium.spans(ray, s0, s1, mShadowSpans);
     const double hs = p.hs, pad = kPad * hs;
     // Σ d·h_s instead of a product of exponentials: the same T_l up to rounding, one exp()
@@ -145,10 +155,10 @@ Rgb RayMarcher<MediumT>::shadowTransmittance(const Vec3& x, const MarchLight& li
             ++mCounters.shadowSamples;
             if (!(d > 0)) continue;
             depth += d * hs;
-            if (sigmaMax * depth > tauStop) return transmittanceOf(depth);
+            if (sigmaMax * depth > tauStop) return depth;
         }
     }
-    return transmittanceOf(depth);
+    return depth;
 }
 
 template <class MediumT>

@@ -8,9 +8,13 @@
 #include <chrono>
 #include <cmath>
 
+#include <fmt/format.h>
+
+#include "vdbmarch/core/Error.h"
 #include "vdbmarch/medium/DenseMedium.h"
 #include "vdbmarch/medium/SparseMedium.h"
 #include "vdbmarch/render/Camera.h"
+#include "vdbmarch/render/LightCache.h"
 #include "vdbmarch/render/RayMarcher.h"
 
 namespace vdbmarch {
@@ -63,6 +67,44 @@ void renderTiles(const MediumT& medium, const MarchParams& params, const Camera&
     stats.cameraRays = std::uint64_t(w) * h * spp;
 }
 
+/// Marches the light cache with the same medium, traversal and shadow rules as exact
+/// shadow rays; each lattice point gets its own hashed offset.
+template <class MediumT>
+void buildLightCache(const MediumT& medium, const MarchParams& params, LightCache& cache) {
+    cache.build(params.geometry, params.lights.size(), [&] {
+        auto marcher = std::make_shared<RayMarcher<MediumT>>(medium, params);
+        return [marcher, &params](const Vec3& p, std::size_t l, std::size_t n) {
+            const double u = hashUniform(params.seed, n, 0, shadowStream(-1, int(l)));
+            return marcher->shadowDepth(p, params.lights[l], u);
+        };
+    });
+}
+
+/// Builds the light cache when asked (over the memory budget is an Input error), then
+/// renders the tiles.
+template <class MediumT>
+void renderFrame(const MediumT& medium, MarchParams& params, const Camera& camera, const Scene& scene,
+                 const TraversalChoice& choice, int threads, Image& image, RenderStats& stats) {
+    LightCache cache;
+    if (scene.render.light_cache && !params.lights.empty()) {
+        const std::uint64_t bytes = LightCache::bytesFor(params.geometry, params.lights.size());
+        if (bytes > choice.budgetBytes)
+            throw inputError(fmt::format("--light-cache needs {:.3f} GiB for {} light(s), over the budget of {:.3f} GiB",
+                                         double(bytes) / double(1ull << 30), params.lights.size(),
+                                         double(choice.budgetBytes) / double(1ull << 30)));
+        const auto start = std::chrono::steady_clock::now();
+        tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+        arena.execute([&] { buildLightCache(medium, params, cache); });
+        stats.lightCacheSeconds = secondsSince(start);
+        stats.lightCacheBytes = bytes;
+        params.lightCache = &cache;
+    }
+    const auto start = std::chrono::steady_clock::now();
+    renderTiles(medium, params, camera, scene.render.spp, threads, image, stats);
+    stats.renderSeconds = secondsSince(start);
+    params.lightCache = nullptr;
+}
+
 }  // namespace
 
 void strata(int spp, int& rows, int& columns) {
@@ -78,7 +120,7 @@ RenderOutput renderScene(Scene& scene, const SparseMedium& medium, const RenderO
     out.worldToCamera = camera.worldToCamera();
     out.worldToNDC = camera.worldToNDC();
     out.image = Image(camera.width(), camera.height());
-    const MarchParams params = MarchParams::fromScene(scene, medium.geometry());
+    MarchParams params = MarchParams::fromScene(scene, medium.geometry());
 
     out.stats.traversal = chooseTraversal(medium.geometry(), scene.render.traversal);
     if (out.stats.traversal.dense) {
@@ -87,13 +129,9 @@ RenderOutput renderScene(Scene& scene, const SparseMedium& medium, const RenderO
         std::unique_ptr<DenseMedium> dense;
         arena.execute([&] { dense = densify(medium); });
         out.stats.setupSeconds = secondsSince(setup);
-        const auto start = std::chrono::steady_clock::now();
-        renderTiles(*dense, params, camera, scene.render.spp, options.threads, out.image, out.stats);
-        out.stats.renderSeconds = secondsSince(start);
+        renderFrame(*dense, params, camera, scene, out.stats.traversal, options.threads, out.image, out.stats);
     } else {
-        const auto start = std::chrono::steady_clock::now();
-        renderTiles(medium, params, camera, scene.render.spp, options.threads, out.image, out.stats);
-        out.stats.renderSeconds = secondsSince(start);
+        renderFrame(medium, params, camera, scene, out.stats.traversal, options.threads, out.image, out.stats);
     }
     return out;
 }

@@ -20,6 +20,8 @@ struct RenderStats {
     TraversalChoice traversal;
     double setupSeconds = 0;   ///< dense copy, if any
     double renderSeconds = 0;  ///< the tile loop
+    double lightCacheSeconds = 0;          ///< building --light-cache, if on
+    std::uint64_t lightCacheBytes = 0;
     std::uint64_t cameraRays = 0;
     std::uint64_t samples = 0;        ///< camera-ray density samples
     std::uint64_t shadowSamples = 0;  ///< shadow-ray density samples

@@ -66,6 +66,9 @@ struct RenderSpec {
     Traversal traversal = Traversal::Auto;
     Interpolation interpolation = Interpolation::Trilinear;
     double min_transmittance = 1e-4;
+    /// Option beyond model.md: shadow optical depth precomputed once per light on M's
+    /// lattice and interpolated, instead of a shadow ray per sample (docs/model.md).
+    bool light_cache = false;
 };
 
 struct Scene {

@@ -82,6 +82,11 @@ public:
         return static_cast<long long>(v);
     }
 
+    bool boolean(const json& j, const std::string& path) const {
+        if (!j.is_boolean()) fail(path, j, "must be true or false");
+        return j.get<bool>();
+    }
+
     std::string string(const json& j, const std::string& path) const {
         if (!j.is_string()) fail(path, j, "must be a string");
         return j.get<std::string>();
@@ -144,7 +149,8 @@ void readLights(const Reader& r, const json& j, std::vector<LightSpec>& lights) 
 }
 
 void readRender(const Reader& r, const json& j, RenderSpec& rs) {
-    r.object(j, "render", {"step", "shadow_step", "spp", "seed", "traversal", "interpolation", "min_transmittance"});
+    r.object(j, "render", {"step", "shadow_step", "spp", "seed", "traversal", "interpolation", "min_transmittance",
+                          "light_cache"});
     if (auto v = field(j, "step")) rs.step = r.number(*v, "render.step");
     if (auto v = field(j, "shadow_step")) rs.shadow_step = r.number(*v, "render.shadow_step");
     if (auto v = field(j, "spp")) rs.spp = static_cast<int>(r.integer(*v, "render.spp", kSpp));
@@ -155,6 +161,7 @@ void readRender(const Reader& r, const json& j, RenderSpec& rs) {
         rs.interpolation =
             parseInterpolation(r.string(*v, "render.interpolation"), r.prefix() + "render.interpolation");
     if (auto v = field(j, "min_transmittance")) rs.min_transmittance = r.number(*v, "render.min_transmittance");
+    if (auto v = field(j, "light_cache")) rs.light_cache = r.boolean(*v, "render.light_cache");
 }
 
 /// nlohmann silently keeps the last of repeated keys; a repeated field is a mistake to report.
@@ -327,6 +334,8 @@ std::string sceneToJson(const Scene& s) {
                    {"traversal", toString(s.render.traversal)},
                    {"interpolation", toString(s.render.interpolation)},
                    {"min_transmittance", s.render.min_transmittance}};
+    // An option beyond scene.md: written only when on, so default headers match scene.md.
+    if (s.render.light_cache) j["render"]["light_cache"] = true;
     std::string out;
     write(j, "", false, out);
     return out + "\n";

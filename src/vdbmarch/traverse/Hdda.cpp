@@ -1,6 +1,7 @@
 #include "vdbmarch/traverse/Hdda.h"
 
 #include <array>
+#include <type_traits>
 
 #include "vdbmarch/traverse/CellWalk.h"
 
@@ -8,11 +9,18 @@ namespace vdbmarch {
 
 namespace {
 
+using FewChildren = std::unordered_map<const Hdda::Node2*, std::vector<Hdda::Box>>;
+
 struct Context {
     const Ray& ray;
     double t0, t1;  // the ray's overlap with M; every reported span is clipped to it
     SpanList& out;
+    const FewChildren& few;
+    Vec3 inv;  // 1 / ray.d per axis (0 where ray.d is 0, handled apart)
 };
+
+/// Occupied slots of a leaf-level node below which testing their boxes beats a walk.
+constexpr std::size_t kDirectTestLimit = 24;
 
 /// Box [o − 1, o + dim] in index space: the support of trilinear interpolation of [o, o + dim − 1].
 inline void dilatedBox(const openvdb::Coord& o, int dim, Vec3& lo, Vec3& hi) {
@@ -20,10 +28,23 @@ inline void dilatedBox(const openvdb::Coord& o, int dim, Vec3& lo, Vec3& hi) {
     hi = Vec3(o.x() + double(dim), o.y() + double(dim), o.z() + double(dim));
 }
 
+/// The slab test of clipToBox with precomputed reciprocals: box tests dominate the walk.
 inline bool hit(const Context& c, const Vec3& lo, const Vec3& hi, double& a, double& b) {
     a = c.t0;
     b = c.t1;
-    return clipToBox(c.ray, lo, hi, a, b);
+    for (int i = 0; i < 3; ++i) {
+        const double o = c.ray.o[i];
+        if (c.ray.d[i] == 0) {
+            if (o < lo[i] || o > hi[i]) return false;
+            continue;
+        }
+        double ta = (lo[i] - o) * c.inv[i], tb = (hi[i] - o) * c.inv[i];
+        if (ta > tb) std::swap(ta, tb);
+        if (ta > a) a = ta;
+        if (tb < b) b = tb;
+        if (!(a <= b)) return false;
+    }
+    return true;
 }
 
 inline void emitBox(Context& c, const openvdb::Coord& o, int dim) {
@@ -45,7 +66,17 @@ void visitChild(Context& c, const NodeT& node) {
     Vec3 lo, hi;
     dilatedBox(node.origin(), int(NodeT::DIM), lo, hi);
     double a, b;
-    if (hit(c, lo, hi, a, b)) walkNode(c, node, a, b);
+    if (!hit(c, lo, hi, a, b)) return;
+    if constexpr (std::is_same_v<NodeT, Hdda::Node2>) {
+        if (const auto it = c.few.find(&node); it != c.few.end()) {
+            for (const Hdda::Box& box : it->second) {
+                double ba, bb;
+                if (hit(c, box.lo, box.hi, ba, bb) && bb > ba) c.out.push_back({ba, bb});
+            }
+            return;
+        }
+    }
+    walkNode(c, node, a, b);
 }
 
 /// Visits every slot of `node` whose dilated box the ray meets in [ta, tb]. The walk runs
@@ -110,23 +141,39 @@ Hdda::Hdda(const openvdb::FloatTree& tree) {
     const auto& root = tree.root();
     for (auto it = root.cbeginChildOn(); it; ++it) {
         RootEntry e;
-        dilatedBox(it->origin(), int(Node1::DIM), e.lo, e.hi);
+        dilatedBox(it->origin(), int(Node1::DIM), e.box.lo, e.box.hi);
         e.node = &*it;
         mRoot.push_back(e);
+        for (auto n2 = it->cbeginChildOn(); n2; ++n2) {
+            std::vector<Box> boxes;
+            for (auto leaf = n2->cbeginChildOn(); leaf && boxes.size() <= kDirectTestLimit; ++leaf) {
+                if (leaf->isEmpty()) continue;
+                Box b;
+                dilatedBox(leaf->origin(), int(leaf->DIM), b.lo, b.hi);
+                boxes.push_back(b);
+            }
+            for (auto tile = n2->cbeginValueOn(); tile && boxes.size() <= kDirectTestLimit; ++tile) {
+                Box b;
+                dilatedBox(tile.getCoord(), int(Node2::ChildNodeType::DIM), b.lo, b.hi);
+                boxes.push_back(b);
+            }
+            if (boxes.size() <= kDirectTestLimit) mFewChildren.emplace(&*n2, std::move(boxes));
+        }
     }
     for (auto it = root.cbeginValueOn(); it; ++it) {
         RootEntry e;
-        dilatedBox(it.getCoord(), int(Node1::DIM), e.lo, e.hi);
+        dilatedBox(it.getCoord(), int(Node1::DIM), e.box.lo, e.box.hi);
         mRoot.push_back(e);
     }
 }
 
 void Hdda::spans(const Ray& ray, double t0, double t1, SpanList& out) const {
     out.clear();
-    Context c{ray, t0, t1, out};
+    const Vec3 inv(ray.d.x != 0 ? 1 / ray.d.x : 0, ray.d.y != 0 ? 1 / ray.d.y : 0, ray.d.z != 0 ? 1 / ray.d.z : 0);
+    Context c{ray, t0, t1, out, mFewChildren, inv};
     for (const auto& e : mRoot) {
         double a, b;
-        if (!hit(c, e.lo, e.hi, a, b)) continue;
+        if (!hit(c, e.box.lo, e.box.hi, a, b)) continue;
         if (e.node) {
             walkNode(c, *e.node, a, b);
         } else if (b > a) {

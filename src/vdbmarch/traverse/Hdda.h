@@ -4,6 +4,7 @@
 /// that meet an active leaf (one with at least one active voxel) or an active tile, each
 /// dilated by one voxel ([o − 1, o + dim]), skipping empty space at the coarsest level.
 /// Includes OpenVDB: include it only from the few files that build or use the sparse medium.
+#include <unordered_map>
 #include <vector>
 
 #include <openvdb/openvdb.h>
@@ -21,13 +22,21 @@ public:
     /// @brief Replaces `out` with the sorted, merged spans within [t0, t1].
     void spans(const Ray& ray, double t0, double t1, SpanList& out) const;
 
-private:
     using Node1 = openvdb::FloatTree::RootNodeType::ChildNodeType;  // 4096³, 32³ slots
+    using Node2 = Node1::ChildNodeType;                              // 128³, 16³ slots of leaves
+    struct Box {
+        Vec3 lo, hi;
+    };
+
+private:
     struct RootEntry {
-        Vec3 lo, hi;                   // dilated box
+        Box box;                       // dilated
         const Node1* node = nullptr;   // null: an active root tile
     };
     std::vector<RootEntry> mRoot;
+    // Leaf-level nodes with few occupied slots: their dilated boxes, tested directly,
+    // which is cheaper than walking 16³ mostly empty slots.
+    std::unordered_map<const Node2*, std::vector<Box>> mFewChildren;
 };
 
 }  // namespace vdbmarch

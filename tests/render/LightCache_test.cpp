@@ -1,0 +1,87 @@
+// --light-cache (an option beyond model.md): close to exact shadow rays, deterministic,
+// traversal-independent, and recorded in the scene so a header replays it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "support/TestVolumes.h"
+#include "vdbmarch/core/Error.h"
+#include "vdbmarch/medium/SparseMedium.h"
+#include "vdbmarch/render/Renderer.h"
+#include "vdbmarch/scene/SceneJson.h"
+
+namespace vdbmarch {
+namespace {
+
+const LoadedVolume& blob() {
+    static const LoadedVolume v = [] {
+        auto grid = test::sampleFunction(openvdb::math::Transform::createLinearTransform(0.04), openvdb::Vec3d(-1.1),
+                                         openvdb::Vec3d(1.1), test::blobDensity);
+        return test::loadThroughFile(grid, "blob-lightcache.vdb");
+    }();
+    return v;
+}
+
+Scene scene(bool cache, Traversal t = Traversal::Hdda) {
+    Scene s;
+    s.camera.eye = Vec3(0.3, 0.2, 3.2);
+    s.camera.lookat = Vec3(0, 0, 0);
+    s.camera.width = 64;
+    s.camera.height = 48;
+    s.camera.fov = 50;
+    s.medium.sigma_s = Rgb(4.0);
+    s.medium.g = 0.3;
+    s.lights = {LightSpec{"directional", normalize(Vec3(0.3, 0.8, 0.52)), Rgb(3.0)},
+                LightSpec{"directional", normalize(Vec3(-1, 0.1, 0.2)), Rgb(1.0)}};
+    s.render.spp = 4;
+    s.render.light_cache = cache;
+    s.render.traversal = t;
+    return s;
+}
+
+Image render(Scene s, int threads = 2) {
+    RenderOptions o;
+    o.threads = threads;
+    return renderScene(s, *blob().medium, o).image;
+}
+
+double relativeRmse(const Image& a, const Image& ref) {
+    double num = 0, den = 0;
+    for (std::size_t i = 0; i < a.rgba.size(); ++i) {
+        if (i % 4 == 3) continue;
+        num += (a.rgba[i] - ref.rgba[i]) * double(a.rgba[i] - ref.rgba[i]);
+        den += ref.rgba[i] * double(ref.rgba[i]);
+    }
+    return std::sqrt(num / den);
+}
+
+TEST(LightCache, CloseToExactShadowRays) {
+    const Image exact = render(scene(false)), cached = render(scene(true));
+    const double e = relativeRmse(cached, exact);
+    std::printf("light cache vs exact shadow rays: relative RMSE %.4f\n", e);
+    EXPECT_GT(e, 0.0);   // it is an approximation...
+    EXPECT_LT(e, 0.01);  // ...within 1 % here (measured 0.14 %: a smooth depth field)
+    // Transmittance (alpha) does not involve shadows: identical.
+    for (std::size_t i = 3; i < exact.rgba.size(); i += 4) ASSERT_EQ(exact.rgba[i], cached.rgba[i]);
+}
+
+TEST(LightCache, SamePixelsForAnyThreadCountAndTraversal) {
+    const Image a = render(scene(true, Traversal::Hdda), 1), b = render(scene(true, Traversal::Hdda), 2),
+                c = render(scene(true, Traversal::Dda), 2);
+    ASSERT_EQ(0, std::memcmp(a.rgba.data(), b.rgba.data(), a.rgba.size() * sizeof(float)));
+    ASSERT_EQ(0, std::memcmp(a.rgba.data(), c.rgba.data(), a.rgba.size() * sizeof(float)));
+}
+
+TEST(LightCache, RecordedInTheSceneOnlyWhenOn) {
+    Scene s = scene(true);
+    const std::string on = sceneToJson(s);
+    EXPECT_NE(on.find("\"light_cache\": true"), std::string::npos);
+    EXPECT_TRUE(sceneFromJson(on, "", "t").render.light_cache);
+    s.render.light_cache = false;
+    EXPECT_EQ(sceneToJson(s).find("light_cache"), std::string::npos);
+    EXPECT_THROW(sceneFromJson(R"({"render": {"light_cache": 1}})", "", "t"), Error);
+}
+
+}  // namespace
+}  // namespace vdbmarch
