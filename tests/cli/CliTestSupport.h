@@ -122,4 +122,7 @@ inline ::testing::AssertionResult leftNothingIn(const std::string& dir) {
     return r;
 }
 
+/// @brief Whether `s` contains `needle`.
+inline bool contains(const std::string& s, const std::string& needle) { return s.find(needle) != std::string::npos; }
+
 }  // namespace vdbmarch::test

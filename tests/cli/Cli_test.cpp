@@ -26,7 +26,7 @@ using test::CliScratch;
 using test::q;
 namespace fs = std::filesystem;
 
-bool contains(const std::string& s, const std::string& needle) { return s.find(needle) != std::string::npos; }
+using test::contains;
 
 /// A small valid input: a 6^3 box of density 1 in a fresh folder, and the -o target.
 struct Fixture {

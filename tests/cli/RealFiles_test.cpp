@@ -26,7 +26,7 @@ using test::CliScratch;
 using test::q;
 namespace fs = std::filesystem;
 
-bool contains(const std::string& s, const std::string& needle) { return s.find(needle) != std::string::npos; }
+using test::contains;
 
 #define REQUIRE_SHARED_FILE(path)                                                                          \
     do {                                                                                                   \

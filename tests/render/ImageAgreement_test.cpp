@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "support/ImageCompare.h"
 #include "support/TestVolumes.h"
 #include "vdbmarch/medium/SparseMedium.h"
 #include "vdbmarch/render/Renderer.h"
@@ -47,16 +48,7 @@ Image render(const LoadedVolume& v, Scene s, Traversal t = Traversal::Hdda, int 
     return renderScene(s, *v.medium, o).image;
 }
 
-/// RMS of the RGB difference over the RMS of the reference's RGB.
-double relativeRmse(const Image& a, const Image& ref) {
-    double num = 0, den = 0;
-    for (std::size_t i = 0; i < a.rgba.size(); ++i) {
-        if (i % 4 == 3) continue;
-        num += (a.rgba[i] - ref.rgba[i]) * double(a.rgba[i] - ref.rgba[i]);
-        den += ref.rgba[i] * double(ref.rgba[i]);
-    }
-    return std::sqrt(num / den);
-}
+using test::relativeRmse;
 
 TEST(ImageAgreement, HddaAndDenseDdaGiveTheSamePixels) {
     for (Interpolation interp : {Interpolation::Trilinear, Interpolation::Nearest}) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "support/ImageCompare.h"
 #include "support/TestVolumes.h"
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/medium/SparseMedium.h"
@@ -46,15 +47,7 @@ Image render(Scene s, int threads = 2) {
     return renderScene(s, *blob().medium, o).image;
 }
 
-double relativeRmse(const Image& a, const Image& ref) {
-    double num = 0, den = 0;
-    for (std::size_t i = 0; i < a.rgba.size(); ++i) {
-        if (i % 4 == 3) continue;
-        num += (a.rgba[i] - ref.rgba[i]) * double(a.rgba[i] - ref.rgba[i]);
-        den += ref.rgba[i] * double(ref.rgba[i]);
-    }
-    return std::sqrt(num / den);
-}
+using test::relativeRmse;
 
 TEST(LightCache, CloseToExactShadowRays) {
     const Image exact = render(scene(false)), cached = render(scene(true));

@@ -2,6 +2,8 @@
 /// Flag values: what parses, and that every malformed text is a usage error naming it.
 #include <gtest/gtest.h>
 
+#include "scene/SceneTestSupport.h"
+
 #include <cmath>
 #include <limits>
 #include <ostream>
@@ -19,15 +21,7 @@ namespace {
 
 using namespace vdbmarch;
 
-template <class F>
-std::string usageMessage(F&& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.kind() == ErrorKind::Usage ? e.what() : std::string("<not a usage error>");
-    }
-    return "<no error>";
-}
+using test::usageMessage;
 
 TEST(SceneFlags, Vec3) {
     EXPECT_EQ(parseVec3Flag("--eye", "1,2,3"), Vec3(1, 2, 3));

@@ -2,6 +2,8 @@
 /// The scene file contract of scene.md: exact values, defaults, every error, round trip.
 #include <gtest/gtest.h>
 
+#include "scene/SceneTestSupport.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -57,16 +59,7 @@ Scene parse(const std::string& text, const std::string& dir = "/scenes") {
     return sceneFromJson(text, dir, "scene.json");
 }
 
-/// The usage error's message, or a marker that the call did not fail as a usage error.
-template <class F>
-std::string usageMessage(F&& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.kind() == ErrorKind::Usage ? e.what() : std::string("<not a usage error>");
-    }
-    return "<no error>";
-}
+using test::usageMessage;
 
 std::string parseError(const std::string& text) {
     return usageMessage([&] { parse(text); });

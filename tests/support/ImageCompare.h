@@ -1,0 +1,21 @@
+#pragma once
+/// @file ImageCompare.h
+/// Image statistics for render tests (outside checks compare statistics, not bits).
+#include <cmath>
+
+#include "vdbmarch/film/Image.h"
+
+namespace vdbmarch::test {
+
+/// @brief RMS of the RGB difference over the RMS of the reference's RGB (alpha ignored).
+inline double relativeRmse(const Image& a, const Image& ref) {
+    double num = 0, den = 0;
+    for (std::size_t i = 0; i < a.rgba.size(); ++i) {
+        if (i % 4 == 3) continue;
+        num += (a.rgba[i] - ref.rgba[i]) * double(a.rgba[i] - ref.rgba[i]);
+        den += ref.rgba[i] * double(ref.rgba[i]);
+    }
+    return std::sqrt(num / den);
+}
+
+}  // namespace vdbmarch::test
