@@ -31,6 +31,8 @@ if(VDBMARCH_WERROR)
   list(APPEND VDBMARCH_WARNINGS -Werror)
 endif()
 if(VDBMARCH_SANITIZE)
+  # GCC 12's -Wmaybe-uninitialized misfires inside libstdc++ (std::regex) under ASan.
+  list(APPEND VDBMARCH_WARNINGS -Wno-error=maybe-uninitialized)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()

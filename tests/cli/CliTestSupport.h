@@ -77,7 +77,13 @@ struct CliRun {
 inline CliRun runGuarded(const std::string& args, int timeoutSeconds) {
     static int counter = 0;
     const std::string base = tempDir() + "/guarded" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
-    const std::string cmd = "ulimit -v 8388608 2>/dev/null; ulimit -f 32768 2>/dev/null; exec timeout -k 5 " +
+#if defined(__SANITIZE_ADDRESS__)
+    // AddressSanitizer reserves terabytes of virtual shadow memory: no address-space cap.
+    const std::string memoryCap;
+#else
+    const std::string memoryCap = "ulimit -v 8388608 2>/dev/null; ";
+#endif
+    const std::string cmd = memoryCap + "ulimit -f 32768 2>/dev/null; exec timeout -k 5 " +
                             std::to_string(timeoutSeconds) + " " + q(VDBMARCH_BINARY) + " " + args + " >" + base +
                             ".out 2>" + base + ".err";
     const auto start = std::chrono::steady_clock::now();
