@@ -1,7 +1,7 @@
 #include "vdbmarch/traverse/Hdda.h"
 
 #include <array>
-#include <type_traits>
+#include <limits>
 
 #include "vdbmarch/traverse/CellWalk.h"
 
@@ -9,13 +9,13 @@ namespace vdbmarch {
 
 namespace {
 
-using FewChildren = std::unordered_map<const Hdda::Node2*, std::vector<Hdda::Box>>;
+using Node2Table = std::unordered_map<const Hdda::Node2*, Hdda::Node2Info>;
 
 struct Context {
     const Ray& ray;
     double t0, t1;  // the ray's overlap with M; every reported span is clipped to it
     SpanList& out;
-    const FewChildren& few;
+    const Node2Table& node2;
     Vec3 inv;  // 1 / ray.d per axis (0 where ray.d is 0, handled apart)
 };
 
@@ -61,22 +61,16 @@ void visitChild(Context& c, const openvdb::FloatTree::LeafNodeType& leaf) {
 template <class NodeT>
 void walkNode(Context& c, const NodeT& node, double ta, double tb);
 
-template <class NodeT>
-void visitChild(Context& c, const NodeT& node) {
-    Vec3 lo, hi;
-    dilatedBox(node.origin(), int(NodeT::DIM), lo, hi);
+void visitChild(Context& c, const Hdda::Node2& node) {
+    const Hdda::Node2Info& info = c.node2.at(&node);
+    if (info.content.lo.x > info.content.hi.x) return;  // only leaves without active voxels
     double a, b;
-    if (!hit(c, lo, hi, a, b)) return;
-    if constexpr (std::is_same_v<NodeT, Hdda::Node2>) {
-        if (const auto it = c.few.find(&node); it != c.few.end()) {
-            for (const Hdda::Box& box : it->second) {
-                double ba, bb;
-                if (hit(c, box.lo, box.hi, ba, bb) && bb > ba) c.out.push_back({ba, bb});
-            }
-            return;
-        }
+    if (!hit(c, info.content.lo, info.content.hi, a, b)) return;
+    if (!info.direct) return walkNode(c, node, a, b);
+    for (const Hdda::Box& box : info.boxes) {
+        double ba, bb;
+        if (hit(c, box.lo, box.hi, ba, bb) && bb > ba) c.out.push_back({ba, bb});
     }
-    walkNode(c, node, a, b);
 }
 
 /// Visits every slot of `node` whose dilated box the ray meets in [ta, tb]. The walk runs
@@ -138,27 +132,43 @@ void walkNode(Context& c, const NodeT& node, double ta, double tb) {
 }  // namespace
 
 Hdda::Hdda(const openvdb::FloatTree& tree) {
+    auto grow = [](Box& into, const Box& b) {
+        into.lo = vmin(into.lo, b.lo);
+        into.hi = vmax(into.hi, b.hi);
+    };
+    const Box none{Vec3(std::numeric_limits<double>::max()), Vec3(std::numeric_limits<double>::lowest())};
     const auto& root = tree.root();
     for (auto it = root.cbeginChildOn(); it; ++it) {
         RootEntry e;
-        dilatedBox(it->origin(), int(Node1::DIM), e.box.lo, e.box.hi);
+        e.box = none;
         e.node = &*it;
-        mRoot.push_back(e);
         for (auto n2 = it->cbeginChildOn(); n2; ++n2) {
-            std::vector<Box> boxes;
-            for (auto leaf = n2->cbeginChildOn(); leaf && boxes.size() <= kDirectTestLimit; ++leaf) {
+            Node2Info info;
+            info.content = none;
+            for (auto leaf = n2->cbeginChildOn(); leaf; ++leaf) {
                 if (leaf->isEmpty()) continue;
                 Box b;
                 dilatedBox(leaf->origin(), int(leaf->DIM), b.lo, b.hi);
-                boxes.push_back(b);
+                info.boxes.push_back(b);
+                grow(info.content, b);
             }
-            for (auto tile = n2->cbeginValueOn(); tile && boxes.size() <= kDirectTestLimit; ++tile) {
+            for (auto tile = n2->cbeginValueOn(); tile; ++tile) {
                 Box b;
                 dilatedBox(tile.getCoord(), int(Node2::ChildNodeType::DIM), b.lo, b.hi);
-                boxes.push_back(b);
+                info.boxes.push_back(b);
+                grow(info.content, b);
             }
-            if (boxes.size() <= kDirectTestLimit) mFewChildren.emplace(&*n2, std::move(boxes));
+            info.direct = info.boxes.size() <= kDirectTestLimit;
+            if (!info.direct) info.boxes.clear();
+            grow(e.box, info.content);
+            mNode2.emplace(&*n2, std::move(info));
         }
+        for (auto tile = it->cbeginValueOn(); tile; ++tile) {
+            Box b;
+            dilatedBox(tile.getCoord(), int(Node2::DIM), b.lo, b.hi);
+            grow(e.box, b);
+        }
+        if (e.box.lo.x <= e.box.hi.x) mRoot.push_back(e);  // a node with no content has no box
     }
     for (auto it = root.cbeginValueOn(); it; ++it) {
         RootEntry e;
@@ -170,7 +180,7 @@ Hdda::Hdda(const openvdb::FloatTree& tree) {
 void Hdda::spans(const Ray& ray, double t0, double t1, SpanList& out) const {
     out.clear();
     const Vec3 inv(ray.d.x != 0 ? 1 / ray.d.x : 0, ray.d.y != 0 ? 1 / ray.d.y : 0, ray.d.z != 0 ? 1 / ray.d.z : 0);
-    Context c{ray, t0, t1, out, mFewChildren, inv};
+    Context c{ray, t0, t1, out, mNode2, inv};
     for (const auto& e : mRoot) {
         double a, b;
         if (!hit(c, e.box.lo, e.box.hi, a, b)) continue;

@@ -28,15 +28,22 @@ public:
         Vec3 lo, hi;
     };
 
+    /// A leaf-level node's content box (the union of its children's dilated boxes: the
+    /// walk is clipped to it) and, when it has few occupied slots, those boxes, which are
+    /// cheaper to test directly than walking 16³ mostly empty slots.
+    struct Node2Info {
+        Box content;
+        bool direct = false;
+        std::vector<Box> boxes;
+    };
+
 private:
     struct RootEntry {
-        Box box;                       // dilated
+        Box box;                       // a tile's dilated box, or a node's content box
         const Node1* node = nullptr;   // null: an active root tile
     };
     std::vector<RootEntry> mRoot;
-    // Leaf-level nodes with few occupied slots: their dilated boxes, tested directly,
-    // which is cheaper than walking 16³ mostly empty slots.
-    std::unordered_map<const Node2*, std::vector<Box>> mFewChildren;
+    std::unordered_map<const Node2*, Node2Info> mNode2;
 };
 
 }  // namespace vdbmarch
