@@ -84,7 +84,10 @@ Affine affineOf(const openvdb::math::Transform& xf) {
     return a;
 }
 
-int chooseDefault(const std::string& path, const std::vector<GridEntry>& grids, openvdb::io::File& file) {
+/// The default grid of scene.md; when it had to read a grid to see it is non-empty, that
+/// grid comes back in `read` so it is not read twice.
+int chooseDefault(const std::string& path, const std::vector<GridEntry>& grids, openvdb::io::File& file,
+                  openvdb::GridBase::Ptr& read) {
     const int density = findGrid(grids, "density");
     if (density >= 0) return density;
     bool sawLevelSet = false, sawEmpty = false;
@@ -102,6 +105,7 @@ int chooseDefault(const std::string& path, const std::vector<GridEntry>& grids, 
             sawEmpty = true;
             continue;
         }
+        read = grid;
         return static_cast<int>(i);
     }
     if (grids.empty()) throw inputError(fmt::format("{}: the file holds no grids", path));
@@ -124,8 +128,9 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
     try {
         const std::vector<GridEntry> grids = catalogFromMetadata(readAllMetadata(vdb));
         int index;
+        openvdb::GridBase::Ptr base;
         if (gridRequest.empty()) {
-            index = chooseDefault(path, grids, *file);
+            index = chooseDefault(path, grids, *file, base);
         } else {
             index = findGrid(grids, gridRequest);
             if (index < 0)
@@ -135,7 +140,7 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
         if (const std::string why = unusableReason(entry); !why.empty())
             throw inputError(fmt::format("{}: grid '{}' {}; grids: {}", path, entry.label(), why, describeGrids(grids)));
 
-        openvdb::GridBase::Ptr base = file->readGrid(uniqueReadName(entry));
+        if (!base) base = file->readGrid(uniqueReadName(entry));
         if (base->activeVoxelCount() == 0)
             throw inputError(fmt::format("{}: grid '{}' is empty (0 active voxels; bounding-box metadata is not "
                                          "trusted); grids: {}", path, entry.label(), describeGrids(grids)));
