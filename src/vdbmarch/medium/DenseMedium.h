@@ -2,12 +2,14 @@
 /// @file DenseMedium.h
 /// The medium copied into a flat array over the lattice points of M (∏(bᵢ − aᵢ + 3)
 /// points), with a per-cell occupancy mask walked by the dense Amanatides–Woo DDA.
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <vector>
 
 #include "vdbmarch/medium/MediumGeometry.h"
 #include "vdbmarch/medium/Trilinear.h"
+#include "vdbmarch/traverse/CellWalk.h"
 #include "vdbmarch/traverse/Ray.h"
 #include "vdbmarch/traverse/Span.h"
 
@@ -19,7 +21,6 @@ public:
     DenseMedium(const MediumGeometry& geometry, std::vector<float> values);
 
     const MediumGeometry& geometry() const { return mGeometry; }
-    std::size_t bytes() const { return mValues.size() * sizeof(float) + mOccupied.size(); }
 
     /// @brief Value at lattice point (i, j, k) (absolute index coordinates), 0 outside.
     float value(int i, int j, int k) const {
@@ -91,8 +92,6 @@ private:
 };
 
 }  // namespace vdbmarch
-
-#include "vdbmarch/traverse/CellWalk.h"
 
 template <class Visit>
 void vdbmarch::DenseMedium::walk(const Ray& ray, double t0, double t1, Visit&& visit) const {
