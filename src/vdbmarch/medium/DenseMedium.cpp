@@ -1,15 +1,28 @@
 #include "vdbmarch/medium/DenseMedium.h"
 
 #include <algorithm>
+#include <limits>
+#include <stdexcept>
+
+#include "vdbmarch/core/Saturating.h"
 
 namespace vdbmarch {
 
 DenseMedium::DenseMedium(const MediumGeometry& geometry, std::vector<float> values)
     : mGeometry(geometry), mValues(std::move(values)) {
+    // The caller has checked the copy against the memory budget (denseCopyBytes), so the
+    // lattice is far below 2³¹ points per axis; a geometry that bypassed that check, or
+    // values of the wrong size, must not turn into out-of-bounds reads.
+    const std::array<std::int64_t, 3> lo = geometry.latticeLo(), dim = geometry.latticeDims();
+    std::uint64_t points = 1;
     for (int a = 0; a < 3; ++a) {
-        mLo[a] = geometry.activeLo[a] - 1;
-        mDim[a] = geometry.activeHi[a] - geometry.activeLo[a] + 3;
+        if (lo[a] < std::numeric_limits<int>::min() || dim[a] < 1 || dim[a] > std::numeric_limits<int>::max())
+            throw std::length_error("dense medium: lattice axis out of the int range");
+        mLo[a] = int(lo[a]);
+        mDim[a] = int(dim[a]);
+        points = saturatingMul(points, std::uint64_t(dim[a]));
     }
+    if (points != mValues.size()) throw std::length_error("dense medium: values do not match the lattice");
     const bool nearest = geometry.interpolation == Interpolation::Nearest;
     // Trilinear: cell c = [c, c + 1] between lattice points; nearest: voxel i's own cell
     // [i − ½, i + ½]. A cell is occupied when any value it interpolates is > 0.

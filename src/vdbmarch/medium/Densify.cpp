@@ -4,10 +4,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <limits>
+#include <stdexcept>
 
 #include <openvdb/tree/LeafManager.h>
 
 #include "vdbmarch/core/Error.h"
+#include "vdbmarch/core/MemoryBudget.h"
+#include "vdbmarch/core/Saturating.h"
 #include "vdbmarch/medium/DenseMedium.h"
 #include "vdbmarch/medium/SparseMedium.h"
 
@@ -19,47 +23,71 @@ std::uint64_t physicalMemory() {
     return pages > 0 && size > 0 ? std::uint64_t(pages) * std::uint64_t(size) : (std::uint64_t(8) << 30);
 }
 
-std::string gib(std::uint64_t bytes) { return fmt::format("{:.3f} GiB", double(bytes) / double(1ull << 30)); }
+std::uint64_t ceilDiv(std::uint64_t a, std::uint64_t b) { return a / b + (a % b != 0); }
 }  // namespace
 
-TraversalChoice chooseTraversal(const MediumGeometry& geometry, Traversal requested) {
+std::uint64_t denseCopyBytes(const MediumGeometry& geometry) {
+    const auto dims = geometry.latticeDims();
+    const bool nearest = geometry.interpolation == Interpolation::Nearest;
+    std::uint64_t points = 1, cells = 1, bricks = 1;
+    for (const std::int64_t d : dims) {
+        const std::uint64_t p = d > 0 ? std::uint64_t(d) : 0, c = nearest || p == 0 ? p : p - 1;
+        points = saturatingMul(points, p);
+        cells = saturatingMul(cells, c);
+        bricks = saturatingMul(bricks, ceilDiv(c, 8));
+    }
+    return saturatingAdd(saturatingAdd(saturatingMul(points, sizeof(float)), cells), bricks);
+}
+
+TraversalChoice chooseTraversal(const MediumGeometry& geometry, Traversal requested, std::uint64_t otherBytes) {
     TraversalChoice c;
     const std::uint64_t points = geometry.densePointCount();
-    c.denseBytes = points * sizeof(float);
-    c.budgetBytes = std::min<std::uint64_t>(std::uint64_t(2) << 30, physicalMemory() / 10);
-    c.occupancy = double(geometry.activeVoxels) / double(points);
-    const bool fits = c.denseBytes <= c.budgetBytes;
+    c.denseBytes = denseCopyBytes(geometry);
+    c.budgetBytes = memoryBudgetBytes();
+    c.autoLimitBytes = std::min<std::uint64_t>(std::uint64_t(2) << 30, physicalMemory() / 10);
+    // A saturated point count gives occupancy ≈ 0, never inf or NaN.
+    c.occupancy = double(geometry.activeVoxels) / double(std::max<std::uint64_t>(points, 1));
+    const std::uint64_t total = saturatingAdd(c.denseBytes, otherBytes);
+    const bool fits = total <= c.budgetBytes;
     switch (requested) {
         case Traversal::Hdda:
             c.dense = false;
             c.reason = "hdda (requested)";
             break;
         case Traversal::Dda:
-            if (!fits)
-                throw inputError(fmt::format("--traversal dda needs a dense copy of {} ({} points), over the budget of {}",
-                                             gib(c.denseBytes), points, gib(c.budgetBytes)));
+            if (!fits) {
+                const auto d = geometry.latticeDims();
+                throw usageError(overBudgetMessage(
+                    fmt::format("--traversal dda: a dense copy of {}x{}x{} lattice points{}", d[0], d[1], d[2],
+                                otherBytes > 0 ? fmt::format(" beside the light cache's {}", describeBytes(otherBytes))
+                                               : std::string()),
+                    total));
+            }
             c.dense = true;
             c.reason = "dda (requested)";
             break;
-        case Traversal::Auto:
-            c.dense = fits && c.occupancy >= 0.25;
+        case Traversal::Auto: {
+            const bool small = fits && c.denseBytes <= c.autoLimitBytes;
+            c.dense = small && c.occupancy >= 0.25;
             c.reason = c.dense ? "dda (auto: dense copy fits and occupancy >= 25%)"
-                               : (fits ? "hdda (auto: occupancy < 25%)" : "hdda (auto: dense copy over budget)");
+                               : (small ? "hdda (auto: occupancy < 25%)" : "hdda (auto: dense copy over budget)");
             break;
+        }
     }
     return c;
 }
 
 std::unique_ptr<DenseMedium> densify(const SparseMedium& sparse) {
     const MediumGeometry& g = sparse.geometry();
-    std::array<int, 3> lo, dim;
-    for (int a = 0; a < 3; ++a) {
-        lo[a] = g.activeLo[a] - 1;
-        dim[a] = g.activeHi[a] - g.activeLo[a] + 3;
-    }
-    std::vector<float> values(std::size_t(dim[0]) * dim[1] * dim[2], 0.0f);
+    const std::array<std::int64_t, 3> lo = g.latticeLo(), dim = g.latticeDims();
+    const std::uint64_t points = g.densePointCount();
+    if (points == kSaturated || points > std::numeric_limits<std::size_t>::max() / sizeof(float))
+        throw std::length_error("dense copy: lattice too large");
+    std::vector<float> values(std::size_t(points), 0.0f);
+    // 64-bit offsets: a coordinate minus the lattice origin cannot overflow.
     auto store = [&](const openvdb::Coord& c, float v) {
-        values[(std::size_t(c.x() - lo[0]) * dim[1] + (c.y() - lo[1])) * dim[2] + (c.z() - lo[2])] = v;
+        values[(std::size_t(c.x() - lo[0]) * std::size_t(dim[1]) + std::size_t(c.y() - lo[1])) * std::size_t(dim[2]) +
+               std::size_t(c.z() - lo[2])] = v;
     };
     const auto& tree = sparse.grid().tree();
     // Leaves write disjoint voxels, so they fill the array in parallel.
@@ -72,9 +100,11 @@ std::unique_ptr<DenseMedium> densify(const SparseMedium& sparse) {
     for (; tiles; ++tiles) {
         openvdb::CoordBBox box;
         tiles.getBoundingBox(box);
-        for (int x = box.min().x(); x <= box.max().x(); ++x)
-            for (int y = box.min().y(); y <= box.max().y(); ++y)
-                for (int z = box.min().z(); z <= box.max().z(); ++z) store(openvdb::Coord(x, y, z), *tiles);
+        // 64-bit loop counters: a tile ending at INT_MAX must not overflow `++x`.
+        for (std::int64_t x = box.min().x(); x <= box.max().x(); ++x)
+            for (std::int64_t y = box.min().y(); y <= box.max().y(); ++y)
+                for (std::int64_t z = box.min().z(); z <= box.max().z(); ++z)
+                    store(openvdb::Coord(int(x), int(y), int(z)), *tiles);
     }
     return std::make_unique<DenseMedium>(g, std::move(values));
 }

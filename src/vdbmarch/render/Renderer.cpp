@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "vdbmarch/core/Error.h"
+#include "vdbmarch/core/MemoryBudget.h"
 #include "vdbmarch/medium/DenseMedium.h"
 #include "vdbmarch/medium/SparseMedium.h"
 #include "vdbmarch/render/Camera.h"
@@ -80,23 +81,18 @@ void buildLightCache(const MediumT& medium, const MarchParams& params, LightCach
     });
 }
 
-/// Builds the light cache when asked (over the memory budget is an Input error), then
-/// renders the tiles.
+/// Builds the light cache when asked (its size was checked against the memory budget
+/// before the dense copy, in renderScene), then renders the tiles.
 template <class MediumT>
 void renderFrame(const MediumT& medium, MarchParams& params, const Camera& camera, const Scene& scene,
-                 const TraversalChoice& choice, int threads, Image& image, RenderStats& stats) {
+                 int threads, Image& image, RenderStats& stats) {
     LightCache cache;
     if (scene.render.light_cache && !params.lights.empty()) {
-        const std::uint64_t bytes = LightCache::bytesFor(params.geometry, params.lights.size());
-        if (bytes > choice.budgetBytes)
-            throw inputError(fmt::format("--light-cache needs {:.3f} GiB for {} light(s), over the budget of {:.3f} GiB",
-                                         double(bytes) / double(1ull << 30), params.lights.size(),
-                                         double(choice.budgetBytes) / double(1ull << 30)));
         const auto start = std::chrono::steady_clock::now();
         tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
         arena.execute([&] { buildLightCache(medium, params, cache); });
         stats.lightCacheSeconds = secondsSince(start);
-        stats.lightCacheBytes = bytes;
+        stats.lightCacheBytes = LightCache::bytesFor(params.geometry, params.lights.size());
         params.lightCache = &cache;
     }
     const auto start = std::chrono::steady_clock::now();
@@ -122,16 +118,31 @@ RenderOutput renderScene(Scene& scene, const SparseMedium& medium, const RenderO
     out.image = Image(camera.width(), camera.height());
     MarchParams params = MarchParams::fromScene(scene, medium.geometry());
 
-    out.stats.traversal = chooseTraversal(medium.geometry(), scene.render.traversal);
+    // Index boxes near the int32 limits: the samplers read two lattice points past [a, b].
+    if (const std::string why = medium.geometry().indexRangeProblem(); !why.empty())
+        throw inputError(fmt::format("{}: grid '{}': {}; such a grid cannot be rendered", scene.vdb, scene.grid, why));
+    // Every large allocation is estimated before any is made: the light cache first (it
+    // is refused whatever the traversal), then the dense copy beside it.
+    std::uint64_t cacheBytes = 0;
+    if (scene.render.light_cache && !params.lights.empty()) {
+        cacheBytes = LightCache::bytesFor(params.geometry, params.lights.size());
+        if (!fitsMemoryBudget(cacheBytes)) {
+            const auto d = params.geometry.latticeDims();
+            throw usageError(overBudgetMessage(fmt::format("--light-cache: {} light(s) over {}x{}x{} lattice points",
+                                                           params.lights.size(), d[0], d[1], d[2]),
+                                               cacheBytes));
+        }
+    }
+    out.stats.traversal = chooseTraversal(medium.geometry(), scene.render.traversal, cacheBytes);
     if (out.stats.traversal.dense) {
         const auto setup = std::chrono::steady_clock::now();
         tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
         std::unique_ptr<DenseMedium> dense;
         arena.execute([&] { dense = densify(medium); });
         out.stats.setupSeconds = secondsSince(setup);
-        renderFrame(*dense, params, camera, scene, out.stats.traversal, options.threads, out.image, out.stats);
+        renderFrame(*dense, params, camera, scene, options.threads, out.image, out.stats);
     } else {
-        renderFrame(medium, params, camera, scene, out.stats.traversal, options.threads, out.image, out.stats);
+        renderFrame(medium, params, camera, scene, options.threads, out.image, out.stats);
     }
     return out;
 }
