@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -71,19 +72,22 @@ struct CliRun {
 };
 
 /// @brief Runs the binary like test::runCli, but for inputs that might make it run away:
-/// under `timeout` (exit 124 when exceeded), an 8 GiB address-space limit and a 16 MiB
-/// file-size limit, so that a regression fails this test instead of swapping the machine
-/// or filling the disk. The limits are far above what a 48x32 render needs.
-inline CliRun runGuarded(const std::string& args, int timeoutSeconds) {
+/// under `timeout` (exit 124 when exceeded), an address-space limit (8 GiB unless told)
+/// and a 16 MiB file-size limit, so that a regression fails this test instead of swapping
+/// the machine or filling the disk. The limits are far above what a 48x32 render needs.
+/// `env` ("NAME=value ...") is set for the binary only.
+inline CliRun runGuarded(const std::string& args, int timeoutSeconds, std::uint64_t memoryKiB = 8388608,
+                         const std::string& env = "") {
     static int counter = 0;
     const std::string base = tempDir() + "/guarded" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
 #if defined(__SANITIZE_ADDRESS__)
     // AddressSanitizer reserves terabytes of virtual shadow memory: no address-space cap.
+    (void)memoryKiB;
     const std::string memoryCap;
 #else
-    const std::string memoryCap = "ulimit -v 8388608 2>/dev/null; ";
+    const std::string memoryCap = "ulimit -v " + std::to_string(memoryKiB) + " 2>/dev/null; ";
 #endif
-    const std::string cmd = memoryCap + "ulimit -f 32768 2>/dev/null; exec timeout -k 5 " +
+    const std::string cmd = memoryCap + "ulimit -f 32768 2>/dev/null; exec env " + env + " timeout -k 5 " +
                             std::to_string(timeoutSeconds) + " " + q(VDBMARCH_BINARY) + " " + args + " >" + base +
                             ".out 2>" + base + ".err";
     const auto start = std::chrono::steady_clock::now();

@@ -212,10 +212,13 @@ TEST(Cli, UnwritableOutputIsOutputError) {
     EXPECT_TRUE(contains(err, "/nonexistent")) << err;
     EXPECT_FALSE(fs::exists("/nonexistent/x.exr"));
 
-    // The output is a folder.
-    EXPECT_EQ(test::runCli("render " + q(fx.vdb) + " -o " + q(fx.dir.path()) + " --res 32x24", nullptr, &err), 4);
+    // The output is a folder (named like an EXR: other names are usage errors, exit 2).
+    const std::string folder = fx.dir.file("folder.exr");
+    fs::create_directory(folder);
+    EXPECT_EQ(test::runCli("render " + q(fx.vdb) + " -o " + q(folder) + " --res 32x24", nullptr, &err), 4);
     EXPECT_TRUE(test::isOneErrorLine(err));
-    EXPECT_TRUE(contains(err, fx.dir.path())) << err;
+    EXPECT_TRUE(contains(err, folder)) << err;
+    fs::remove(folder);
     // The output's folder is a file.
     EXPECT_EQ(test::runCli("render " + q(fx.vdb) + " -o " + q(fx.vdb + "/x.exr") + " --res 32x24", nullptr, &err), 4);
     EXPECT_TRUE(test::isOneErrorLine(err));

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <csignal>
 #include <filesystem>
 #include <sys/stat.h>
@@ -81,6 +82,113 @@ TEST(PendingFile, CommitFailureIsOutputErrorNamingPath) {
     }
 }
 
+TEST(PendingFile, LongBasenameKeepsTheTemporaryWithinNameMax) {
+    ScratchDir dir;
+    // 250 bytes: a legal name whose old temporary (".name.vdbmarch-tmp-PID-N.exr") was not.
+    const std::string final = dir.file(std::string(246, 'n') + ".exr");
+    {
+        PendingFile pending(final);
+        const fs::path temp(pending.tempPath());
+        EXPECT_LE(temp.filename().string().size(), 255u) << temp.filename();
+        EXPECT_EQ(temp.extension(), ".exr");
+        EXPECT_EQ(temp.filename().string().rfind(".nnnn", 0), 0u) << "keeps a recognisable prefix";
+        writeText(pending.tempPath(), "new");
+        pending.commit();
+    }
+    EXPECT_EQ(readText(final), "new");
+    EXPECT_EQ(dir.entries().size(), 1u);
+}
+
+TEST(PendingFile, ShortenedNamesNeverCutAUtf8Character) {
+    ScratchDir dir;
+    std::string stem;
+    while (stem.size() < 240) stem += "\xc3\xa9";  // é, two bytes
+    const PendingFile pending(dir.file(stem + ".exr"));
+    const std::string name = fs::path(pending.tempPath()).filename().string();
+    EXPECT_LE(name.size(), 255u);
+    const std::string kept = name.substr(1, name.find(".vdbmarch-tmp-") - 1);
+    EXPECT_EQ(kept.size() % 2, 0u) << "a cut é would leave an odd byte count";
+    EXPECT_EQ(stem.rfind(kept, 0), 0u);
+}
+
+TEST(CommitTogether, ReplacesEveryTargetAndLeavesNoBackup) {
+    ScratchDir dir;
+    const std::string a = dir.file("a.exr"), b = dir.file("b.png");
+    writeText(a, "oldA");
+    {
+        PendingFile pa(a), pb(b);
+        writeText(pa.tempPath(), "newA");
+        writeText(pb.tempPath(), "newB");
+        commitTogether({&pa, &pb});
+    }
+    EXPECT_EQ(readText(a), "newA");
+    EXPECT_EQ(readText(b), "newB");
+    EXPECT_EQ(dir.entries().size(), 2u) << "no temporary or backup left";
+}
+
+TEST(CommitTogether, AFailingSecondTargetKeepsTheFirstTargetsOldFile) {
+    // The EXR is committed first; when the preview's commit then fails, the user's old EXR
+    // must come back (before, the new EXR was deleted after it had replaced the old one).
+    for (const bool hadOld : {true, false}) {
+        ScratchDir dir;
+        const std::string a = dir.file("a.exr"), b = dir.file("b.png");
+        if (hadOld) writeText(a, "oldA");
+        {
+            PendingFile pa(a), pb(b);
+            writeText(pa.tempPath(), "newA");
+            writeText(pb.tempPath(), "newB");
+            fs::create_directory(b);  // appears after the up-front checks: its commit fails
+            writeText(b + "/keep", "x");
+            try {
+                commitTogether({&pa, &pb});
+                ADD_FAILURE() << "committing onto a folder succeeded";
+            } catch (const Error& e) {
+                EXPECT_EQ(e.kind(), ErrorKind::Output);
+                EXPECT_NE(std::string(e.what()).find(b), std::string::npos) << e.what();
+                EXPECT_EQ(std::string(e.what()).find("vdbmarch-tmp"), std::string::npos) << e.what();
+            }
+        }
+        if (hadOld) EXPECT_EQ(readText(a), "oldA");
+        else EXPECT_FALSE(fs::exists(a)) << "a target that did not exist is removed again";
+        EXPECT_TRUE(fs::is_directory(b));
+        EXPECT_EQ(readText(b + "/keep"), "x");
+        std::vector<std::string> names = dir.entries();
+        std::sort(names.begin(), names.end());
+        const std::vector<std::string> expected =
+            hadOld ? std::vector<std::string>{"a.exr", "b.png"} : std::vector<std::string>{"b.png"};
+        EXPECT_EQ(names, expected) << "temporaries and backups are gone";
+    }
+}
+
+TEST(CommitTogether, AMissingTemporaryChangesNothing) {
+    ScratchDir dir;
+    const std::string a = dir.file("a.exr"), b = dir.file("b.png");
+    writeText(a, "oldA");
+    writeText(b, "oldB");
+    {
+        PendingFile pa(a), pb(b);
+        writeText(pa.tempPath(), "newA");  // b's writer never produced its file
+        EXPECT_THROW(commitTogether({&pa, &pb}), Error);
+    }
+    EXPECT_EQ(readText(a), "oldA");
+    EXPECT_EQ(readText(b), "oldB");
+    EXPECT_EQ(dir.entries().size(), 2u);
+}
+
+TEST(CheckWritableDirectory, RejectsFileNamesOverNameMax) {
+    ScratchDir dir;
+    EXPECT_NO_THROW(checkWritableDirectory(dir.file(std::string(251, 'x') + ".exr")));
+    const std::string tooLong = dir.file(std::string(252, 'x') + ".exr");
+    try {
+        checkWritableDirectory(tooLong);
+        FAIL() << "a 256-byte file name was accepted";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::Output);
+        EXPECT_NE(std::string(e.what()).find(tooLong), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("255"), std::string::npos) << e.what();
+    }
+}
+
 TEST(CheckWritableDirectory, AcceptsWritableFolder) {
     ScratchDir dir;
     EXPECT_NO_THROW(checkWritableDirectory(dir.file("out.exr")));
@@ -125,7 +233,7 @@ int dieWithPendingFile(const ScratchDir& dir, int sig, bool cleanup) {
 }
 
 TEST(SignalCleanup, InterruptRemovesTempAndKeepsSignalStatus) {
-    for (int sig : {SIGINT, SIGTERM}) {
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
         ScratchDir dir;
         const int status = dieWithPendingFile(dir, sig, true);
         ASSERT_TRUE(WIFSIGNALED(status)) << "status " << status;

@@ -9,6 +9,9 @@
 #include <fstream>
 #include <ostream>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <nlohmann/json.hpp>
 
 #include "vdbmarch/core/Error.h"
@@ -206,7 +209,15 @@ INSTANTIATE_TEST_SUITE_P(Ranges, SceneJsonRejects, testing::Values(
     BadCase{R"({"render": {"step": 0}})", "render.step = 0 is out of range (0, inf)"},
     BadCase{R"({"render": {"shadow_step": -1}})", "render.shadow_step = -1 is out of range (0, inf)"},
     BadCase{R"({"render": {"min_transmittance": -1e-9}})",
-            "render.min_transmittance = -1e-09 is out of range [0, inf)"},
+            "render.min_transmittance = -1e-09 is out of range [0, 1)"},
+    BadCase{R"({"render": {"min_transmittance": 1}})", "render.min_transmittance = 1 is out of range [0, 1)"},
+    BadCase{R"({"camera": {"fov": 1e-300}})", "camera.fov = 1e-300 is below the smallest field of view, 1e-06 degrees"},
+    BadCase{R"({"camera": {"eye": [0, 0, 1e300]}})",
+            "camera.eye = [0, 0, 1e+300] is too far out: coordinates must be within +-1e+150 world units"},
+    BadCase{R"({"camera": {"lookat": [-1e151, 0, 0]}})",
+            "camera.lookat = [-1e+151, 0, 0] is too far out: coordinates must be within +-1e+150 world units"},
+    BadCase{R"({"vdb": "a.vdb\u0000.txt"})", "vdb = \"/scenes/a.vdb?.txt\" contains a NUL character"},
+    BadCase{R"({"grid": "density\u0000"})", "grid = \"density?\" contains a NUL character"},
     BadCase{R"({"render": {"spp": 0}})", "render.spp = 0 is out of range [1, 1048576]"},
     BadCase{R"({"render": {"spp": 1048577}})", "render.spp = 1048577 is out of range [1, 1048576]"},
     BadCase{R"({"render": {"seed": -1}})", "render.seed = -1 is out of range [0, 4294967296)"},
@@ -369,7 +380,10 @@ TEST(ValidateScene, MessagesNameTheFlagAndValue) {
     EXPECT_EQ(message([](Scene& s) { s.render.spp = 0; }), "--spp 0 is out of range [1, 1048576]");
     EXPECT_EQ(message([](Scene& s) { s.camera.height = -3; }), "--res height -3 is out of range [1, 65536]");
     EXPECT_EQ(message([](Scene& s) { s.render.min_transmittance = -1; }),
-              "--min-transmittance -1 is out of range [0, inf)");
+              "--min-transmittance -1 is out of range [0, 1)");
+    EXPECT_EQ(message([](Scene& s) { s.grid = std::string(2000, 'g'); }),
+              "--grid \"" + std::string(40, 'g') + "...\" is 2000 bytes long, over the limit of 1024");
+    EXPECT_EQ(message([](Scene& s) { s.lights.resize(1025); }), "1025 lights are over the limit of 1024");
     EXPECT_EQ(message([](Scene& s) { s.lights.push_back(LightSpec{"directional", Vec3(0), Rgb(1)}); }),
               "--light #2 direction 0,0,0 must be non-zero and finite");
     EXPECT_EQ(message([](Scene& s) { s.camera.eye = s.camera.lookat = Vec3(1, 2, 3); }),
@@ -378,6 +392,45 @@ TEST(ValidateScene, MessagesNameTheFlagAndValue) {
               "--up 0,1,0 is parallel to the view direction 0,-1,0");
     EXPECT_EQ(message([](Scene& s) { s.camera.lookat = Vec3(4), s.camera.up = Vec3(0, 0, -1); }),
               "--up 0,0,-1 is parallel to the view direction 0,0,-1");
+}
+
+TEST(SceneJson, DeepNestingIsRefusedWithoutOverflowingTheStack) {
+    // 100,000 '[' in a field that fails its type check: the message's dump() used to recurse
+    // through all of them.
+    const std::string deep(100000, '[');
+    for (const std::string& text : {"{\"medium\": {\"g\": " + deep + std::string(100000, ']') + "}}",
+                                    "{\"grid\": " + deep, deep}) {
+        const std::string m = usageMessage([&] { parse(text); });
+        EXPECT_EQ(m, "scene.json: invalid JSON: nested deeper than 16 levels") << m.substr(0, 200);
+    }
+    EXPECT_NO_THROW(parse(R"({"lights": [{"dir": [0, 1, 0]}]})"));  // scene.md's own depth
+}
+
+TEST(SceneJson, LongValuesAreShortenedInMessages) {
+    const std::string m = usageMessage([&] { parse("{\"" + std::string(100000, 'k') + "\": 1}"); });
+    EXPECT_LT(m.size(), 400u) << m.substr(0, 400);
+    EXPECT_NE(m.find("unknown field"), std::string::npos) << m.substr(0, 400);
+}
+
+TEST(LoadSceneFile, OnlyBoundedRegularFilesAreRead) {
+    const fs::path dir = fs::temp_directory_path() / ("vdbmarch-scenefile-" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    const std::string fifo = (dir / "scene.fifo").string();
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    // A FIFO without a writer used to block forever in open(); /dev/zero was read whole.
+    EXPECT_NE(usageMessage([&] { loadSceneFile(fifo); }).find("is not a regular file (a FIFO or pipe)"),
+              std::string::npos);
+    EXPECT_NE(usageMessage([] { loadSceneFile("/dev/zero"); }).find("is not a regular file (a character device)"),
+              std::string::npos);
+    const std::string big = (dir / "big.json").string();
+    std::ofstream(big) << std::string(kMaxSceneFileBytes + 1, ' ');
+    EXPECT_EQ(usageMessage([&] { loadSceneFile(big); }),
+              "scene file '" + big + "' is 1048577 bytes, over the limit of 1048576 bytes");
+    const std::string ok = (dir / "ok.json").string();
+    std::ofstream(ok) << std::string(kMaxSceneFileBytes - 2, ' ') << "{}";
+    EXPECT_NO_THROW(loadSceneFile(ok));
+    EXPECT_NE(usageMessage([&] { loadSceneFile(dir.string()); }).find("is a folder"), std::string::npos);
+    fs::remove_all(dir);
 }
 
 TEST(ValidateScene, ViewChecksNeedAKnownViewDirection) {

@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
     render->add_flag("--half", request.exr.half, "write 16-bit half channels (default: 32-bit float)");
     render->add_option("--compression", compression, "EXR compression: none, rle, zips, zip, piz, pxr24, b44, b44a, "
                                                      "dwaa, dwab (default: zip)");
-    render->add_option("--threads", threadsText, "worker threads, 0 = all cores (default: 0); pixels do not depend on it");
+    render->add_option("--threads", threadsText, "worker threads, 0 = all cores, more are capped to the cores (default: 0); pixels do not depend on it");
     bool lightCache = false;
     render->add_flag("--light-cache", lightCache,
                      "option beyond the model: precompute shadow depth per light on the voxel lattice instead of "
@@ -145,7 +145,10 @@ int main(int argc, char** argv) {
     } catch (const CLI::CallForVersion& e) {
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
-        return fail(e.what(), 2);
+        // CLI11's own wording, in our one-line format, pointing to the help that applies.
+        const char* help = render->parsed() ? "vdbmarch render --help" : info->parsed() ? "vdbmarch info --help"
+                                                                                      : "vdbmarch --help";
+        return fail(fmt::format("{} (see {})", singleLine(e.what(), 300), help), 2);
     }
 
     try {
@@ -166,6 +169,8 @@ int main(int argc, char** argv) {
         return 0;
     } catch (const Error& e) {
         return fail(e.what(), e.exitCode());
+    } catch (const std::bad_alloc&) {
+        return fail("out of memory (std::bad_alloc); lower --res, --spp or the volume's size", 1);
     } catch (const std::exception& e) {
         return fail(e.what(), 1);
     }

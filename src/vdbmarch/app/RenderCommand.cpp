@@ -1,11 +1,13 @@
 #include "vdbmarch/app/RenderCommand.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <chrono>
 #include <filesystem>
 #include <optional>
 
+#include "vdbmarch/app/RenderLimits.h"
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/medium/SparseMedium.h"
 #include "vdbmarch/output/PendingFile.h"
@@ -16,7 +18,21 @@
 namespace vdbmarch {
 
 namespace {
+
 std::string mib(double bytes) { return fmt::format("{:.1f} MiB", bytes / (1024.0 * 1024.0)); }
+
+/// Formats and writers before anything slow: a wrong extension is a usage error naming the
+/// user's path and the accepted ones, never a failure after the render.
+void checkOutputPaths(const RenderRequest& request) {
+    if (!hasExrExtension(request.output))
+        throw usageError(fmt::format("-o {}: the output must be an OpenEXR file ending in .exr (linear data); "
+                                     "use --preview for a display image ({})",
+                                     request.output, fmt::join(previewExtensions(), ", ")));
+    if (!request.preview.empty() && !hasPreviewExtension(request.preview))
+        throw usageError(fmt::format("--preview {}: unsupported preview format; accepted extensions: {}",
+                                     request.preview, fmt::join(previewExtensions(), ", ")));
+}
+
 }  // namespace
 
 void runRender(RenderRequest request, const RenderLog& log) {
@@ -30,15 +46,22 @@ void runRender(RenderRequest request, const RenderLog& log) {
     } catch (const Error& e) {
         throw usageError(std::string("--compression: ") + e.what());
     }
+    checkOutputPaths(request);
+    if (!request.preview.empty() &&
+        std::filesystem::absolute(request.preview) == std::filesystem::absolute(request.output))
+        throw usageError(fmt::format("--preview {} is the same file as -o", request.preview));
+    checkFrameLimits(scene, request.exr, !request.preview.empty());
     // Fail on unwritable outputs and a broken colour config before a long render.
     checkWritableDirectory(request.output);
     std::optional<DisplayConfig> display;
     if (!request.preview.empty()) {
         checkWritableDirectory(request.preview);
-        if (std::filesystem::absolute(request.preview) == std::filesystem::absolute(request.output))
-            throw usageError(fmt::format("--preview {} is the same file as -o", request.preview));
         display = resolveDisplayConfig();
     }
+    const int requestedThreads = request.options.threads;
+    request.options.threads = effectiveThreads(requestedThreads);
+    if (log.verbose && request.options.threads != requestedThreads && requestedThreads > 0)
+        log.verbose(fmt::format("--threads {} capped to the machine's {}", requestedThreads, request.options.threads));
 
     std::error_code ec;
     const auto absolute = std::filesystem::absolute(scene.vdb, ec);
@@ -56,7 +79,10 @@ void runRender(RenderRequest request, const RenderLog& log) {
         if (report.negative > 0) log.verbose(fmt::format("{} negative values read as 0", report.negative));
     }
 
+    checkMediumLimits(scene, geom);
+
     RenderOutput out = renderScene(scene, *volume.medium, request.options);
+    checkPixels(out.image, request.exr);
     const RenderStats& st = out.stats;
     if (log.verbose) {
         log.verbose(fmt::format("traversal: {}; occupancy {:.1f}%, dense copy {} (budget {})", st.traversal.reason,
@@ -80,21 +106,16 @@ void runRender(RenderRequest request, const RenderLog& log) {
     meta.worldToNDC = out.worldToNDC;
     meta.renderSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
+    // Both temporaries are written first and then committed together: all or none.
     PendingFile exr(request.output);
-    writeExr(exr.tempPath(), out.image, request.exr, meta);
+    writeExr(exr.tempPath(), out.image, request.exr, meta, request.output);
     std::optional<PendingFile> preview;
     if (display) {
         preview.emplace(request.preview);
-        writePreview(preview->tempPath(), out.image, *display);
-    }
-    exr.commit();
-    if (preview) {
-        try {
-            preview->commit();
-        } catch (const Error&) {
-            std::filesystem::remove(request.output, ec);  // all outputs or none
-            throw;
-        }
+        writePreview(preview->tempPath(), out.image, *display, request.preview);
+        commitTogether({&exr, &*preview});
+    } else {
+        commitTogether({&exr});
     }
     if (log.verbose) log.verbose(fmt::format("wrote {}{}", request.output, preview ? " and " + request.preview : ""));
 }

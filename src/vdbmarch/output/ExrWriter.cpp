@@ -5,10 +5,20 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
+#include <cctype>
+#include <filesystem>
 #include <memory>
 
 namespace vdbmarch {
 namespace {
+
+/// `s` with every `from` replaced by `to`: OIIO's messages name the file they were given.
+std::string replaced(std::string s, const std::string& from, const std::string& to) {
+    if (from.empty() || from == to) return s;
+    for (std::size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size()))
+        s.replace(at, from.size(), to);
+    return s;
+}
 
 std::string oneLine(std::string s) {
     while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
@@ -40,18 +50,31 @@ void validateExrCompression(const std::string& name) {
     throw usageError("unknown EXR compression '" + name + "'; expected one of: " + list);
 }
 
+bool hasExrExtension(const std::string& path) {
+    const std::string ext = std::filesystem::path(path).extension().string();
+    return ext.size() == 4 && ext[0] == '.' && std::tolower(static_cast<unsigned char>(ext[1])) == 'e' &&
+           std::tolower(static_cast<unsigned char>(ext[2])) == 'x' &&
+           std::tolower(static_cast<unsigned char>(ext[3])) == 'r';
+}
+
+std::uint64_t exrWriteBytes(int width, int height, const ExrOptions& options) {
+    return std::uint64_t(std::max(width, 0)) * std::uint64_t(std::max(height, 0)) * 4 * (options.half ? 2 : 4);
+}
+
 void writeExr(const std::string& path, const Image& image, const ExrOptions& options,
-              const ExrMetadata& metadata) {
+              const ExrMetadata& metadata, const std::string& shownPathArg) {
+    const std::string& shownPath = shownPathArg.empty() ? path : shownPathArg;
+    const auto clean = [&](const std::string& m) { return oneLine(replaced(m, path, shownPath)); };
     validateExrCompression(options.compression);
     if (image.width <= 0 || image.height <= 0 ||
         image.rgba.size() != static_cast<std::size_t>(image.width) * image.height * 4) {
-        throw Error(ErrorKind::Other, "cannot write '" + path + "': malformed " +
+        throw Error(ErrorKind::Other, "cannot write '" + shownPath + "': malformed " +
                                           std::to_string(image.width) + "x" +
                                           std::to_string(image.height) + " image");
     }
 
     std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path);
-    if (!out) throw outputError("cannot write '" + path + "': " + oneLine(OIIO::geterror()));
+    if (!out) throw outputError("cannot write '" + shownPath + "': " + clean(OIIO::geterror()));
 
     OIIO::ImageSpec spec(image.width, image.height, 4,
                          options.half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
@@ -70,11 +93,11 @@ void writeExr(const std::string& path, const Image& image, const ExrOptions& opt
     spec.attribute("oiio:ColorSpace", "Linear");
 
     if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, image.rgba.data())) {
-        const std::string message = oneLine(out->geterror());
+        const std::string message = clean(out->geterror());
         out->close();
-        throw outputError("cannot write '" + path + "': " + message);
+        throw outputError("cannot write '" + shownPath + "': " + message);
     }
-    if (!out->close()) throw outputError("cannot write '" + path + "': " + oneLine(out->geterror()));
+    if (!out->close()) throw outputError("cannot write '" + shownPath + "': " + clean(out->geterror()));
 }
 
 }  // namespace vdbmarch

@@ -4,6 +4,7 @@
 #include "vdbmarch/film/Image.h"
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -31,10 +32,18 @@ const std::vector<std::string>& exrCompressionNames();
 /// @brief Throws usageError unless `name` is one of exrCompressionNames().
 void validateExrCompression(const std::string& name);
 
+/// @brief Whether `path` ends in ".exr" (any case): the only format of the linear output.
+bool hasExrExtension(const std::string& path);
+
+/// @brief Bytes writing a width x height EXR may allocate beyond the film: a whole-frame
+/// copy in the file's channel type (OIIO converts in chunks, so this is an upper bound).
+std::uint64_t exrWriteBytes(int width, int height, const ExrOptions& options);
+
 /// @brief Writes `image` to `path` as linear, premultiplied R,G,B,A with vdbmarch's
 /// metadata; throws usageError for a bad compression, outputError when writing fails.
+/// Messages name `shownPath` (default: `path`), e.g. the target of a hidden temporary.
 /// @note Writes `path` directly; wrap it in a PendingFile for an atomic output.
 void writeExr(const std::string& path, const Image& image, const ExrOptions& options,
-              const ExrMetadata& metadata);
+              const ExrMetadata& metadata, const std::string& shownPath = {});
 
 }  // namespace vdbmarch

@@ -1,8 +1,10 @@
 #pragma once
 /// @file PendingFile.h
-/// Atomic outputs: write to a hidden temporary beside the target, rename on success,
-/// so a failed or interrupted render never leaves a truncated image under the real name.
+/// Atomic outputs: write to a hidden temporary beside the target, fsync it and rename it
+/// on success, so a failed, interrupted or killed render never leaves a truncated image
+/// under the real name; several outputs are committed together, all or none.
 #include <string>
+#include <vector>
 
 namespace vdbmarch {
 
@@ -10,8 +12,8 @@ namespace vdbmarch {
 class PendingFile {
 public:
     /// @brief Chooses `dir/.name.vdbmarch-tmp-<pid>-<n>.ext` (same folder, so the rename
-    /// is atomic; same extension, so OIIO picks the format) and registers it for
-    /// signal cleanup. Creates nothing on disk.
+    /// is atomic; same extension, so OIIO picks the format; `name` shortened so that the
+    /// whole stays within NAME_MAX) and registers it for signal cleanup. Creates nothing.
     explicit PendingFile(const std::string& finalPath);
     /// @brief Removes the temporary file unless commit() succeeded.
     ~PendingFile();
@@ -22,22 +24,38 @@ public:
     const std::string& tempPath() const { return mTempPath; }
     /// @brief Where the file ends up.
     const std::string& finalPath() const { return mFinalPath; }
-    /// @brief Renames the temporary onto the final path; throws outputError on failure.
+    /// @brief commitTogether() of this file alone.
     void commit();
 
 private:
+    friend void commitTogether(const std::vector<PendingFile*>& files);
     std::string mFinalPath;
     std::string mTempPath;
     int mSlot = -1;
     bool mCommitted = false;
 };
 
-/// @brief Throws outputError unless `outputPath`'s folder exists and is writable and
-/// `outputPath` is not itself a directory; meant to run before a long render.
+/// @brief Moves every temporary onto its final path, or none: each temporary is fsynced,
+/// each existing target is first kept as a hidden hard-linked backup, the temporaries are
+/// renamed into place and their folders fsynced; if any step fails, the targets already
+/// replaced get their old files back (or are removed when there was none) and an
+/// outputError names the user's path. SIGINT/SIGTERM/SIGHUP arriving meanwhile are
+/// deferred to the end, so a signal never splits a commit.
+/// @note A SIGKILL between two renames can leave one output new and one old, each whole.
+void commitTogether(const std::vector<PendingFile*>& files);
+
+/// @brief `dir/.name<tag><pid>-<n>.ext` beside `finalPath`, `name` shortened (never inside
+/// a UTF-8 character) so that the file name fits NAME_MAX; `tag` is e.g. ".vdbmarch-tmp-".
+std::string hiddenSibling(const std::string& finalPath, const std::string& tag);
+
+/// @brief Throws outputError unless `outputPath`'s folder exists and is writable,
+/// `outputPath` is not itself a directory and its file name fits the folder's NAME_MAX;
+/// meant to run before a long render.
 void checkWritableDirectory(const std::string& outputPath);
 
-/// @brief Installs SIGINT/SIGTERM handlers that unlink every live PendingFile's
-/// temporary and then re-raise the signal with its default action. Idempotent.
+/// @brief Installs SIGINT/SIGTERM/SIGHUP handlers that unlink every live PendingFile's
+/// temporary and then re-raise the signal with its default action (an ignored signal,
+/// e.g. under nohup, stays ignored). Idempotent.
 void installSignalCleanup();
 
 }  // namespace vdbmarch

@@ -5,7 +5,10 @@
 #include <OpenColorIO/OpenColorIO.h>
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <cstdint>
 #include <cstdlib>
 #include <memory>
@@ -53,7 +56,42 @@ std::uint8_t quantise(float v) {
     return static_cast<std::uint8_t>(std::lround(v * 255.0f));
 }
 
+/// `s` with every `from` replaced by `to`: OIIO's messages name the file they were given.
+std::string replaced(std::string s, const std::string& from, const std::string& to) {
+    if (from.empty() || from == to) return s;
+    for (std::size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size()))
+        s.replace(at, from.size(), to);
+    return s;
+}
+
+std::string lowerExtension(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return ext;
+}
+
 }  // namespace
+
+const std::vector<std::string>& previewExtensions() {
+    static const std::vector<std::string> supported = [] {
+        std::vector<std::string> out;
+        for (const char* ext : {".png", ".jpg", ".jpeg", ".tif", ".tiff"})
+            if (OIIO::ImageOutput::create(std::string("preview") + ext)) out.push_back(ext);
+        OIIO::geterror();  // clear what a missing plugin left
+        return out;
+    }();
+    return supported;
+}
+
+bool hasPreviewExtension(const std::string& path) {
+    const auto& exts = previewExtensions();
+    return std::find(exts.begin(), exts.end(), lowerExtension(path)) != exts.end();
+}
+
+std::uint64_t previewBytes(int width, int height) {
+    return std::uint64_t(std::max(width, 0)) * std::uint64_t(std::max(height, 0)) *
+           (3 * sizeof(float) + 3 * sizeof(std::uint8_t));
+}
 
 DisplayConfig resolveDisplayConfig() {
     DisplayConfig result;
@@ -71,11 +109,14 @@ DisplayConfig resolveDisplayConfig() {
     return result;
 }
 
-void writePreview(const std::string& path, const Image& image, const DisplayConfig& dc) {
+void writePreview(const std::string& path, const Image& image, const DisplayConfig& dc,
+                  const std::string& shownPathArg) {
+    const std::string& shownPath = shownPathArg.empty() ? path : shownPathArg;
+    const auto clean = [&](const std::string& m) { return oneLine(replaced(m, path, shownPath)); };
     OCIO::ConstConfigRcPtr config = loadConfig(dc.configPath);
     const std::size_t pixels = static_cast<std::size_t>(image.width) * image.height;
     if (image.width <= 0 || image.height <= 0 || image.rgba.size() != pixels * 4) {
-        throw Error(ErrorKind::Other, "cannot write '" + path + "': malformed image");
+        throw Error(ErrorKind::Other, "cannot write '" + shownPath + "': malformed image");
     }
 
     std::vector<float> rgb(pixels * 3);
@@ -99,15 +140,15 @@ void writePreview(const std::string& path, const Image& image, const DisplayConf
     for (std::size_t i = 0; i < rgb.size(); ++i) bytes[i] = quantise(rgb[i]);
 
     std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path);
-    if (!out) throw outputError("cannot write '" + path + "': " + oneLine(OIIO::geterror()));
+    if (!out) throw outputError("cannot write '" + shownPath + "': " + clean(OIIO::geterror()));
     OIIO::ImageSpec spec(image.width, image.height, 3, OIIO::TypeDesc::UINT8);
     spec.attribute("Software", "vdbmarch " VDBMARCH_VERSION);
     if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::UINT8, bytes.data())) {
-        const std::string message = oneLine(out->geterror());
+        const std::string message = clean(out->geterror());
         out->close();
-        throw outputError("cannot write '" + path + "': " + message);
+        throw outputError("cannot write '" + shownPath + "': " + message);
     }
-    if (!out->close()) throw outputError("cannot write '" + path + "': " + oneLine(out->geterror()));
+    if (!out->close()) throw outputError("cannot write '" + shownPath + "': " + clean(out->geterror()));
 }
 
 std::string describeDisplayConfig() {

@@ -90,14 +90,33 @@ void checkDirection(const Site& s, const Vec3& v, const std::string& path, const
         throw usageError(fmt::format("{} must be non-zero and finite", s.subject(path, flag, s.value(v))));
 }
 
+/// Finite and within ±kMaxCoordinate, so that distances between camera points stay finite.
+void checkPoint(const Site& s, const std::optional<Vec3>& p, const std::string& path, const std::string& flag) {
+    if (!p) return;
+    if (!isFinite(*p)) throw usageError(fmt::format("{} must be finite", s.subject(path, flag, s.value(*p))));
+    if (std::max({std::abs(p->x), std::abs(p->y), std::abs(p->z)}) > kMaxCoordinate)
+        throw usageError(fmt::format("{} is too far out: coordinates must be within +-{:g} world units",
+                                     s.subject(path, flag, s.value(*p)), kMaxCoordinate));
+}
+
+/// A path or name that reaches the file system and the messages: no NUL, bounded length.
+void checkText(const Site& s, const std::string& text, std::size_t maxBytes, const std::string& path,
+               const std::string& flag) {
+    if (text.find('\0') != std::string::npos)
+        throw usageError(fmt::format("{} contains a NUL character", s.subject(path, flag, '"' + printable(text) + '"')));
+    if (text.size() > maxBytes)
+        throw usageError(fmt::format("{} is {} bytes long, over the limit of {}",
+                                     s.subject(path, flag, '"' + printable(text, 40) + '"'), text.size(), maxBytes));
+}
+
 void checkCamera(const Site& s, const CameraSpec& c) {
-    if (c.eye && !isFinite(*c.eye))
-        throw usageError(fmt::format("{} must be finite", s.subject("camera.eye", "--eye", s.value(*c.eye))));
-    if (c.lookat && !isFinite(*c.lookat))
-        throw usageError(
-            fmt::format("{} must be finite", s.subject("camera.lookat", "--lookat", s.value(*c.lookat))));
+    checkPoint(s, c.eye, "camera.eye", "--eye");
+    checkPoint(s, c.lookat, "camera.lookat", "--lookat");
     checkDirection(s, c.up, "camera.up", "--up");
     checkNumber(s, c.fov, kFov, "camera.fov", "--fov");
+    if (c.fov < kMinFov)
+        throw usageError(fmt::format("{} is below the smallest field of view, {:g} degrees",
+                                     s.subject("camera.fov", "--fov", s.value(c.fov)), kMinFov));
     checkNumber(s, c.width, kResolution, "camera.width", "--res width");
     checkNumber(s, c.height, kResolution, "camera.height", "--res height");
 
@@ -129,7 +148,12 @@ std::string closestName(const std::string& name, const std::vector<std::string>&
     });
 }
 
-std::string printable(std::string s) {
+std::string printable(std::string s, std::size_t maxChars) {
+    if (s.size() > maxChars) {
+        std::size_t n = maxChars;
+        while (n > 0 && (static_cast<unsigned char>(s[n]) & 0xC0) == 0x80) --n;  // whole UTF-8 characters
+        s = s.substr(0, n) + "...";
+    }
     for (char& c : s)
         if (static_cast<unsigned char>(c) < 0x20) c = '?';
     return s;
@@ -137,11 +161,16 @@ std::string printable(std::string s) {
 
 void checkScene(const Scene& sc, const std::string& prefix, bool flags) {
     const Site s{prefix, flags};
+    checkText(s, sc.vdb, kMaxPathBytes, "vdb", "input");
+    checkText(s, sc.grid, kMaxGridNameBytes, "grid", "--grid");
     checkCamera(s, sc.camera);
     checkRgb(s, sc.medium.sigma_a, "medium.sigma_a", "--sigma-a");
     checkRgb(s, sc.medium.sigma_s, "medium.sigma_s", "--sigma-s");
     checkNumber(s, sc.medium.g, kG, "medium.g", "--g");
     checkNumber(s, sc.medium.density_scale, kNonNegative, "medium.density_scale", "--density-scale");
+    if (sc.lights.size() > kMaxLights)
+        throw usageError(fmt::format("{}{} lights are over the limit of {}", flags ? "" : prefix, sc.lights.size(),
+                                     kMaxLights));
     for (size_t i = 0; i < sc.lights.size(); ++i) {
         const LightSpec& l = sc.lights[i];
         const std::string path = fmt::format("lights[{}].", i), flag = fmt::format("--light #{} ", i + 1);
@@ -155,7 +184,7 @@ void checkScene(const Scene& sc, const std::string& prefix, bool flags) {
     checkNumber(s, sc.render.step, kPositive, "render.step", "--step");
     checkNumber(s, sc.render.shadow_step, kPositive, "render.shadow_step", "--shadow-step");
     checkNumber(s, sc.render.spp, kSpp, "render.spp", "--spp");
-    checkNumber(s, sc.render.min_transmittance, kNonNegative, "render.min_transmittance", "--min-transmittance");
+    checkNumber(s, sc.render.min_transmittance, kMinTransmittance, "render.min_transmittance", "--min-transmittance");
 }
 
 }  // namespace vdbmarch::scenecheck

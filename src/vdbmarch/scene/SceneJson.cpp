@@ -4,12 +4,17 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
 #include <vector>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -168,7 +173,12 @@ void readRender(const Reader& r, const json& j, RenderSpec& rs) {
 /// Parser errors become one line with the source name, line and column.
 json parseStrict(const std::string& text, const std::string& prefix) {
     std::vector<std::set<std::string>> seen;
-    auto onEvent = [&](int, json::parse_event_t event, json& parsed) {
+    // Checked as each container opens, so that 100,000 nested '[' are refused before the
+    // recursive dump() of an error message (or the destructor) can overflow the stack.
+    auto onEvent = [&](int depth, json::parse_event_t event, json& parsed) {
+        if ((event == json::parse_event_t::object_start || event == json::parse_event_t::array_start) &&
+            depth >= kMaxSceneDepth)
+            throw usageError(fmt::format("{}invalid JSON: nested deeper than {} levels", prefix, kMaxSceneDepth));
         if (event == json::parse_event_t::object_start) seen.emplace_back();
         if (event == json::parse_event_t::object_end) seen.pop_back();
         if (event == json::parse_event_t::key && !seen.back().insert(parsed.get<std::string>()).second)
@@ -292,16 +302,57 @@ Scene sceneFromJson(const std::string& text, const std::string& sceneDir, const 
 }
 
 Scene loadSceneFile(const std::string& path) {
-    std::error_code ec;
-    if (fs::is_directory(path, ec)) throw usageError(fmt::format("scene file '{}' is a folder", path));
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw usageError(fmt::format("cannot read scene file '{}': {}", path, std::strerror(errno)));
-    std::ostringstream text;
-    text << in.rdbuf();
-    if (in.bad()) throw usageError(fmt::format("cannot read scene file '{}'", path));
+    // Non-blocking, so that a FIFO without a writer cannot hang the open; only a regular
+    // file of bounded size is read (not /dev/zero, not a terminal).
+    const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) {
+        const int e = errno;
+        throw usageError(fmt::format("cannot read scene file '{}': {}", printable(path), std::strerror(e)));
+    }
+    struct Closer {
+        int fd;
+        ~Closer() { ::close(fd); }
+    } closer{fd};
+    struct stat st {};
+    if (::fstat(fd, &st) != 0) {
+        const int e = errno;
+        throw usageError(fmt::format("cannot read scene file '{}': {}", printable(path), std::strerror(e)));
+    }
+    if (S_ISDIR(st.st_mode)) throw usageError(fmt::format("scene file '{}' is a folder", printable(path)));
+    if (!S_ISREG(st.st_mode))
+        throw usageError(fmt::format("scene file '{}' is not a regular file (a {})", printable(path),
+                                     S_ISFIFO(st.st_mode)   ? "FIFO or pipe"
+                                     : S_ISCHR(st.st_mode)  ? "character device"
+                                     : S_ISBLK(st.st_mode)  ? "block device"
+                                     : S_ISSOCK(st.st_mode) ? "socket"
+                                                            : "special file"));
+    const auto tooLarge = [&](std::uint64_t bytes) {
+        return usageError(fmt::format("scene file '{}' is {} bytes, over the limit of {} bytes", printable(path),
+                                      bytes, kMaxSceneFileBytes));
+    };
+    if (std::uint64_t(st.st_size) > kMaxSceneFileBytes) throw tooLarge(std::uint64_t(st.st_size));
+    // At most one byte over the limit, in case the file grows while it is read.
+    std::string text(std::size_t(st.st_size) + 1, '\0');
+    std::size_t got = 0;
+    while (true) {
+        if (got == text.size()) {
+            if (text.size() > kMaxSceneFileBytes) throw tooLarge(text.size());
+            text.resize(std::min<std::size_t>(text.size() * 2 + 4096, kMaxSceneFileBytes + 1));
+        }
+        const ssize_t n = ::read(fd, text.data() + got, text.size() - got);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) {
+            const int e = errno;
+            throw usageError(fmt::format("cannot read scene file '{}': {}", printable(path), std::strerror(e)));
+        }
+        if (n == 0) break;
+        got += std::size_t(n);
+    }
+    text.resize(got);
     // An absolute folder, so that the resolved `vdb` is absolute (scene.md: EXR header).
+    std::error_code ec;
     const fs::path abs = fs::absolute(path, ec);
-    return sceneFromJson(text.str(), (ec ? fs::path(path) : abs).parent_path().string(), path);
+    return sceneFromJson(text, (ec ? fs::path(path) : abs).parent_path().string(), printable(path));
 }
 
 std::string sceneToJson(const Scene& s) {

@@ -2,6 +2,7 @@
 /// @file SceneJson.h
 /// The scene file of scene.md: parsing, validation and the resolved scene as JSON.
 /// Every failure is a one-line usageError that names the field (or flag) and the value.
+#include <cstddef>
 #include <string>
 
 #include "vdbmarch/scene/Scene.h"
@@ -13,7 +14,13 @@ namespace vdbmarch {
 Scene sceneFromJson(const std::string& text, const std::string& sceneDir,
                     const std::string& sourceName);
 
-/// @brief Reads and parses a scene file; relative paths resolve against its folder.
+/// Largest scene file read, bytes (1 MiB: thousands of lights).
+inline constexpr std::size_t kMaxSceneFileBytes = std::size_t(1) << 20;
+/// Deepest nesting of arrays and objects in a scene file (scene.md needs 3).
+inline constexpr int kMaxSceneDepth = 16;
+
+/// @brief Reads and parses a scene file; relative paths resolve against its folder. Only a
+/// regular file of at most kMaxSceneFileBytes is read (a FIFO or device is refused).
 Scene loadSceneFile(const std::string& path);
 
 /// @brief The scene as JSON that sceneFromJson parses back to an identical Scene.
