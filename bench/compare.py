@@ -3,7 +3,8 @@
 
 Run from the repository root after building (scripts/setup.sh):
     python3 bench/compare.py [--quick] [--out bench/results.md]
-Each case renders the same camera, resolution, step sizes and light with both programs;
+Each case renders the same camera, resolution, step sizes and light with both programs
+(vdbmarch with `--shadow-estimator lattice --shadow-step 1`, vdb_render's shadow march);
 vdb_render gets -gain 0 -cutoff 3e-8 (T < 1e-4 like our default early termination) and
 its per-voxel coefficients converted from ours (sigma x density scale x voxel size).
 Wall times are best-of-N whole-process runs (load + render + write), one after another.
@@ -41,23 +42,32 @@ def traversal(log):
     return m.group(1) if m else "?"
 
 
-def case(name, vdb, eye, lookat, res, sigma_s, voxel, threads, traversals, repeat, extra=()):
+# Matched work: vdb_render marches its shadow rays at -shadowstep 1 voxel, so vdbmarch uses
+# the `lattice` estimator at shadow step 1 unless a case asks for another (`extra`).
+MATCHED = ("--shadow-estimator", "lattice", "--shadow-step", "1")
+VDB_RENDER = {}
+
+
+def case(name, vdb, eye, lookat, res, sigma_s, voxel, threads, traversals, repeat, extra=MATCHED):
     rows = []
     common = ["--eye", ",".join(map(str, eye)), "--lookat", ",".join(map(str, lookat)),
               "--fov", "40", "--res", res, "--sigma-s", str(sigma_s), "--step", "0.5",
-              "--shadow-step", "1", "--light", "0.3,0.8,0.52,3", "-v"] + list(extra)
+              "--light", "0.3,0.8,0.52,3", "-v"] + list(extra)
     for t in threads:
         vr = ["vdb_render", vdb, os.path.join(OUT, f"{name}-vdb_render.exr"), "-res", res,
               "-translate", ",".join(map(str, eye)), "-lookat", ",".join(map(str, lookat)),
               "-up", "0,1,0", "-fov", "40", "-step", "0.5", "-shadowstep", "1", "-gain", "0",
               "-cutoff", "3e-8", "-light", "0.3,0.8,0.52,3,3,3", "-absorb", "0,0,0",
               "-scatter", ",".join([str(sigma_s * voxel)] * 3), "-cpus", str(t)]
-        ref, _ = best(vr, repeat)
+        key = (name, res, t)  # one vdb_render run serves every vdbmarch variant of a case
+        if key not in VDB_RENDER:
+            VDB_RENDER[key] = best(vr, repeat)[0]
+        ref = VDB_RENDER[key]
         for trav in traversals:
             cmd = [VDBMARCH, "render", vdb, "-o", os.path.join(OUT, f"{name}-{trav}-{t}.exr"),
                    "--threads", str(t), "--traversal", trav] + common
             wall, log = best(cmd, repeat)
-            label = trav + "".join(" " + e for e in extra)
+            label = trav + "".join(" " + e for e in extra if extra != MATCHED)
             rows.append((name, res, t, label, traversal(log), wall, samples_per_second(log), ref))
     return rows
 
@@ -67,7 +77,7 @@ def main():
     ap.add_argument("--quick", action="store_true", help="640x360, one run each (smoke test of the script)")
     ap.add_argument("--repeat", type=int, default=1, help="runs per command; the best is kept")
     ap.add_argument("--out", default=os.path.join(ROOT, "bench", "results.md"))
-    ap.add_argument("--cases", default="sample,dense128,smoke1,scatter,lightcache",
+    ap.add_argument("--cases", default="sample,dense128,smoke1,scatter,lightcache,estimators",
                     help="comma-separated subset of: %(default)s")
     a = ap.parse_args()
     cases = set(a.cases.split(","))
@@ -101,7 +111,14 @@ def main():
     # The option beyond the model: cached shadow depth instead of exact shadow rays.
     if "lightcache" in cases:
         rows += case("sample", sample, (0, 0.2, 12), (0, 0.2, 0), res, 1.0, 0.05, [2], ["auto"], a.repeat,
-                     extra=("--light-cache",))
+                     extra=("--light-cache",) + MATCHED)
+    # The cost of the default `exact` shadow estimator against `lattice` at shadow steps
+    # 1 and 0.5 (0.5 is what `lattice` needs to come within 0.1 % of exact: shadow_bias.py).
+    if "estimators" in cases:
+        for est in (("--shadow-estimator", "exact"), ("--shadow-estimator", "lattice", "--shadow-step", "0.5"), MATCHED):
+            for trav in ("dda", "hdda"):
+                rows += case("sample", sample, (0, 0.2, 12), (0, 0.2, 0), res, 1.0, 0.05, [2], [trav], a.repeat,
+                             extra=est)
 
     lines = ["| volume | res | threads | --traversal | chosen | vdbmarch s | samples/s | vdb_render s | speed-up |",
              "|---|---|---|---|---|---|---|---|---|"]

@@ -177,7 +177,9 @@ TEST(CliLimits, TinyStepsAreRefusedAfterLoadingNamingSamplesAndCap) {
     Box box;
     for (const std::string flag : {"--step", "--shadow-step"})
         for (const char* value : {"1e-6", "1e-300"}) {
-            const CliRun r = test::runGuarded(box.render(flag + " " + value), 30);
+            // shadow_step matters only to the lattice estimator (exact walks cells).
+            const std::string estimator = flag == "--shadow-step" ? " --shadow-estimator lattice" : "";
+            const CliRun r = test::runGuarded(box.render(flag + " " + value + estimator), 30);
             EXPECT_TRUE(refused(r, 2, {flag, "samples per ray", "1048576"}, 5)) << flag << " " << value;
             EXPECT_TRUE(test::leftNothingIn(box.dir.path()));
         }
@@ -186,6 +188,10 @@ TEST(CliLimits, TinyStepsAreRefusedAfterLoadingNamingSamplesAndCap) {
                                            " --res 2x2 --step 1e-4",
                                        60);
     EXPECT_EQ(ok.code, 0) << ok.err;
+    const CliRun unused = test::runGuarded("render " + q(box.vdb) + " -o " + q(box.dir.file("exact.exr")) +
+                                               " --res 2x2 --shadow-step 1e-300",
+                                           60);
+    EXPECT_EQ(unused.code, 0) << "the exact estimator has no shadow step: " << unused.err;
 }
 
 TEST(CliLimits, CameraRaysPerFrameAreCapped) {

@@ -40,11 +40,9 @@ struct FarVoxels {
 
 TEST(CliSizeLimits, TwoFarVoxelsRenderQuicklyToASaneImage) {
     FarVoxels fx;
-    // Steps of 8 voxels: the defaults (0.5, 1) give 14.5 and 7.3 million samples along M's
-    // diagonal, over RenderLimits' per-ray cap (2²⁰), though a ray here takes at most a
-    // few dozen; the crash (a wrapped dense copy) did not depend on the steps.
-    const test::CliRun r =
-        test::runGuarded("render " + q(fx.vdb) + " -o " + q(fx.exr) + " --step 8 --shadow-step 8 -v", 120);
+    // Default settings: M's diagonal is 7.3 million voxels, but the per-ray cap counts only
+    // the reach of the two voxels' leaves (RenderLimits), which is what a ray can cross.
+    const test::CliRun r = test::runGuarded("render " + q(fx.vdb) + " -o " + q(fx.exr) + " -v", 120);
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_LT(r.seconds, 30.0);
     EXPECT_TRUE(contains(r.err, "traversal: hdda")) << r.err;
@@ -66,7 +64,7 @@ TEST(CliSizeLimits, ImpossibleDenseCopyAndLightCacheAreExit2NamingBytesAndBudget
     FarVoxels fx;
     for (const std::string flag : {"--traversal dda", "--light-cache"}) {
         const test::CliRun r =
-            test::runGuarded("render " + q(fx.vdb) + " -o " + q(fx.exr) + " --res 16x12 --step 8 --shadow-step 8 " + flag, 60);
+            test::runGuarded("render " + q(fx.vdb) + " -o " + q(fx.exr) + " --res 16x12 " + flag, 60);
         EXPECT_EQ(r.code, 2) << flag << ": " << r.err;
         EXPECT_TRUE(test::isOneErrorLine(r.err)) << flag;
         EXPECT_TRUE(contains(r.err, flag)) << r.err;

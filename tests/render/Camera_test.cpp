@@ -41,8 +41,37 @@ TEST(Camera, GivenFieldsReplaceOnlyTheirDefault) {
     spec.height = 100;
     Camera::resolve(spec, unitGeometry());
     const double r = 0.5 * std::sqrt(25.0 + 9 + 4);
-    EXPECT_NEAR(spec.eye->z, r / std::sin(30 * kPi / 180), 1e-12);  // around the given lookat
-    EXPECT_EQ(spec.eye->x, 0);
+    // The default eye stays c + D·(0, 0, 1) around the box centre c = (3, 3, 3.5), whatever
+    // lookat says (model.md §4: a given field replaces only its own default).
+    EXPECT_EQ(*spec.lookat, Vec3(0, 0, 0));
+    EXPECT_EQ(spec.eye->x, 3);
+    EXPECT_EQ(spec.eye->y, 3);
+    EXPECT_NEAR(spec.eye->z, 3.5 + r / std::sin(30 * kPi / 180), 1e-12);
+}
+
+TEST(Camera, GivenEyeKeepsTheDefaultLookat) {
+    CameraSpec spec;
+    spec.eye = Vec3(10, 3, 3.5);
+    Camera::resolve(spec, unitGeometry());
+    EXPECT_EQ(*spec.lookat, Vec3(3, 3, 3.5));
+    EXPECT_EQ(*spec.eye, Vec3(10, 3, 3.5));
+}
+
+TEST(Camera, LookatOnlyWithUpAlongTheDerivedViewIsAUsageError) {
+    // With only lookat given, the view is lookat − (c + D·z), known only once the medium
+    // is: an up along it must still be refused, by the resolved camera.
+    CameraSpec spec;
+    spec.lookat = Vec3(3, -100, 3.5);
+    const double r = 0.5 * std::sqrt(25.0 + 9 + 4);
+    const double fovY = 2 * std::atan(std::tan(20 * kPi / 180) * 360 / 640);
+    const Vec3 eye(3, 3, 3.5 + r / std::sin(fovY / 2));
+    spec.up = *spec.lookat - eye;
+    try {
+        Camera::resolve(spec, unitGeometry());
+        FAIL() << "up parallel to the view was accepted";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::Usage);
+    }
 }
 
 TEST(Camera, FovIsHorizontalAcrossOuterPixelEdges) {

@@ -13,6 +13,11 @@ namespace vdbmarch {
 namespace {
 
 constexpr double kVoxel = 0.1;
+
+/// model.md §3 written out here, so the closed forms do not lean on the product's phase.
+double hgReference(double g, double cosTheta) {
+    return (1 - g * g) / (4 * 3.14159265358979323846 * std::pow(1 + g * g - 2 * g * cosTheta, 1.5));
+}
 const Rgb kSigmaA(0.2), kSigmaS(0.6);  // sigma_t = 0.8 per world unit
 
 /// Density 1 on x, y ∈ [-40, 40], z ∈ [0, 9] voxels: along z the trilinear profile ramps
@@ -109,10 +114,10 @@ TEST(Convergence, TransmittanceThroughAHomogeneousSlab) {
     // The density is continuous and piecewise linear along the ray, so a jittered
     // full-step rule is second order: measured 1.98; we require ≥ 1.8.
     EXPECT_GE(k, 1.8);
-    EXPECT_LT(rms.back(), 1e-3);
+    EXPECT_LT(rms.back(), 9e-5);  // measured 2.93e-5 at step 0.075: 3×
 }
 
-void singleScattering(bool frontLit, double* outOrder, double* outMeanOrder) {
+void singleScattering(bool frontLit, double rmsBound, double* outOrder, double* outMeanOrder) {
     std::vector<double> rms, mean;
     const double sigmaT = 0.8, sigmaS = 0.6, g = 0.3;
     for (double step : kSteps) {
@@ -125,8 +130,8 @@ void singleScattering(bool frontLit, double* outOrder, double* outMeanOrder) {
             },
             [&](const Probe& p) {
                 if (frontLit)
-                    return sigmaS * henyeyGreenstein(g, -1) * (1 - std::exp(-2 * sigmaT * p.D)) / (2 * sigmaT);
-                return sigmaS * henyeyGreenstein(g, 1) * p.D * std::exp(-sigmaT * p.D);
+                    return sigmaS * hgReference(g, -1) * (1 - std::exp(-2 * sigmaT * p.D)) / (2 * sigmaT);
+                return sigmaS * hgReference(g, 1) * p.D * std::exp(-sigmaT * p.D);
             });
         rms.push_back(e.rms);
         mean.push_back(e.meanAbs);
@@ -137,25 +142,28 @@ void singleScattering(bool frontLit, double* outOrder, double* outMeanOrder) {
     *outMeanOrder = order(kSteps, mean);
     std::printf("%s: measured order %.2f (rms), %.2f (mean over offsets)\n", frontLit ? "front-lit" : "back-lit",
                 *outOrder, *outMeanOrder);
-    EXPECT_LT(rms.back(), 2e-2);
+    EXPECT_LT(rms.back(), rmsBound);
 }
 
-// Single scattering: one jitter offset's error is first order (the shadow ray's first
-// sample), but the density here is smooth enough that the RMS over rays and offsets
-// falls faster. Measured (deterministic: fixed rays and hashed offsets): front-lit
-// order 1.57 (RMS) / 1.97 (mean), back-lit 1.34 / 1.48. We require ≥ 1.2 for each.
+// Single scattering with the default `exact` shadow estimator: T_l has no jitter error,
+// so only the camera step is left and the jittered full-step rule is second order.
+// Measured (deterministic: fixed rays and hashed offsets): front-lit order 2.01 (RMS) /
+// 2.26 (mean over offsets), back-lit 2.01 / 1.80; RMS at step 0.075 2.44e-5 / 2.31e-5.
+// Required: order ≥ 1.8 (RMS) and ≥ 1.5 (mean), RMS ≤ 3× the measured error.
+// (The `lattice` estimator measured 1.57 / 1.97 and 1.34 / 1.48: its first shadow
+// sample's offset makes one offset's error first order.)
 TEST(Convergence, SingleScatteringFrontLitSlab) {
     double k, km;
-    singleScattering(true, &k, &km);
-    EXPECT_GE(k, 1.2);
-    EXPECT_GE(km, 1.2);
+    singleScattering(true, 7.5e-5, &k, &km);
+    EXPECT_GE(k, 1.8);
+    EXPECT_GE(km, 1.5);
 }
 
 TEST(Convergence, SingleScatteringBackLitSlab) {
     double k, km;
-    singleScattering(false, &k, &km);
-    EXPECT_GE(k, 1.2);
-    EXPECT_GE(km, 1.2);
+    singleScattering(false, 7e-5, &k, &km);
+    EXPECT_GE(k, 1.8);
+    EXPECT_GE(km, 1.5);
 }
 
 }  // namespace

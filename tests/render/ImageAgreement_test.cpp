@@ -51,12 +51,15 @@ Image render(const LoadedVolume& v, Scene s, Traversal t = Traversal::Hdda, int 
 using test::relativeRmse;
 
 TEST(ImageAgreement, HddaAndDenseDdaGiveTheSamePixels) {
-    for (Interpolation interp : {Interpolation::Trilinear, Interpolation::Nearest}) {
+    for (Interpolation interp : {Interpolation::Trilinear, Interpolation::Nearest})
+    for (ShadowEstimator est : {ShadowEstimator::Exact, ShadowEstimator::Lattice}) {
+        SCOPED_TRACE(std::string(toString(interp)) + ", " + toString(est) + " shadows");
         auto grid = test::sampleFunction(Transform::createLinearTransform(0.05), Vec3d(-1.1), Vec3d(1.1),
                                          test::blobDensity);
         const LoadedVolume v = test::loadThroughFile(grid, "blob-agree.vdb", interp);
         Scene s = blobScene();
         s.render.interpolation = interp;
+        s.render.shadow_estimator = est;
         s.render.spp = 2;
         const Image a = render(v, s, Traversal::Hdda), b = render(v, s, Traversal::Dda);
         ASSERT_EQ(a.rgba.size(), b.rgba.size());
@@ -77,7 +80,9 @@ TEST(ImageAgreement, HddaAndDenseDdaGiveTheSamePixels) {
 TEST(ImageAgreement, ThreadCountDoesNotChangeABit) {
     Scene s = blobScene();
     s.render.spp = 3;
+    for (ShadowEstimator est : {ShadowEstimator::Exact, ShadowEstimator::Lattice})
     for (Traversal t : {Traversal::Hdda, Traversal::Dda}) {
+        s.render.shadow_estimator = est;
         const Image one = render(blob(0.05), s, t, 1), two = render(blob(0.05), s, t, 2);
         ASSERT_EQ(0, std::memcmp(one.rgba.data(), two.rgba.data(), one.rgba.size() * sizeof(float)));
     }

@@ -54,7 +54,7 @@ TEST(LightCache, CloseToExactShadowRays) {
     const double e = relativeRmse(cached, exact);
     std::printf("light cache vs exact shadow rays: relative RMSE %.4f\n", e);
     EXPECT_GT(e, 0.0);   // it is an approximation...
-    EXPECT_LT(e, 0.01);  // ...within 1 % here (measured 0.14 %: a smooth depth field)
+    EXPECT_LT(e, 0.01);  // ...within 1 % here (measured 0.03 % over exact shadow depths, 0.14 % over lattice ones)
     // Transmittance (alpha) does not involve shadows: identical.
     for (std::size_t i = 3; i < exact.rgba.size(); i += 4) ASSERT_EQ(exact.rgba[i], cached.rgba[i]);
 }

@@ -50,6 +50,7 @@ const char* kExample = R"({
   "render": {
     "step": 0.5,
     "shadow_step": 1.0,
+    "shadow_estimator": "exact",
     "spp": 1,
     "seed": 0,
     "traversal": "auto",
@@ -90,6 +91,7 @@ void expectSameScene(const Scene& a, const Scene& b) {
     EXPECT_EQ(a.background, b.background);
     EXPECT_EQ(a.render.step, b.render.step);
     EXPECT_EQ(a.render.shadow_step, b.render.shadow_step);
+    EXPECT_EQ(a.render.shadow_estimator, b.render.shadow_estimator);
     EXPECT_EQ(a.render.spp, b.render.spp);
     EXPECT_EQ(a.render.seed, b.render.seed);
     EXPECT_EQ(a.render.traversal, b.render.traversal);
@@ -119,6 +121,7 @@ TEST(SceneJson, ExampleParsesToExactValues) {
     EXPECT_EQ(s.background, Rgb(0));
     EXPECT_EQ(s.render.step, 0.5);
     EXPECT_EQ(s.render.shadow_step, 1.0);
+    EXPECT_EQ(s.render.shadow_estimator, ShadowEstimator::Exact);
     EXPECT_EQ(s.render.spp, 1);
     EXPECT_EQ(s.render.seed, 0u);
     EXPECT_EQ(s.render.traversal, Traversal::Auto);
@@ -128,8 +131,10 @@ TEST(SceneJson, ExampleParsesToExactValues) {
 
 TEST(SceneJson, NonDefaultValuesAreRead) {
     const Scene s = parse(R"({"render": {"traversal": "dda", "interpolation": "nearest", "seed": 4294967295,
-                              "spp": 16}, "medium": {"sigma_s": 2.5}, "background": 0.25})");
+                              "spp": 16, "shadow_estimator": "lattice"}, "medium": {"sigma_s": 2.5},
+                              "background": 0.25})");
     EXPECT_EQ(s.render.traversal, Traversal::Dda);
+    EXPECT_EQ(s.render.shadow_estimator, ShadowEstimator::Lattice);
     EXPECT_EQ(s.render.interpolation, Interpolation::Nearest);
     EXPECT_EQ(s.render.seed, 4294967295u);
     EXPECT_EQ(s.render.spp, 16);
@@ -232,6 +237,8 @@ INSTANTIATE_TEST_SUITE_P(Types, SceneJsonRejects, testing::Values(
     BadCase{R"({"render": {"seed": "7"}})", "render.seed = \"7\" must be an integer"},
     BadCase{R"({"render": {"step": true}})", "render.step = true must be a number"},
     BadCase{R"({"render": {"traversal": 1}})", "render.traversal = 1 must be a string"},
+    BadCase{R"({"render": {"shadow_estimator": "exakt"}})",
+            "render.shadow_estimator 'exakt' is not one of: exact, lattice (did you mean 'exact'?)"},
     BadCase{R"({"camera": {"fov": "wide"}})", "camera.fov = \"wide\" must be a number"},
     BadCase{R"({"camera": {"eye": [1, 2]}})", "camera.eye = [1,2] must be an array of 3 numbers"},
     BadCase{R"({"camera": {"lookat": [1, 2, "3"]}})", "camera.lookat = [1,2,\"3\"] must be an array of 3 numbers"},
@@ -317,6 +324,7 @@ Scene unusualScene() {
     s.background = Rgb(0.01, 0.02, 0.03);
     s.render.step = 0.3;
     s.render.shadow_step = 2.7;
+    s.render.shadow_estimator = ShadowEstimator::Lattice;
     s.render.spp = 12;
     s.render.seed = 4294967295u;
     s.render.traversal = Traversal::Hdda;
@@ -390,8 +398,11 @@ TEST(ValidateScene, MessagesNameTheFlagAndValue) {
               "--eye 1,2,3 equals the lookat point, so the camera has no view direction");
     EXPECT_EQ(message([](Scene& s) { s.camera.eye = Vec3(0, 5, 0), s.camera.lookat = Vec3(0); }),
               "--up 0,1,0 is parallel to the view direction 0,-1,0");
-    EXPECT_EQ(message([](Scene& s) { s.camera.lookat = Vec3(4), s.camera.up = Vec3(0, 0, -1); }),
+    EXPECT_EQ(message([](Scene& s) { s.camera.up = Vec3(0, 0, -1); }),
               "--up 0,0,-1 is parallel to the view direction 0,0,-1");
+    // With only lookat given the default eye is c + D·z, so the view depends on the medium:
+    // left to the camera once it is loaded (Camera_test).
+    EXPECT_EQ(message([](Scene& s) { s.camera.lookat = Vec3(4), s.camera.up = Vec3(0, 0, -1); }), "<no error>");
 }
 
 TEST(SceneJson, DeepNestingIsRefusedWithoutOverflowingTheStack) {

@@ -61,6 +61,8 @@ struct SceneFlags {
         if (has(app, "--traversal")) s.render.traversal = parseTraversal(text("--traversal"), "--traversal");
         if (has(app, "--interpolation"))
             s.render.interpolation = parseInterpolation(text("--interpolation"), "--interpolation");
+        if (has(app, "--shadow-estimator"))
+            s.render.shadow_estimator = parseShadowEstimator(text("--shadow-estimator"), "--shadow-estimator");
         if (has(app, "--min-transmittance")) s.render.min_transmittance = num("--min-transmittance");
         if (!lights.empty()) {
             s.lights.clear();
@@ -117,7 +119,10 @@ int main(int argc, char** argv) {
     flags.add(*render, "--density-scale", "multiplies the density (default: 1)");
     flags.add(*render, "--background", "background radiance R,G,B or one value (default: 0)");
     flags.add(*render, "--step", "camera-ray step in voxels of the smallest voxel edge (default: 0.5)");
-    flags.add(*render, "--shadow-step", "shadow-ray step in voxels (default: 1)");
+    flags.add(*render, "--shadow-step", "shadow-ray step in voxels, lattice estimator only (default: 1)");
+    flags.add(*render, "--shadow-estimator",
+              "shadow optical depth: exact (per-cell Gauss-Legendre of the interpolant) or lattice (jittered "
+              "steps of --shadow-step) (default: exact)");
     flags.add(*render, "--spp", "samples per pixel, stratified (default: 1)");
     flags.add(*render, "--seed", "jitter seed, an integer in [0, 2^32) (default: 0)");
     flags.add(*render, "--traversal", "auto, hdda or dda (default: auto)");

@@ -30,7 +30,7 @@ void checkStep(double step, double voxelSize, double diag, const char* field, co
     const double h = step * voxelSize, samples = diag / h;
     if (!(h > 0) || !std::isfinite(h) || !(samples <= kMaxSamplesPerRay))
         throw usageError(fmt::format("{} ({}) {:g} voxels gives {:.4g} samples per ray through the medium "
-                                     "(diagonal {:g} world units, voxel size {:g}), over the cap of {:.0f}",
+                                     "(reach {:g} world units, voxel size {:g}), over the cap of {:.0f}",
                                      field, flag, step, samples, diag, voxelSize, kMaxSamplesPerRay));
 }
 
@@ -74,10 +74,22 @@ void checkFrameLimits(const Scene& scene, const ExrOptions& exr, bool preview) {
                                          scene.medium.sigma_a[ch], scene.medium.sigma_s[ch]));
 }
 
+/// The longest stretch of one ray that can hold density: M's diagonal, but never more
+/// than one dilated leaf's diagonal (10√3 of the largest voxel edges) per active voxel
+/// (every traversed leaf has one), so two voxels 4 million apart do not count the void.
+double densityReach(const MediumGeometry& geometry) {
+    double edge = 0;
+    for (int a = 0; a < 3; ++a) edge = std::max(edge, length(geometry.indexToWorld.column(a)));
+    const double leaves = double(geometry.activeVoxels) * 10 * std::sqrt(3.0) * edge;
+    return std::min(diagonal(geometry), leaves);
+}
+
 void checkMediumLimits(const Scene& scene, const MediumGeometry& geometry) {
-    const double diag = diagonal(geometry);
-    checkStep(scene.render.step, geometry.voxelSize, diag, "render.step", "--step");
-    checkStep(scene.render.shadow_step, geometry.voxelSize, diag, "render.shadow_step", "--shadow-step");
+    const double diag = diagonal(geometry), reach = densityReach(geometry);
+    checkStep(scene.render.step, geometry.voxelSize, reach, "render.step", "--step");
+    // `exact` shadow rays walk cells, not steps: shadow_step is then unused.
+    if (scene.render.shadow_estimator == ShadowEstimator::Lattice)
+        checkStep(scene.render.shadow_step, geometry.voxelSize, reach, "render.shadow_step", "--shadow-step");
     // A sample's density is at most density_scale × FLT_MAX (the grid is sanitised and
     // finite); an optical depth sums at most a diagonal's worth of them (twice, for the
     // marcher's padding).

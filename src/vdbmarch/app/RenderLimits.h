@@ -26,8 +26,10 @@ std::uint64_t frameBytes(const CameraSpec& camera, const ExrOptions& exr, bool p
 /// (Σ irradiance × max phase(g) + background) against 32-bit float's range.
 void checkFrameLimits(const Scene& scene, const ExrOptions& exr, bool preview);
 
-/// @brief After loading: samples per ray, diagonal of M / (step × voxel size), against
-/// kMaxSamplesPerRay for `step` and `shadow_step`, and the optical depth bound
+/// @brief After loading: samples per ray, reach / (step × voxel size), against
+/// kMaxSamplesPerRay for `step` and (with the `lattice` estimator) `shadow_step`, where
+/// the reach is M's diagonal or, if shorter, 10√3 largest voxel edges per active voxel
+/// (the most a ray can cross of dilated leaves); and the optical depth bound
 /// density_scale × FLT_MAX × diagonal, which must stay finite in double.
 void checkMediumLimits(const Scene& scene, const MediumGeometry& geometry);
 

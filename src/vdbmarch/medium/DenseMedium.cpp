@@ -62,7 +62,7 @@ void DenseMedium::buildBricks() {
             }
 }
 
-void DenseMedium::spans(const Ray& ray, double t0, double t1, SpanList& out) const {
+void DenseMedium::spans(const Ray& ray, double t0, double t1, SpanList& out, bool cellLevel) const {
     out.clear();
     auto add = [&](double ta, double tb) {
         if (!out.empty() && out.back().t1 >= ta) {
@@ -75,8 +75,8 @@ void DenseMedium::spans(const Ray& ray, double t0, double t1, SpanList& out) con
     if (!clipToBox(ray, mCellOrigin, hi, t0, t1)) return;
     walkCells(ray, t0, t1, mCellOrigin, kBrick, mBrickDims, [&](const std::array<int, 3>& b, double ta, double tb) {
         const auto state = mBricks[(std::size_t(b[0]) * mBrickDims[1] + b[1]) * mBrickDims[2] + b[2]];
-        if (state == kFull) add(ta, tb);
-        if (state != kPartial) return true;
+        if (state == kFull || (state == kPartial && !cellLevel)) add(ta, tb);
+        if (state != kPartial || !cellLevel) return true;
         const Vec3 origin = mCellOrigin + Vec3(b[0], b[1], b[2]) * double(kBrick);
         const std::array<int, 3> dims{std::min(kBrick, mCellDims[0] - b[0] * kBrick),
                                       std::min(kBrick, mCellDims[1] - b[1] * kBrick),

@@ -37,8 +37,18 @@ public:
             if (mM.mGeometry.interpolation == Interpolation::Nearest)
                 return mM.value(int(std::floor(p.x + 0.5)), int(std::floor(p.y + 0.5)), int(std::floor(p.z + 0.5)));
             const double bx = std::floor(p.x), by = std::floor(p.y), bz = std::floor(p.z);
-            const int i = int(bx) - mM.mLo[0], j = int(by) - mM.mLo[1], k = int(bz) - mM.mLo[2];
             float v[8];
+            corners(int(bx), int(by), int(bz), v);
+            return trilinear(v, p.x - bx, p.y - by, p.z - bz);
+        }
+
+        /// @brief The value of voxel (i, j, k), 0 outside.
+        float voxel(int i, int j, int k) const { return mM.value(i, j, k); }
+
+        /// @brief The eight lattice values of cell [i, i+1]×[j, j+1]×[k, k+1] (absolute
+        /// index coordinates), in the corner order of trilinear().
+        void corners(int ci, int cj, int ck, float v[8]) const {
+            const int i = ci - mM.mLo[0], j = cj - mM.mLo[1], k = ck - mM.mLo[2];
             if (i >= 0 && j >= 0 && k >= 0 && i + 1 < mM.mDim[0] && j + 1 < mM.mDim[1] && k + 1 < mM.mDim[2]) {
                 const std::size_t sy = mM.mDim[2], sx = std::size_t(mM.mDim[1]) * mM.mDim[2];
                 const float* d = &mM.mValues[i * sx + j * sy + k];
@@ -47,10 +57,8 @@ public:
                 v[4] = d[sx];     v[5] = d[sx + 1];
                 v[6] = d[sx + sy]; v[7] = d[sx + sy + 1];
             } else {
-                for (int c = 0; c < 8; ++c)
-                    v[c] = mM.value(int(bx) + ((c >> 2) & 1), int(by) + ((c >> 1) & 1), int(bz) + (c & 1));
+                for (int c = 0; c < 8; ++c) v[c] = mM.value(ci + ((c >> 2) & 1), cj + ((c >> 1) & 1), ck + (c & 1));
             }
-            return trilinear(v, p.x - bx, p.y - by, p.z - bz);
         }
 
     private:
@@ -62,7 +70,11 @@ public:
     /// @brief Spans within [t0, t1] made of consecutive occupied cells (dense DDA). The
     /// walk runs over 8³-cell bricks first: empty bricks are skipped, full bricks are
     /// reported whole, and only partly occupied bricks are walked cell by cell.
-    void spans(const Ray& ray, double t0, double t1, SpanList& out) const;
+    void spans(const Ray& ray, double t0, double t1, SpanList& out) const { spans(ray, t0, t1, out, true); }
+
+    /// @brief The non-empty bricks only, partly occupied ones reported whole: a coarser
+    /// superset for estimators that walk the cells themselves (the `exact` shadow rays).
+    void coarseSpans(const Ray& ray, double t0, double t1, SpanList& out) const { spans(ray, t0, t1, out, false); }
 
     /// @brief The DDA itself: calls visit(cell, ta, tb) for every cell of the cell grid
     /// crossed in [t0, t1] ∩ grid, in order. Cells are the unit cells between lattice
@@ -89,6 +101,7 @@ private:
     std::array<int, 3> mBrickDims{};
     std::vector<std::uint8_t> mBricks;
     void buildBricks();
+    void spans(const Ray& ray, double t0, double t1, SpanList& out, bool cellLevel) const;
 };
 
 }  // namespace vdbmarch

@@ -28,13 +28,20 @@ public:
         Sampler(const openvdb::FloatTree& tree, Interpolation interp) : mAcc(tree), mNearest(interp == Interpolation::Nearest) {}
 
         double density(const Vec3& p) {
-            if (mNearest) {
-                return mAcc.getValue(openvdb::Coord(int(std::floor(p.x + 0.5)), int(std::floor(p.y + 0.5)),
-                                                    int(std::floor(p.z + 0.5))));
-            }
+            if (mNearest) return voxel(int(std::floor(p.x + 0.5)), int(std::floor(p.y + 0.5)), int(std::floor(p.z + 0.5)));
             const double bx = std::floor(p.x), by = std::floor(p.y), bz = std::floor(p.z);
-            const openvdb::Coord ijk(static_cast<int>(bx), static_cast<int>(by), static_cast<int>(bz));
             float v[8];
+            corners(static_cast<int>(bx), static_cast<int>(by), static_cast<int>(bz), v);
+            return trilinear(v, p.x - bx, p.y - by, p.z - bz);
+        }
+
+        /// @brief The stored (sanitised) value of voxel (i, j, k); 0 where inactive.
+        float voxel(int i, int j, int k) { return mAcc.getValue(openvdb::Coord(i, j, k)); }
+
+        /// @brief The eight lattice values of cell [i, i+1]×[j, j+1]×[k, k+1], in the
+        /// corner order of trilinear().
+        void corners(int i, int j, int k, float v[8]) {
+            const openvdb::Coord ijk(i, j, k);
             const auto* leaf = mAcc.probeConstLeaf(ijk);
             if (leaf && (ijk.x() & 7) != 7 && (ijk.y() & 7) != 7 && (ijk.z() & 7) != 7) {
                 // All eight corners in one leaf: read its buffer directly.
@@ -61,7 +68,6 @@ public:
                     v[c] = leaves[k] ? leaves[k]->getValue(q) : mAcc.getValue(q);
                 }
             }
-            return trilinear(v, p.x - bx, p.y - by, p.z - bz);
         }
 
     private:
@@ -74,6 +80,8 @@ public:
 
     /// @brief Spans of the ray within [t0, t1] that may hold density (hierarchical DDA).
     void spans(const Ray& ray, double t0, double t1, SpanList& out) const { mHdda.spans(ray, t0, t1, out); }
+    /// @brief The same spans: the HDDA's are already at leaf level.
+    void coarseSpans(const Ray& ray, double t0, double t1, SpanList& out) const { spans(ray, t0, t1, out); }
 
 private:
     openvdb::FloatGrid::ConstPtr mGrid;

@@ -44,6 +44,8 @@ Mat4 viewMatrix(const Vec3& right, const Vec3& up, const Vec3& forward, const Ve
 Camera Camera::resolve(CameraSpec& spec, const MediumGeometry& geometry) {
     Vec3 lo, hi;
     geometry.worldBounds(lo, hi);
+    // model.md §4: each default is derived from the medium alone, so a given lookat moves
+    // only the aim, never the default eye (which stays on +z of the box centre).
     const Vec3 centre = (lo + hi) * 0.5;
     if (!spec.lookat) spec.lookat = centre;
     if (!spec.eye) {
@@ -51,7 +53,7 @@ Camera Camera::resolve(CameraSpec& spec, const MediumGeometry& geometry) {
         const double tanX = std::tan(spec.fov * kPi / 360.0);
         const double fovY = 2 * std::atan(tanX * spec.height / spec.width);
         const double fovMin = std::min(spec.fov * kPi / 180.0, fovY);
-        spec.eye = *spec.lookat + Vec3(0, 0, 1) * (r / std::sin(fovMin / 2));
+        spec.eye = centre + Vec3(0, 0, 1) * (r / std::sin(fovMin / 2));
     }
     return Camera(*spec.eye, *spec.lookat, spec.up, spec.fov, spec.width, spec.height);
 }

@@ -2,6 +2,7 @@
 /// @file MarchParams.h
 /// Per-frame constants of the ray marcher, resolved once from the scene and the medium.
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "vdbmarch/core/Vec3.h"
@@ -23,9 +24,14 @@ struct MarchParams {
     double h = 0;          ///< camera step, world units
     double hs = 0;         ///< shadow step, world units
     double minT = 1e-4;
+    /// Shadow rays stop once σt,min·τ exceeds this (−ln min_T; ∞ when off), i.e. once no
+    /// channel of T_l is above min_T (model.md §6).
+    double shadowTauStop = 0;
+    ShadowEstimator shadowEstimator = ShadowEstimator::Exact;
     double densityScale = 1;
     double g = 0;
     Rgb sigmaT;            ///< sigma_a + sigma_s
+    double sigmaTMin = 0;  ///< its smallest channel
     Rgb albedo;            ///< sigma_s / sigma_t, 0 where sigma_t = 0
     bool greySigmaT = false;  ///< one exp() serves all three channels
     Rgb background;

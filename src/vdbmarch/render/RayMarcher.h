@@ -8,6 +8,7 @@
 #include <limits>
 #include <vector>
 
+#include "vdbmarch/render/ExactOpticalDepth.h"
 #include "vdbmarch/render/LightCache.h"
 #include "vdbmarch/render/MarchParams.h"
 #include "vdbmarch/render/Phase.h"
@@ -42,14 +43,16 @@ public:
     /// @brief Radiance and transmittance along the world ray eye + t·dir, |dir| = 1.
     Radiance radiance(const Vec3& eye, const Vec3& dir, const SampleKey& key);
 
-    /// @brief Σ d·h_s along the shadow ray from index point x toward `light` with offset
-    /// u (model.md §6); stops once exp(−σt,max·Σ) < min_transmittance.
+    /// @brief The optical depth per unit σt, τ_l = ∫ d, from index point x toward `light`
+    /// with the scene's estimator (model.md §6); `u` is the `lattice` offset (unused by
+    /// `exact`). Stops once exp(−σt,min·τ) < min_transmittance.
     double shadowDepth(const Vec3& x, const MarchLight& light, double u);
 
     const MarchCounters& counters() const { return mCounters; }
 
 private:
     Rgb transmittanceOf(double opticalDepthPerSigma) const;
+    double latticeDepth(const Ray& ray, double s1, double u);
 
     // Span ends are widened by a hair: a sample that rounding puts just outside a span
     // has density 0 or within rounding of it, and both traversals must take it alike.
@@ -101,7 +104,9 @@ Radiance RayMarcher<MediumT>::radiance(const Vec3& eye, const Vec3& dir, const S
                 if (p.lightCache) {
                     depth = p.lightCache->depth(l, x);
                 } else {
-                    const double ul = hashUniform(p.seed, key.pixel, key.sample, shadowStream(k, int(l)));
+                    const double ul = p.shadowEstimator == ShadowEstimator::Lattice
+                                          ? hashUniform(p.seed, key.pixel, key.sample, shadowStream(k, int(l)))
+                                          : 0.0;
                     depth = shadowDepth(x, p.lights[l], ul);
                 }
                 inscatter += mPhaseE[l] * transmittanceOf(depth);
@@ -137,12 +142,30 @@ double RayMarcher<MediumT>::shadowDepth(const Vec3& x, const MarchLight& light, 
     const Ray ray{x, light.dirIndex};
     double s0 = 0, s1 = std::numeric_limits<double>::infinity();
     if (!clipToBox(ray, g.boxLo, g.boxHi, s0, s1)) return 0.0;
-    mMedium.spans(ray, s0, s1, mShadowSpans);
+    if (p.shadowEstimator == ShadowEstimator::Lattice) {
+        mMedium.spans(ray, s0, s1, mShadowSpans);
+        return latticeDepth(ray, s1, u);
+    }
+    // The cell walk reads every cell anyway: coarse spans (whole bricks) cost less to find.
+    mMedium.coarseSpans(ray, s0, s1, mShadowSpans);
+    ExactDepthQuery q;
+    q.s0 = s0;
+    q.s1 = s1;
+    q.pad = kPad * g.voxelSize;
+    q.scale = p.densityScale;
+    if (p.sigmaTMin > 0) q.stop = p.shadowTauStop / p.sigmaTMin;
+    q.nearest = g.interpolation == Interpolation::Nearest;
+    return exactOpticalDepth(mSampler, ray, mShadowSpans, q, mCounters.shadowSamples);
+}
+
+template <class MediumT>
+double RayMarcher<MediumT>::latticeDepth(const Ray& ray, double s1, double u) {
+    const MarchParams& p = mParams;
     const double hs = p.hs, pad = kPad * hs;
     // Σ d·h_s instead of a product of exponentials: the same T_l up to rounding, one exp()
-    // per shadow ray; T_l < min_T exactly when σ_t,max · Σ d·h_s > −ln(min_T).
-    const double tauStop = p.minT > 0 ? -std::log(p.minT) : std::numeric_limits<double>::infinity();
-    const double sigmaMax = maxComponent(p.sigmaT);
+    // per shadow ray; every channel of T_l is below min_T exactly when
+    // σt,min · Σ d·h_s > −ln(min_T).
+    const double tauStop = p.shadowTauStop, sigmaMin = p.sigmaTMin;
     double depth = 0;
     std::int64_t m = 0;
     for (const Span& s : mShadowSpans) {
@@ -155,7 +178,7 @@ double RayMarcher<MediumT>::shadowDepth(const Vec3& x, const MarchLight& light, 
             ++mCounters.shadowSamples;
             if (!(d > 0)) continue;
             depth += d * hs;
-            if (sigmaMax * depth > tauStop) return depth;
+            if (sigmaMin * depth > tauStop) return depth;
         }
     }
     return depth;

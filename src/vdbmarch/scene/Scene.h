@@ -15,9 +15,12 @@ namespace vdbmarch {
 
 enum class Traversal { Auto, Hdda, Dda };
 enum class Interpolation { Trilinear, Nearest };
+/// model.md §6: how a shadow ray's optical depth is estimated.
+enum class ShadowEstimator { Exact, Lattice };
 
 const char* toString(Traversal t);
 const char* toString(Interpolation i);
+const char* toString(ShadowEstimator e);
 
 struct CameraSpec {
     std::optional<Vec3> eye;     ///< default: framing the medium (model.md §4)
@@ -60,7 +63,8 @@ struct LightSpec {
 
 struct RenderSpec {
     double step = 0.5;         ///< in voxels of the smallest voxel edge
-    double shadow_step = 1.0;  ///< in voxels of the smallest voxel edge
+    double shadow_step = 1.0;  ///< in voxels of the smallest voxel edge; `lattice` only
+    ShadowEstimator shadow_estimator = ShadowEstimator::Exact;
     int spp = 1;
     std::uint32_t seed = 0;
     Traversal traversal = Traversal::Auto;

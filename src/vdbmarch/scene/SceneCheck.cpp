@@ -120,15 +120,16 @@ void checkCamera(const Site& s, const CameraSpec& c) {
     checkNumber(s, c.width, kResolution, "camera.width", "--res width");
     checkNumber(s, c.height, kResolution, "camera.height", "--res height");
 
-    // model.md §4: the default eye sits on +z of lookat, so only an eye-only camera's view
-    // direction is unknown here (it depends on the medium).
+    // model.md §4: the default eye sits on +z of the medium's centre and the default lookat
+    // is that centre, so the view direction is known here only when both or neither are
+    // given; otherwise it depends on the medium and Camera checks it once that is loaded.
     std::optional<Vec3> view;
     if (c.eye && c.lookat) {
         if (*c.eye == *c.lookat)
             throw usageError(fmt::format("{} equals the lookat point, so the camera has no view direction",
                                          s.subject("camera.eye", "--eye", s.value(*c.eye))));
         view = *c.lookat - *c.eye;
-    } else if (!c.eye) {
+    } else if (!c.eye && !c.lookat) {
         view = Vec3(0, 0, -1);
     }
     if (view && length(cross(unit(c.up), unit(*view))) < 1e-6)

@@ -155,7 +155,7 @@ void readLights(const Reader& r, const json& j, std::vector<LightSpec>& lights) 
 
 void readRender(const Reader& r, const json& j, RenderSpec& rs) {
     r.object(j, "render", {"step", "shadow_step", "spp", "seed", "traversal", "interpolation", "min_transmittance",
-                          "light_cache"});
+                          "shadow_estimator", "light_cache"});
     if (auto v = field(j, "step")) rs.step = r.number(*v, "render.step");
     if (auto v = field(j, "shadow_step")) rs.shadow_step = r.number(*v, "render.shadow_step");
     if (auto v = field(j, "spp")) rs.spp = static_cast<int>(r.integer(*v, "render.spp", kSpp));
@@ -165,6 +165,9 @@ void readRender(const Reader& r, const json& j, RenderSpec& rs) {
     if (auto v = field(j, "interpolation"))
         rs.interpolation =
             parseInterpolation(r.string(*v, "render.interpolation"), r.prefix() + "render.interpolation");
+    if (auto v = field(j, "shadow_estimator"))
+        rs.shadow_estimator =
+            parseShadowEstimator(r.string(*v, "render.shadow_estimator"), r.prefix() + "render.shadow_estimator");
     if (auto v = field(j, "min_transmittance")) rs.min_transmittance = r.number(*v, "render.min_transmittance");
     if (auto v = field(j, "light_cache")) rs.light_cache = r.boolean(*v, "render.light_cache");
 }
@@ -266,6 +269,14 @@ const char* toString(Interpolation i) {
     return "?";
 }
 
+const char* toString(ShadowEstimator e) {
+    switch (e) {
+        case ShadowEstimator::Exact: return "exact";
+        case ShadowEstimator::Lattice: return "lattice";
+    }
+    return "?";
+}
+
 // Name order must follow the enum order.
 Traversal parseTraversal(const std::string& text, const std::string& what) {
     return static_cast<Traversal>(pickName(text, what, {"auto", "hdda", "dda"}));
@@ -273,6 +284,10 @@ Traversal parseTraversal(const std::string& text, const std::string& what) {
 
 Interpolation parseInterpolation(const std::string& text, const std::string& what) {
     return static_cast<Interpolation>(pickName(text, what, {"trilinear", "nearest"}));
+}
+
+ShadowEstimator parseShadowEstimator(const std::string& text, const std::string& what) {
+    return static_cast<ShadowEstimator>(pickName(text, what, {"exact", "lattice"}));
 }
 
 Scene sceneFromJson(const std::string& text, const std::string& sceneDir, const std::string& sourceName) {
@@ -380,6 +395,7 @@ std::string sceneToJson(const Scene& s) {
     j["background"] = array3(s.background);
     j["render"] = {{"step", s.render.step},
                    {"shadow_step", s.render.shadow_step},
+                   {"shadow_estimator", toString(s.render.shadow_estimator)},
                    {"spp", s.render.spp},
                    {"seed", s.render.seed},
                    {"traversal", toString(s.render.traversal)},

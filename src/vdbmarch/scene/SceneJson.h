@@ -38,4 +38,7 @@ Traversal parseTraversal(const std::string& text, const std::string& what);
 /// @brief "trilinear" | "nearest"; `what` names the source in the error.
 Interpolation parseInterpolation(const std::string& text, const std::string& what);
 
+/// @brief "exact" | "lattice"; `what` names the source in the error.
+ShadowEstimator parseShadowEstimator(const std::string& text, const std::string& what);
+
 }  // namespace vdbmarch
