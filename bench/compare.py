@@ -12,8 +12,9 @@ Wall times are best-of-N whole-process runs (load + render + write), one after a
 import argparse, json, os, re, subprocess, sys, time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-VDBMARCH = os.path.join(ROOT, "build", "vdbmarch")
-MAKE_SAMPLE = os.path.join(ROOT, "build", "vdbmarch_make_sample")
+BUILD = os.environ.get("VDBMARCH_BUILD", os.path.join(ROOT, "build"))
+VDBMARCH = os.path.join(BUILD, "vdbmarch")
+MAKE_SAMPLE = os.path.join(BUILD, "vdbmarch_make_sample")
 OUT = os.path.join(ROOT, "bench", "out")
 SHARED = os.path.join(ROOT, "..", "shared", "data", "vdb")
 

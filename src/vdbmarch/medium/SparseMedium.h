@@ -42,16 +42,26 @@ public:
         /// corner order of trilinear().
         void corners(int i, int j, int k, float v[8]) {
             const openvdb::Coord ijk(i, j, k);
-            const auto* leaf = mAcc.probeConstLeaf(ijk);
-            if (leaf && (ijk.x() & 7) != 7 && (ijk.y() & 7) != 7 && (ijk.z() & 7) != 7) {
-                // All eight corners in one leaf: read its buffer directly.
-                const float* data = leaf->buffer().data();
-                const unsigned n = leaf->coordToOffset(ijk);
-                v[0] = data[n];      v[1] = data[n + 1];
-                v[2] = data[n + 8];  v[3] = data[n + 9];
-                v[4] = data[n + 64]; v[5] = data[n + 65];
-                v[6] = data[n + 72]; v[7] = data[n + 73];
-            } else {
+            if ((i & 7) != 7 && (j & 7) != 7 && (k & 7) != 7) {
+                // All eight corners in one leaf: read its buffer directly. Consecutive cells
+                // mostly share a leaf, so its buffer is remembered (the tree is const).
+                const openvdb::Coord origin(i & ~7, j & ~7, k & ~7);
+                if (origin != mLeafOrigin) {
+                    mLeafOrigin = origin;
+                    const LeafT* leaf = mAcc.probeConstLeaf(ijk);
+                    mLeafData = leaf ? leaf->buffer().data() : nullptr;
+                }
+                if (mLeafData) {
+                    const float* data = mLeafData;
+                    const unsigned n = LeafT::coordToOffset(ijk);
+                    v[0] = data[n];      v[1] = data[n + 1];
+                    v[2] = data[n + 8];  v[3] = data[n + 9];
+                    v[4] = data[n + 64]; v[5] = data[n + 65];
+                    v[6] = data[n + 72]; v[7] = data[n + 73];
+                    return;
+                }
+            }
+            {
                 // Corners straddle leaves: probe each distinct leaf once, not each corner.
                 openvdb::Coord origins[8];
                 const LeafT* leaves[8];
@@ -74,6 +84,9 @@ public:
         using LeafT = openvdb::FloatTree::LeafNodeType;
         openvdb::FloatGrid::ConstAccessor mAcc;
         bool mNearest;
+        // The leaf of the last interior cell (an origin no leaf has until then).
+        openvdb::Coord mLeafOrigin{openvdb::Coord::max()};
+        const float* mLeafData = nullptr;
     };
 
     Sampler sampler() const { return Sampler(mGrid->tree(), mGeometry.interpolation); }
