@@ -11,6 +11,7 @@ endif()
 option(VDBMARCH_WERROR "Treat warnings as errors" ON)
 option(VDBMARCH_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(VDBMARCH_TESTS "Build the GoogleTest suite" ON)
+option(VDBMARCH_FUZZ "Build the libFuzzer targets (clang; implies ASan + UBSan), see scripts/fuzz.sh" OFF)
 
 # Debian ships FindOpenVDB.cmake here instead of a config package (toolchain.md).
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
@@ -34,6 +35,11 @@ if(VDBMARCH_SANITIZE)
   # GCC 12's -Wmaybe-uninitialized misfires inside libstdc++ (std::regex) under ASan.
   list(APPEND VDBMARCH_WARNINGS -Wno-error=maybe-uninitialized)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(VDBMARCH_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -65,4 +71,7 @@ target_link_libraries(vdbmarch_make_sample PRIVATE OpenVDB::openvdb TBB::tbb)
 if(VDBMARCH_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(VDBMARCH_FUZZ)
+  add_subdirectory(tests/fuzz/targets)
 endif()

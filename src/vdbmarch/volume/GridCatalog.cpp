@@ -7,6 +7,7 @@
 #include <openvdb/openvdb.h>
 
 #include "vdbmarch/core/Error.h"
+#include "vdbmarch/volume/IsolatedRead.h"
 #include "vdbmarch/volume/VdbFile.h"
 
 namespace vdbmarch {
@@ -50,8 +51,11 @@ std::vector<GridEntry> catalogFromMetadata(const openvdb::GridPtrVec& grids) {
 }
 
 std::vector<GridEntry> readGridCatalog(const std::string& path) {
-    VdbFile vdb = openVdbFile(path);
-    return catalogFromMetadata(readAllMetadata(vdb));
+    const VdbLayout layout = readVdbLayout(path);
+    return catalogFromJson(runIsolated(path, readLimitsFor(layout, 0), [&] {
+        VdbFile vdb = openVdbFile(path, layout);
+        return catalogToJson(catalogFromMetadata(readAllMetadata(vdb)));
+    }));
 }
 
 int findGrid(const std::vector<GridEntry>& grids, const std::string& request) {

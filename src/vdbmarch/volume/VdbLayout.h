@@ -1,21 +1,59 @@
 #pragma once
 /// @file VdbLayout.h
-/// A bounded pre-read of a .vdb file's header and grid descriptor table, before OpenVDB
-/// parses it: OpenVDB reads a truncated file silently (rendering partial data) and can
-/// allocate gigabytes on a corrupt name length, and it lists grids sorted by name.
+/// A bounded pre-read of a whole .vdb file, before OpenVDB parses any of it. OpenVDB's
+/// reader trusts every size, count and length in the file: it reads a truncated file
+/// silently, allocates whatever a corrupt length asks for, loops over a corrupt count,
+/// and overflows its buffers on a corrupt compressed block size. This pre-read walks the
+/// same structure (header, file metadata, grid descriptors, each grid's metadata,
+/// transform, tree topology and leaf buffers) and checks every declared length, count
+/// and position against the bytes that remain, so that what OpenVDB then allocates is
+/// bounded by the file's size (docs/robustness.md).
+#include <cstdint>
 #include <string>
 #include <vector>
 
 namespace vdbmarch {
 
-struct VdbLayout {
-    unsigned fileVersion = 0;
-    bool hasGridOffsets = false;        ///< false: a stream-written file, positions unknown
-    std::vector<std::string> gridNames;  ///< names without OpenVDB's suffix, in file order
+/// @brief What the pre-read learned about one grid.
+struct VdbGridLayout {
+    std::string uniqueName;       ///< the name stored on disk (with OpenVDB's suffix)
+    std::string name;             ///< the name without the suffix
+    std::string treeType;         ///< e.g. Tree_float_5_4_3 (without _HalfFloat)
+    bool halfFloat = false;
+    bool instance = false;        ///< shares the tree of another grid
+    bool treeChecked = false;     ///< topology and buffers were walked (known tree layout)
+    std::uint64_t streamStart = 0;     ///< byte offset of the grid's stream (after its descriptor)
+    std::uint64_t streamBytes = 0;     ///< bytes of the grid's stream in the file
+    std::uint64_t leafCount = 0, internalCount = 0;
+    std::uint64_t memoryBytes = 0;     ///< upper bound of the tree OpenVDB will build
 };
 
-/// @brief Checks that every length and grid position in the header lies inside the
-/// file; throws an Input error naming the file and what is truncated or corrupt.
+struct VdbLayout {
+    unsigned fileVersion = 0;
+    std::uint64_t fileBytes = 0;
+    bool hasGridOffsets = false;        ///< false: a stream-written file, positions unknown
+    std::vector<std::string> gridNames;  ///< names without OpenVDB's suffix, in file order
+    std::vector<VdbGridLayout> grids;   ///< in file order
+
+    /// @brief Upper bound of the memory reading grid `i` takes (its tree, or a bound
+    /// derived from its stream size when its tree layout is not one the pre-read knows).
+    std::uint64_t gridMemoryBound(std::size_t i) const;
+};
+
+/// @brief The limits the pre-read enforces beyond "fits in the file" (docs/robustness.md).
+struct VdbLayoutLimits {
+    static constexpr std::uint32_t maxMetadataItems = 1u << 16;  ///< per file and per grid
+    static constexpr std::uint32_t maxGrids = 1u << 16;
+    static constexpr std::int32_t maxIndexCoord = 1 << 28;        ///< |index coordinate| bound
+};
+
+/// @brief Checks that `path` is a regular file whose every length, count and grid
+/// position lies inside it; throws an Input error naming the file and what is truncated
+/// or corrupt. Only file formats 222–224 (OpenVDB 1.1 and later) are accepted.
 VdbLayout readVdbLayout(const std::string& path);
+
+/// @brief The same check on bytes in memory (`name` is used in messages); for the
+/// fuzz target and tests.
+VdbLayout checkVdbBytes(const std::string& name, const void* data, std::size_t size);
 
 }  // namespace vdbmarch

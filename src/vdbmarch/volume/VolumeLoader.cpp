@@ -7,10 +7,17 @@
 #include <cmath>
 #include <map>
 
+#include <cstring>
+#include <istream>
+#include <ostream>
+#include <streambuf>
+
+#include <openvdb/io/Stream.h>
 #include <openvdb/tree/LeafManager.h>
 
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/medium/SparseMedium.h"
+#include "vdbmarch/volume/IsolatedRead.h"
 #include "vdbmarch/volume/VdbFile.h"
 
 namespace vdbmarch {
@@ -31,6 +38,7 @@ std::string unusableReason(const GridEntry& g) {
 
 struct Counts {
     std::atomic<std::uint64_t> nonFinite{0}, negative{0};
+    std::atomic<bool> inconsistent{false};
 };
 
 inline float sanitise(double v, std::uint64_t& nonFinite, std::uint64_t& negative) {
@@ -58,6 +66,12 @@ FloatGrid::Ptr sanitisedCopy(const SrcGridT& src, Counts& counts) {
     leaves.foreach([&](FloatTree::LeafNodeType& leaf, std::size_t) {
         std::uint64_t nf = 0, neg = 0;
         const auto* srcLeaf = src.tree().probeConstLeaf(leaf.origin());
+        if (!srcLeaf) {
+            // The copy's topology came from src, so this means src's tree is inconsistent
+            // (checkTopology refuses that before we get here).
+            counts.inconsistent = true;
+            return;
+        }
         for (auto it = leaf.beginValueOn(); it; ++it)
             it.setValue(sanitise(double(srcLeaf->getValue(it.pos())), nf, neg));
         counts.nonFinite += nf;
@@ -119,11 +133,69 @@ int chooseDefault(const std::string& path, const std::vector<GridEntry>& grids, 
                                  describeGrids(grids)));
 }
 
-}  // namespace
+/// Refuses a medium whose world box is not finite, or lies so far from the origin
+/// relative to its size that world positions along a ray lose all precision.
+void checkPlacement(const std::string& path, const std::string& label, const MediumGeometry& g) {
+    Vec3 lo, hi;
+    g.worldBounds(lo, hi);
+    double far = 0, extent = 0;
+    for (int i = 0; i < 3; ++i) {
+        if (!std::isfinite(lo[i]) || !std::isfinite(hi[i]))
+            throw inputError(fmt::format("{}: grid '{}' has a transform that places it at non-finite world positions",
+                                         path, label));
+        far = std::max({far, std::abs(lo[i]), std::abs(hi[i])});
+        extent = std::max(extent, hi[i] - lo[i]);
+    }
+    if (!(extent > 0) || far > 1e12 * extent)
+        throw inputError(fmt::format("{}: grid '{}' is {:g} across but {:g} from the origin: world positions would lose "
+                                     "their precision (corrupt transform?)", path, label, extent, far));
+}
 
-LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest, Interpolation interp) {
-    const auto start = std::chrono::steady_clock::now();
-    VdbFile vdb = openVdbFile(path);
+/// Streams into a std::string without the copy std::ostringstream::str() makes.
+class StringSink final : public std::streambuf {
+public:
+    explicit StringSink(std::string& s) : mS(s) {}
+
+protected:
+    int_type overflow(int_type c) override {
+        if (!traits_type::eq_int_type(c, traits_type::eof())) mS.push_back(traits_type::to_char_type(c));
+        return traits_type::not_eof(c);
+    }
+    std::streamsize xsputn(const char* p, std::streamsize n) override {
+        mS.append(p, std::size_t(n));
+        return n;
+    }
+
+private:
+    std::string& mS;
+};
+
+/// Reads from memory without copying it.
+class MemorySource final : public std::streambuf {
+public:
+    MemorySource(const char* p, std::size_t n) {
+        char* b = const_cast<char*>(p);
+        setg(b, b, b + n);
+    }
+
+protected:
+    pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode) override {
+        const off_type base = dir == std::ios_base::beg ? 0 : dir == std::ios_base::cur ? gptr() - eback() : egptr() - eback();
+        const off_type to = base + off;
+        if (to < 0 || to > egptr() - eback()) return pos_type(off_type(-1));
+        setg(eback(), eback() + to, egptr());
+        return pos_type(to);
+    }
+    pos_type seekpos(pos_type pos, std::ios_base::openmode which) override {
+        return seekoff(off_type(pos), std::ios_base::beg, which);
+    }
+};
+
+/// The part of loading that parses the file (inside the isolated reader): the catalog,
+/// the grid choice, and the chosen grid as read, handed back as
+/// [u64 catalog size][catalog][i32 index][OpenVDB stream of the grid, uncompressed].
+std::string readChosenGrid(const std::string& path, const VdbLayout& layout, const std::string& gridRequest) {
+    VdbFile vdb = openVdbFile(path, layout);
     openvdb::io::File* file = vdb.file.get();
     try {
         const std::vector<GridEntry> grids = catalogFromMetadata(readAllMetadata(vdb));
@@ -144,6 +216,60 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
         if (base->activeVoxelCount() == 0)
             throw inputError(fmt::format("{}: grid '{}' is empty (0 active voxels; bounding-box metadata is not "
                                          "trusted); grids: {}", path, entry.label(), describeGrids(grids)));
+        checkTransform(path, entry.label(), base->transform());
+        checkTopology(path, entry.label(), *base);
+
+        std::string out;
+        const std::string catalog = catalogToJson(grids);
+        const std::uint64_t n = catalog.size();
+        out.append(reinterpret_cast<const char*>(&n), sizeof n).append(catalog);
+        const std::int32_t i32 = index;
+        out.append(reinterpret_cast<const char*>(&i32), sizeof i32);
+        base->setSaveFloatAsHalf(false);  // values are floats now: no conversion either way
+        StringSink sink(out);
+        std::ostream os(&sink);
+        openvdb::io::Stream stream(os);
+        stream.setCompression(openvdb::io::COMPRESS_NONE);
+        stream.write(openvdb::GridCPtrVec{base});
+        os.flush();
+        return out;
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw inputError(fmt::format("{}: cannot read grid data ({}); the file may be truncated or corrupt", path,
+                                     singleLine(e.what())));
+    }
+}
+
+}  // namespace
+
+LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest, Interpolation interp) {
+    const auto start = std::chrono::steady_clock::now();
+    const VdbLayout layout = readVdbLayout(path);
+    // The default choice may read several grids one after another; bound by the largest.
+    std::uint64_t bound = 0;
+    for (std::size_t i = 0; i < layout.grids.size(); ++i) bound = std::max(bound, layout.gridMemoryBound(i));
+    const std::string reply = runIsolated(path, readLimitsFor(layout, bound),
+                                          [&] { return readChosenGrid(path, layout, gridRequest); });
+    initOpenVdb();
+    try {
+        // Our own child wrote this reply; a malformed one is a bug, reported as such.
+        std::uint64_t n = 0;
+        std::int32_t index = -1;
+        if (reply.size() < sizeof n) throw std::runtime_error("short reply");
+        std::memcpy(&n, reply.data(), sizeof n);
+        if (n > reply.size() - sizeof n - sizeof index) throw std::runtime_error("short reply");
+        const std::vector<GridEntry> grids = catalogFromJson(reply.substr(sizeof n, n));
+        std::memcpy(&index, reply.data() + sizeof n + n, sizeof index);
+        if (index < 0 || std::size_t(index) >= grids.size()) throw std::runtime_error("bad grid index");
+        const std::size_t at = sizeof n + n + sizeof index;
+        MemorySource src(reply.data() + at, reply.size() - at);
+        std::istream is(&src);
+        openvdb::io::Stream stream(is, /*delayLoad=*/false);
+        const openvdb::GridPtrVecPtr read = stream.getGrids();
+        if (!read || read->size() != 1) throw std::runtime_error("no grid in the reply");
+        openvdb::GridBase::Ptr base = read->front();
+        const GridEntry& entry = grids[std::size_t(index)];
 
         Counts counts;
         LoadReport report;
@@ -159,6 +285,8 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
                                          base->type()));
         }
         base.reset();
+        if (counts.inconsistent)
+            throw inputError(fmt::format("{}: corrupt VDB file: grid '{}' has an inconsistent tree", path, entry.label()));
 
         MediumGeometry geom;
         geom.indexToWorld = affineOf(grid->transform());
@@ -174,6 +302,7 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
         }
         geom.activeVoxels = grid->activeVoxelCount();
         geom.setSupport(interp);
+        checkPlacement(path, entry.label(), geom);
 
         report.grid = entry;
         report.gridLabel = entry.label();
@@ -194,8 +323,8 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
     } catch (const Error&) {
         throw;
     } catch (const std::exception& e) {
-        throw inputError(fmt::format("{}: cannot read grid data ({}); the file may be truncated or corrupt", path,
-                                     singleLine(e.what())));
+        throw Error(ErrorKind::Other, fmt::format("{}: internal error handing the grid over from the reader ({})", path,
+                                                  singleLine(e.what())));
     }
 }
 

@@ -1,0 +1,169 @@
+/// @file MalformedCorpus_test.cpp
+/// A seeded corpus of malformed variants of every file in ../shared/data/vdb: truncations
+/// at many offsets, bit flips and byte overwrites at random offsets, zeroed ranges, and
+/// integer fields of the header and of each grid's stream set to huge, negative or zero
+/// values. `vdbmarch info` and a 16x12 render run on each, under a timeout: every run ends
+/// as exit 0 (the variant is still valid) or exit 3 with one line, never a signal, a
+/// hang or a stray library line, and leaves nothing behind in the output folder.
+/// 55 variants per file (550 in all) in the release build; 12 per file under ASan, whose
+/// runs cost about 5x more (docs/testing.md).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "fuzz/FuzzTestSupport.h"
+#include "vdbmarch/core/Error.h"
+#include "vdbmarch/volume/VdbLayout.h"
+
+namespace {
+
+using namespace vdbmarch::test;
+namespace fs = std::filesystem;
+
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kVariantsPerFile = 12;
+#else
+constexpr int kVariantsPerFile = 55;
+#endif
+
+struct Variant {
+    std::string kind;
+    std::string bytes;
+};
+
+/// Offsets of the fields an edit of the structure would hit: the file header, and the
+/// first bytes of each grid's stream (compression, metadata count, names, sizes, map).
+std::vector<std::size_t> fieldOffsets(const std::string& bytes) {
+    std::vector<std::size_t> at;
+    for (std::size_t o = 8; o < std::min<std::size_t>(bytes.size(), 256); o += 4) at.push_back(o);
+    try {
+        const vdbmarch::VdbLayout layout = vdbmarch::checkVdbBytes("corpus", bytes.data(), bytes.size());
+        for (const auto& g : layout.grids)
+            for (std::size_t o = 0; o < 1024 && g.streamStart + o + 8 <= bytes.size(); o += 4) at.push_back(g.streamStart + o);
+    } catch (const vdbmarch::Error&) {
+    }
+    return at;
+}
+
+std::vector<Variant> makeVariants(const std::string& src, std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    auto below = [&](std::size_t n) { return n == 0 ? 0 : std::size_t(rng() % n); };
+    const std::size_t n = src.size();
+    const std::vector<std::size_t> fields = fieldOffsets(src);
+    std::vector<Variant> out;
+    // Mix per 11 variants: 2 truncations, 2 bit-flip sets, 2 overwrites, 2 zeroed ranges, 3 fields.
+    for (int i = 0; out.size() < std::size_t(kVariantsPerFile); ++i) {
+        Variant v;
+        v.bytes = src;
+        switch (i % 11) {
+            case 0:
+            case 1: {  // truncation: evenly spread plus random
+                const std::size_t at = i % 2 == 0 ? (n * std::size_t(i / 11 + 1)) / std::size_t(kVariantsPerFile / 11 + 2)
+                                                  : below(n);
+                v.kind = "truncated at " + std::to_string(at);
+                v.bytes.resize(at);
+                break;
+            }
+            case 2:
+            case 3: {
+                const int flips = 1 + int(below(8));
+                v.kind = std::to_string(flips) + " bit flips";
+                for (int k = 0; k < flips; ++k) v.bytes[below(n)] ^= char(1u << below(8));
+                break;
+            }
+            case 4:
+            case 5: {
+                const std::size_t at = below(n), len = std::min<std::size_t>(1 + below(8), n - at);
+                v.kind = "overwrite " + std::to_string(len) + " bytes at " + std::to_string(at);
+                for (std::size_t k = 0; k < len; ++k) v.bytes[at + k] = char(rng());
+                break;
+            }
+            case 6:
+            case 7: {
+                const std::size_t len = 16 + below(4096), at = below(n > len ? n - len : 1);
+                v.kind = "zeroed [" + std::to_string(at) + ", +" + std::to_string(len) + ")";
+                std::fill(v.bytes.begin() + std::ptrdiff_t(at), v.bytes.begin() + std::ptrdiff_t(std::min(n, at + len)), '\0');
+                break;
+            }
+            default: {
+                static const std::int64_t values[] = {-1, 0, 0x7fffffff, 0x80000000LL, 0xffffffffLL, std::int64_t(1) << 40,
+                                                      INT64_MIN, -168};
+                const std::size_t at = fields.empty() ? below(n) : fields[below(fields.size())];
+                const std::int64_t value = values[below(sizeof values / sizeof values[0])];
+                const bool wide = below(2) == 1 && at + 8 <= n;
+                v.kind = "field at " + std::to_string(at) + " = " + std::to_string(value) + (wide ? " (int64)" : " (int32)");
+                if (at + 4 > n) break;
+                if (wide) {
+                    std::memcpy(&v.bytes[at], &value, 8);
+                } else {
+                    const auto v32 = std::uint32_t(value);
+                    std::memcpy(&v.bytes[at], &v32, 4);
+                }
+                break;
+            }
+        }
+        out.push_back(std::move(v));
+    }
+    return out;
+}
+
+std::vector<std::string> sharedFiles() {
+    std::vector<std::string> names;
+    if (fs::is_directory(VDBMARCH_SHARED_VDB_DIR))
+        for (const auto& e : fs::directory_iterator(VDBMARCH_SHARED_VDB_DIR))
+            if (e.path().extension() == ".vdb") names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    if (names.empty()) names.push_back("");  // one case that skips
+    return names;
+}
+
+class MalformedCorpus : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(MalformedCorpus, InfoAndRenderEndAsExit0Or3WithOneLine) {
+    if (GetParam().empty()) GTEST_SKIP() << "shared data folder not found: " << VDBMARCH_SHARED_VDB_DIR;
+    const std::string src = readFile(sharedVdb(GetParam()));
+    ASSERT_FALSE(src.empty());
+    const std::uint64_t seed = std::hash<std::string>{}(GetParam()) ^ 0x5eed;
+    const std::vector<Variant> variants = makeVariants(src, seed);
+    int valid = 0, refused = 0;
+    for (std::size_t i = 0; i < variants.size(); ++i) {
+        const Variant& v = variants[i];
+        SCOPED_TRACE("variant " + std::to_string(i) + ": " + v.kind);
+        CliScratch in, out;
+        const std::string path = in.file("v.vdb");
+        writeFile(path, v.bytes);
+        const HostileRun info = runHostile({"info", path}, 30);
+        ASSERT_TRUE(endsCleanly(info));
+        const std::string exr = out.file("v.exr");
+        const HostileRun render = runHostile({"render", path, "-o", exr, "--res", "16x12"}, 60);
+        ASSERT_TRUE(endsCleanly(render));
+        if (render.code == 0) {
+            EXPECT_TRUE(fs::exists(exr));
+            fs::remove(exr);
+        }
+        std::size_t left = 0;
+        for (const auto& e : fs::directory_iterator(out.path())) left += e.is_regular_file() || e.is_directory();
+        EXPECT_EQ(left, 0u) << "files left in the output folder";
+        (info.code == 0 ? valid : refused) += 1;
+    }
+    std::cout << GetParam() << ": " << variants.size() << " variants, " << valid << " still valid, " << refused
+              << " refused (exit 3)\n";
+    RecordProperty("variants", int(variants.size()));
+    RecordProperty("refused", refused);
+}
+
+INSTANTIATE_TEST_SUITE_P(SharedFiles, MalformedCorpus, ::testing::ValuesIn(sharedFiles()),
+                         [](const ::testing::TestParamInfo<std::string>& i) {
+                             std::string s = i.param.empty() ? "none" : i.param.substr(0, i.param.find('.'));
+                             for (char& c : s)
+                                 if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                             return s;
+                         });
+
+}  // namespace
