@@ -29,8 +29,11 @@ struct Malformed {
     std::string text;
 };
 
-/// A valid, tiny scene: the generator breaks one thing at a time.
-json base(const std::string& vdb) { return {{"vdb", vdb}, {"camera", {{"width", 16}, {"height", 12}}}}; }
+/// A valid, tiny scene: the generator breaks one thing at a time. It uses the `lattice`
+/// shadow estimator so that an absurd shadow_step is in play (`exact` ignores it).
+json base(const std::string& vdb) {
+    return {{"vdb", vdb}, {"camera", {{"width", 16}, {"height", 12}}}, {"render", {{"shadow_estimator", "lattice"}}}};
+}
 
 json with(json j, const std::vector<std::string>& path, const json& value) {
     json* p = &j;
