@@ -9,6 +9,7 @@
 
 #include <openvdb/tools/Interpolation.h>
 
+#include "support/DilatedBoxes.h"
 #include "vdbmarch/traverse/Hdda.h"
 
 namespace vdbmarch {
@@ -20,34 +21,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Span times agree to rounding of one slab test: 1e-9 in t on rays of length < 1e4.
 constexpr double kTol = 1e-9;
 
-struct Box {
-    Vec3 lo, hi;
-};
-
-/// Every dilated box: leaves with an active voxel, and active tiles at any level.
-std::vector<Box> dilatedBoxes(const FloatTree& tree) {
-    std::vector<Box> out;
-    auto add = [&](const Coord& o, int dim) {
-        const Vec3 lo(o.x() - 1.0, o.y() - 1.0, o.z() - 1.0);
-        out.push_back({lo, lo + Vec3(dim + 1.0)});
-    };
-    for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf)
-        if (!leaf->isEmpty()) add(leaf->origin(), 8);
-    for (auto it = tree.cbeginValueOn(); it; ++it) {
-        if (it.isVoxelValue()) continue;
-        openvdb::CoordBBox bb;
-        it.getBoundingBox(bb);
-        add(bb.min(), bb.dim().x());
-    }
-    return out;
-}
-
-Box mediumBox(const FloatTree& tree) {
-    openvdb::CoordBBox bb;
-    tree.evalActiveVoxelBoundingBox(bb);
-    return {Vec3(bb.min().x() - 1.0, bb.min().y() - 1.0, bb.min().z() - 1.0),
-            Vec3(bb.max().x() + 1.0, bb.max().y() + 1.0, bb.max().z() + 1.0)};
-}
+using test::Box;
+using test::dilatedBoxes;
+using test::mediumBox;
 
 /// The merged chords of `boxes`, each grown by `grow` voxels (negative: shrunk), within [t0, t1].
 SpanList chords(const std::vector<Box>& boxes, const Ray& r, double t0, double t1, double grow) {

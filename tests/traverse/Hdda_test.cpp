@@ -4,6 +4,7 @@
 
 #include <random>
 
+#include "support/DilatedBoxes.h"
 #include "vdbmarch/traverse/Hdda.h"
 
 namespace vdbmarch {
@@ -13,17 +14,8 @@ using openvdb::Coord;
 using openvdb::FloatTree;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-struct Box {
-    Vec3 lo, hi;
-};
-
-/// M = [a − 1, b + 1] of the tree's active bounding box.
-Box mediumBox(const FloatTree& tree) {
-    openvdb::CoordBBox bb;
-    tree.evalActiveVoxelBoundingBox(bb);
-    return {Vec3(bb.min().x() - 1.0, bb.min().y() - 1.0, bb.min().z() - 1.0),
-            Vec3(bb.max().x() + 1.0, bb.max().y() + 1.0, bb.max().z() + 1.0)};
-}
+using test::Box;
+using test::mediumBox;
 
 SpanList hddaSpans(const FloatTree& tree, const Ray& r, double t0 = 0, double t1 = kInf) {
     const Box m = mediumBox(tree);
@@ -39,18 +31,9 @@ SpanList bruteForce(const FloatTree& tree, const Ray& r, double t0 = 0, double t
     const Box m = mediumBox(tree);
     SpanList out;
     if (!clipToBox(r, m.lo, m.hi, t0, t1)) return out;
-    auto add = [&](const Coord& o, int dim) {
+    for (const Box& box : test::dilatedBoxes(tree)) {
         double a = t0, b = t1;
-        const Vec3 lo(o.x() - 1.0, o.y() - 1.0, o.z() - 1.0);
-        if (clipToBox(r, lo, lo + Vec3(dim + 1.0), a, b) && b > a) out.push_back({a, b});
-    };
-    for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf)
-        if (!leaf->isEmpty()) add(leaf->origin(), 8);
-    for (auto it = tree.cbeginValueOn(); it; ++it) {
-        if (it.isVoxelValue()) continue;
-        openvdb::CoordBBox bb;
-        it.getBoundingBox(bb);
-        add(bb.min(), bb.dim().x());
+        if (clipToBox(r, box.lo, box.hi, a, b) && b > a) out.push_back({a, b});
     }
     sortAndMerge(out);
     return out;
