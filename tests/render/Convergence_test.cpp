@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "support/ReferencePhase.h"
 #include "support/TestVolumes.h"
 #include "vdbmarch/medium/SparseMedium.h"
 #include "vdbmarch/render/RayMarcher.h"
@@ -13,11 +14,7 @@ namespace vdbmarch {
 namespace {
 
 constexpr double kVoxel = 0.1;
-
-/// model.md §3 written out here, so the closed forms do not lean on the product's phase.
-double hgReference(double g, double cosTheta) {
-    return (1 - g * g) / (4 * 3.14159265358979323846 * std::pow(1 + g * g - 2 * g * cosTheta, 1.5));
-}
+using test::hgReference;  // model.md §3 written out: the closed forms skip the product's phase
 const Rgb kSigmaA(0.2), kSigmaS(0.6);  // sigma_t = 0.8 per world unit
 
 /// Density 1 on x, y ∈ [-40, 40], z ∈ [0, 9] voxels: along z the trilinear profile ramps

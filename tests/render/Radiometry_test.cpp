@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "support/ReferencePhase.h"
 #include "support/TestVolumes.h"
 #include "vdbmarch/medium/SparseMedium.h"
 #include "vdbmarch/render/Renderer.h"
@@ -17,14 +18,11 @@
 namespace vdbmarch {
 namespace {
 
-constexpr double kPiRef = 3.14159265358979323846;
 constexpr double kVoxel = 0.1;
 constexpr int kLo = 0, kHi = 15;  // voxels [0, 15]³: with nearest, a box [-0.05, 1.55]³
 
-/// model.md §3, written out again: p(cosθ) = (1 − g²) / (4π (1 + g² − 2g cosθ)^{3/2}).
-double hgReference(double g, double cosTheta) {
-    return (1 - g * g) / (4 * kPiRef * std::pow(1 + g * g - 2 * g * cosTheta, 1.5));
-}
+using test::hgReference;
+using test::kPiRef;
 
 /// Voxels of value `value` on [kLo, kHi]³; with --interpolation nearest the density is
 /// exactly `value` inside the box [kLo − ½, kHi + ½]·v and 0 outside.
