@@ -10,12 +10,7 @@ Also reports the wall time of each render (2 threads), for the cost of `exact`.
 """
 import argparse, os, re, subprocess, sys, time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-BUILD = os.environ.get("VDBMARCH_BUILD", os.path.join(ROOT, "build"))
-VDBMARCH = os.path.join(BUILD, "vdbmarch")
-MAKE_SAMPLE = os.path.join(BUILD, "vdbmarch_make_sample")
-OUT = os.path.join(ROOT, "bench", "out")
-SHARED = os.path.join(ROOT, "..", "shared", "data", "vdb")
+from compare import MAKE_SAMPLE, OUT, ROOT, SHARED, VDBMARCH  # the same paths and VDBMARCH_BUILD
 
 # (label, file, extra flags): media about 10 voxels across, then large ones.
 CASES = [
