@@ -38,7 +38,13 @@ template <class MediumT>
 class RayMarcher {
 public:
     RayMarcher(const MediumT& medium, const MarchParams& params)
-        : mMedium(medium), mParams(params), mSampler(medium.sampler()), mPhaseE(params.lights.size()) {}
+        : mMedium(medium), mParams(params), mSampler(medium.sampler()), mPhaseE(params.lights.size()) {
+        // The `exact` estimator's per-frame constants; each shadow ray adds its clip.
+        mExact.pad = kPad * params.geometry.voxelSize;
+        mExact.scale = params.densityScale;
+        if (params.sigmaTMin > 0) mExact.stop = params.shadowTauStop / params.sigmaTMin;
+        mExact.nearest = params.geometry.interpolation == Interpolation::Nearest;
+    }
 
     /// @brief Radiance and transmittance along the world ray eye + t·dir, |dir| = 1.
     Radiance radiance(const Vec3& eye, const Vec3& dir, const SampleKey& key);
@@ -63,6 +69,7 @@ private:
     typename MediumT::Sampler mSampler;
     SpanList mSpans, mShadowSpans;
     std::vector<Rgb> mPhaseE;  // p(cosθ_l)·E_l of the current camera ray
+    ExactDepthQuery mExact;
     MarchCounters mCounters;
 };
 
@@ -148,14 +155,9 @@ double RayMarcher<MediumT>::shadowDepth(const Vec3& x, const MarchLight& light, 
     }
     // The cell walk reads every cell anyway: coarse spans (whole bricks) cost less to find.
     mMedium.coarseSpans(ray, s0, s1, mShadowSpans);
-    ExactDepthQuery q;
-    q.s0 = s0;
-    q.s1 = s1;
-    q.pad = kPad * g.voxelSize;
-    q.scale = p.densityScale;
-    if (p.sigmaTMin > 0) q.stop = p.shadowTauStop / p.sigmaTMin;
-    q.nearest = g.interpolation == Interpolation::Nearest;
-    return exactOpticalDepth(mSampler, ray, mShadowSpans, q, mCounters.shadowSamples);
+    mExact.s0 = s0;
+    mExact.s1 = s1;
+    return exactOpticalDepth(mSampler, ray, mShadowSpans, mExact, mCounters.shadowSamples);
 }
 
 template <class MediumT>
