@@ -75,3 +75,16 @@ endif()
 if(VDBMARCH_FUZZ)
   add_subdirectory(tests/fuzz/targets)
 endif()
+
+# Google Benchmark kernels (bench/kernels/README.md): on when the library is found, off
+# (skipped) in the sanitizer and fuzz builds, whose timings mean nothing.
+find_package(benchmark QUIET)
+if(benchmark_FOUND AND NOT VDBMARCH_SANITIZE AND NOT VDBMARCH_FUZZ)
+  set(_vdbmarch_bench_default ON)
+else()
+  set(_vdbmarch_bench_default OFF)
+endif()
+option(VDBMARCH_BENCH "Build the Google Benchmark kernels (bench/kernels)" ${_vdbmarch_bench_default})
+if(VDBMARCH_BENCH)
+  add_subdirectory(bench/kernels)
+endif()
