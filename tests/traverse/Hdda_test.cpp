@@ -72,9 +72,22 @@ TEST(Hdda, TwoLeavesWithAnEmptyLeafBetween) {
 
 TEST(Hdda, AdjacentLeavesMergeIntoOneSpan) {
     FloatTree tree(0.0f);
-    tree.setValueOn(Coord(0, 0, 0), 1);
-    tree.setValueOn(Coord(15, 7, 7), 1);
+    for (const Coord& c : {Coord(0, 0, 0), Coord(7, 7, 7), Coord(8, 0, 0), Coord(15, 7, 7)}) tree.setValueOn(c, 1);
     expectSpans(hddaSpans(tree, Ray{{-10, 3.5, 3.5}, {1, 0, 0}}), {{9, 26}}, "merged");
+}
+
+TEST(Hdda, ALeafReportsOnlyItsNonZeroVoxelsDilated) {
+    FloatTree tree(0.0f);
+    tree.setValueOn(Coord(2, 3, 4), 1);  // box [1, 3] x [2, 4] x [3, 5]
+    tree.setValueOn(Coord(6, 6, 6), 0);  // active but zero: no density, no span
+    expectSpans(hddaSpans(tree, Ray{{-10, 3.5, 4.5}, {1, 0, 0}}), {{11, 13}}, "tight");
+    EXPECT_TRUE(hddaSpans(tree, Ray{{-10, 4.5, 4.5}, {1, 0, 0}}).empty());
+    EXPECT_TRUE(hddaSpans(tree, Ray{{-10, 6.5, 6.5}, {1, 0, 0}}).empty());
+    // A leaf whose active voxels are all zero holds no density at all.
+    FloatTree zeros(0.0f);
+    zeros.setValueOn(Coord(1, 1, 1), 0);
+    zeros.setValueOn(Coord(3, 3, 3), 0);
+    EXPECT_TRUE(hddaSpans(zeros, Ray{{-10, 1.5, 1.5}, {1, 0, 0}}).empty());
 }
 
 TEST(Hdda, RayPassingNextToALeafInAnotherNode) {

@@ -35,10 +35,10 @@ public:
         explicit Sampler(const DenseMedium& m) : mM(m) {}
         double density(const Vec3& p) const {
             if (mM.mGeometry.interpolation == Interpolation::Nearest)
-                return mM.value(int(std::floor(p.x + 0.5)), int(std::floor(p.y + 0.5)), int(std::floor(p.z + 0.5)));
-            const double bx = std::floor(p.x), by = std::floor(p.y), bz = std::floor(p.z);
+                return mM.value(floorInt(p.x + 0.5), floorInt(p.y + 0.5), floorInt(p.z + 0.5));
+            const int bx = floorInt(p.x), by = floorInt(p.y), bz = floorInt(p.z);
             float v[8];
-            corners(int(bx), int(by), int(bz), v);
+            corners(bx, by, bz, v);
             return trilinear(v, p.x - bx, p.y - by, p.z - bz);
         }
 

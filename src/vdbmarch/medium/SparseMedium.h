@@ -3,8 +3,10 @@
 /// The medium as the sanitised OpenVDB tree (inactive = 0, NaN/Inf/negative = 0), looked
 /// up through a per-thread accessor, with the hierarchical DDA as its traversal.
 /// Includes OpenVDB: keep it out of widely included headers.
+#include <algorithm>
 #include <cmath>
 #include <memory>
+#include <vector>
 
 #include <openvdb/openvdb.h>
 
@@ -28,65 +30,99 @@ public:
         Sampler(const openvdb::FloatTree& tree, Interpolation interp) : mAcc(tree), mNearest(interp == Interpolation::Nearest) {}
 
         double density(const Vec3& p) {
-            if (mNearest) return voxel(int(std::floor(p.x + 0.5)), int(std::floor(p.y + 0.5)), int(std::floor(p.z + 0.5)));
-            const double bx = std::floor(p.x), by = std::floor(p.y), bz = std::floor(p.z);
+            if (mNearest) return voxel(floorInt(p.x + 0.5), floorInt(p.y + 0.5), floorInt(p.z + 0.5));
+            const int bx = floorInt(p.x), by = floorInt(p.y), bz = floorInt(p.z);
             float v[8];
-            corners(static_cast<int>(bx), static_cast<int>(by), static_cast<int>(bz), v);
+            corners(bx, by, bz, v);
             return trilinear(v, p.x - bx, p.y - by, p.z - bz);
         }
 
         /// @brief The stored (sanitised) value of voxel (i, j, k); 0 where inactive.
-        float voxel(int i, int j, int k) { return mAcc.getValue(openvdb::Coord(i, j, k)); }
+        float voxel(int i, int j, int k) {
+            enter(i, j, k);
+            return brick(0)[((i & 7) << 6) | ((j & 7) << 3) | (k & 7)];
+        }
 
         /// @brief The eight lattice values of cell [i, i+1]×[j, j+1]×[k, k+1], in the
         /// corner order of trilinear().
         void corners(int i, int j, int k, float v[8]) {
-            const openvdb::Coord ijk(i, j, k);
-            if ((i & 7) != 7 && (j & 7) != 7 && (k & 7) != 7) {
-                // All eight corners in one leaf: read its buffer directly. Consecutive cells
-                // mostly share a leaf, so its buffer is remembered (the tree is const).
-                const openvdb::Coord origin(i & ~7, j & ~7, k & ~7);
-                if (origin != mLeafOrigin) {
-                    mLeafOrigin = origin;
-                    const LeafT* leaf = mAcc.probeConstLeaf(ijk);
-                    mLeafData = leaf ? leaf->buffer().data() : nullptr;
-                }
-                if (mLeafData) {
-                    const float* data = mLeafData;
-                    const unsigned n = LeafT::coordToOffset(ijk);
-                    v[0] = data[n];      v[1] = data[n + 1];
-                    v[2] = data[n + 8];  v[3] = data[n + 9];
-                    v[4] = data[n + 64]; v[5] = data[n + 65];
-                    v[6] = data[n + 72]; v[7] = data[n + 73];
-                    return;
-                }
+            enter(i, j, k);
+            const int li = i & 7, lj = j & 7, lk = k & 7;
+            if (li != 7 && lj != 7 && lk != 7) {
+                const float* d = brick(0);
+                const int n = (li << 6) | (lj << 3) | lk;
+                v[0] = d[n];      v[1] = d[n + 1];
+                v[2] = d[n + 8];  v[3] = d[n + 9];
+                v[4] = d[n + 64]; v[5] = d[n + 65];
+                v[6] = d[n + 72]; v[7] = d[n + 73];
+                return;
             }
-            {
-                // Corners straddle leaves: probe each distinct leaf once, not each corner.
-                openvdb::Coord origins[8];
-                const LeafT* leaves[8];
-                int count = 0;
-                for (int c = 0; c < 8; ++c) {
-                    const openvdb::Coord q = ijk.offsetBy((c >> 2) & 1, (c >> 1) & 1, c & 1);
-                    const openvdb::Coord origin = q & ~7;
-                    int k = 0;
-                    while (k < count && origins[k] != origin) ++k;
-                    if (k == count) {
-                        origins[count] = origin;
-                        leaves[count++] = mAcc.probeConstLeaf(q);
-                    }
-                    v[c] = leaves[k] ? leaves[k]->getValue(q) : mAcc.getValue(q);
-                }
-            }
+            // A cell on the leaf's upper faces: its corners at +1 on a face axis lie in
+            // the neighbour brick n = 4·(x steps) + 2·(y steps) + (z steps), at index 0.
+            const int up = (li == 7 ? 4 : 0) | (lj == 7 ? 2 : 0) | (lk == 7 ? 1 : 0);
+            const float* b[8];
+            for (int n = 0; n < 8; ++n) b[n] = (n & ~up) == 0 ? brick(n) : nullptr;
+            const int x0 = li << 6, x1 = ((li + 1) & 7) << 6, nx = up & 4;
+            const int y0 = lj << 3, y1 = ((lj + 1) & 7) << 3, ny = up & 2;
+            const int z0 = lk, z1 = (lk + 1) & 7, nz = up & 1;
+            v[0] = b[0][x0 | y0 | z0];
+            v[1] = b[nz][x0 | y0 | z1];
+            v[2] = b[ny][x0 | y1 | z0];
+            v[3] = b[ny | nz][x0 | y1 | z1];
+            v[4] = b[nx][x1 | y0 | z0];
+            v[5] = b[nx | nz][x1 | y0 | z1];
+            v[6] = b[nx | ny][x1 | y1 | z0];
+            v[7] = b[nx | ny | nz][x1 | y1 | z1];
         }
 
     private:
         using LeafT = openvdb::FloatTree::LeafNodeType;
+        static constexpr int kBrickValues = int(LeafT::SIZE);
+
+        /// Makes (i, j, k)'s leaf the current one; its neighbours are found again lazily.
+        void enter(int i, int j, int k) {
+            const openvdb::Coord origin(i & ~7, j & ~7, k & ~7);
+            if (origin == mOrigin) return;
+            mOrigin = origin;
+            mLoaded = 0;
+        }
+
+        /// The values of the current leaf (n = 0) or of its neighbour n (+8 on x if n & 4,
+        /// on y if n & 2, on z if n & 1), looked up once per leaf entered: consecutive
+        /// cells mostly share a leaf and its upper neighbours (the tree is const). Where
+        /// no leaf exists, a brick of the tile's or background's value stands in.
+        const float* brick(int n) {
+            if (mLoaded & (1u << n)) return mBricks[n];
+            const openvdb::Coord q = mOrigin.offsetBy((n >> 2) * 8, ((n >> 1) & 1) * 8, (n & 1) * 8);
+            const float* data = nullptr;
+            if (const LeafT* leaf = mAcc.probeConstLeaf(q)) {
+                data = leaf->buffer().data();
+            } else if (const float value = mAcc.getValue(q); value == 0.0f) {
+                data = zeroBrick();
+            } else {
+                if (mTiles.empty()) mTiles.resize(std::size_t(8 * kBrickValues));
+                float* fill = &mTiles[std::size_t(n * kBrickValues)];
+                std::fill(fill, fill + kBrickValues, value);
+                data = fill;
+            }
+            mBricks[n] = data;
+            mLoaded |= 1u << n;
+            return data;
+        }
+
+        static const float* zeroBrick() {
+            static const std::vector<float> zeros(kBrickValues, 0.0f);
+            return zeros.data();
+        }
+
         openvdb::FloatGrid::ConstAccessor mAcc;
         bool mNearest;
-        // The leaf of the last interior cell (an origin no leaf has until then).
-        openvdb::Coord mLeafOrigin{openvdb::Coord::max()};
-        const float* mLeafData = nullptr;
+        // The current leaf (an origin no leaf has until the first lookup) and the bricks
+        // of it and its neighbours found so far (bit n of mLoaded: mBricks[n] is valid).
+        openvdb::Coord mOrigin{openvdb::Coord::max()};
+        unsigned mLoaded = 0;
+        const float* mBricks[8] = {};
+        std::vector<float> mTiles;  // constant stand-ins for active tiles, on demand
     };
 
     Sampler sampler() const { return Sampler(mGrid->tree(), mGeometry.interpolation); }

@@ -5,6 +5,14 @@
 
 namespace vdbmarch {
 
+/// @brief ⌊x⌋ for |x| < 2³¹ (index coordinates are kept inside that, MediumGeometry::
+/// kIndexMargin). The same value as std::floor, which without SSE4.1 (not in the x86-64
+/// baseline) is a branchy libm-style sequence on the hottest path of every lookup.
+inline int floorInt(double x) {
+    const int i = static_cast<int>(x);  // truncates toward zero
+    return i - (x < double(i) ? 1 : 0);
+}
+
 /// @brief Trilinear blend of corners v[(dx<<2)|(dy<<1)|dz] at fractions (fx, fy, fz).
 inline double trilinear(const float v[8], double fx, double fy, double fz) {
     const double z00 = v[0] + (v[1] - double(v[0])) * fz;

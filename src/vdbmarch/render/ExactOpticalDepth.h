@@ -8,7 +8,7 @@
 /// Why this gives the same bits under any traversal: a cell's chord comes from its own
 /// index planes and the ray's fixed clip [s0, s1], never from where a span or a walk
 /// began; cells are summed in ray order; a cell with a non-zero corner lies inside every
-/// traversal's spans (they cover each active leaf dilated by a voxel), and an all-zero
+XX
 /// cell adds nothing. So every traversal sums the same non-zero terms in the same order.
 #include <cmath>
 #include <cstdint>
@@ -58,7 +58,7 @@ double exactOpticalDepth(SamplerT& sampler, const Ray& ray, const SpanList& span
         double enter[3] = {-kInf, -kInf, -kInf}, exit[3] = {kInf, kInf, kInf};
         auto plane = [&](int a, int c) { return (c + off - ray.o[a]) * inv[a]; };
         for (int a = 0; a < 3; ++a) {
-            cell[a] = static_cast<int>(std::floor(start[a] - off));
+            cell[a] = floorInt(start[a] - off);
             if (step[a] == 0) continue;
             enter[a] = plane(a, step[a] > 0 ? cell[a] : cell[a] + 1);
             exit[a] = plane(a, step[a] > 0 ? cell[a] + 1 : cell[a]);

@@ -3,20 +3,22 @@
 #include <array>
 #include <limits>
 
+#include <tbb/parallel_for.h>
+
 #include "vdbmarch/traverse/CellWalk.h"
 
 namespace vdbmarch {
 
 namespace {
 
-using Node2Table = std::unordered_map<const Hdda::Node2*, Hdda::Node2Info>;
-
 struct Context {
     const Ray& ray;
     double t0, t1;  // the ray's overlap with M; every reported span is clipped to it
     SpanList& out;
-    const Node2Table& node2;
+    const std::vector<Hdda::Node2Info>& infos;
     Vec3 inv;  // 1 / ray.d per axis (0 where ray.d is 0, handled apart)
+    const Hdda::RootEntry* entry = nullptr;  // the node being walked
+    const Hdda::Node2Info* info = nullptr;   // and the leaf-level node within it
 };
 
 /// Occupied slots of a leaf-level node below which testing their boxes beats a walk.
@@ -54,19 +56,30 @@ inline void emitBox(Context& c, const openvdb::Coord& o, int dim) {
     if (hit(c, lo, hi, a, b) && b > a) c.out.push_back({a, b});
 }
 
-void visitChild(Context& c, const openvdb::FloatTree::LeafNodeType& leaf) {
-    if (!leaf.isEmpty()) emitBox(c, leaf.origin(), int(leaf.DIM));
+inline void emitLeaf(Context& c, const openvdb::Coord& o, const Hdda::LeafBox& b) {
+    if (b.lo[0] > b.hi[0]) return;
+    const Vec3 lo(o.x() + double(b.lo[0]), o.y() + double(b.lo[1]), o.z() + double(b.lo[2]));
+    const Vec3 hi(o.x() + double(b.hi[0]), o.y() + double(b.hi[1]), o.z() + double(b.hi[2]));
+    double a, e;
+    if (hit(c, lo, hi, a, e) && e > a) c.out.push_back({a, e});
+}
+
+void visitChild(Context& c, const openvdb::FloatTree::LeafNodeType& leaf, openvdb::Index n) {
+    emitLeaf(c, leaf.origin(), c.info->leaves[c.info->rank(n)]);
 }
 
 template <class NodeT>
 void walkNode(Context& c, const NodeT& node, double ta, double tb);
 
-void visitChild(Context& c, const Hdda::Node2& node) {
-    const Hdda::Node2Info& info = c.node2.at(&node);
-    if (info.content.lo.x > info.content.hi.x) return;  // only leaves without active voxels
+void visitChild(Context& c, const Hdda::Node2& node, openvdb::Index n) {
+    const Hdda::Node2Info& info = c.infos[c.entry->firstInfo + c.entry->rank(n)];
+    if (info.content.lo.x > info.content.hi.x) return;  // only leaves without density
     double a, b;
     if (!hit(c, info.content.lo, info.content.hi, a, b)) return;
-    if (!info.direct) return walkNode(c, node, a, b);
+    if (!info.direct) {
+        c.info = &info;
+        return walkNode(c, node, a, b);
+    }
     for (const Hdda::Box& box : info.boxes) {
         double ba, bb;
         if (hit(c, box.lo, box.hi, ba, bb) && bb > ba) c.out.push_back({ba, bb});
@@ -120,13 +133,52 @@ void walkNode(Context& c, const NodeT& node, double ta, double tb) {
                     if (!child && !node.isValueMaskOn(n)) continue;
                     if (child) {
                         if (!kLeafChildren && seen(n)) continue;
-                        visitChild(c, *table[n].getChild());
+                        visitChild(c, *table[n].getChild(), n);
                     } else {
                         emitBox(c, org + openvdb::Coord(x * kChildDim, y * kChildDim, z * kChildDim), kChildDim);
                     }
                 }
         return true;
     });
+}
+
+
+template <class MaskT>
+Hdda::ChildRank rankOf(const MaskT& mask) {
+    Hdda::ChildRank r;
+    r.words.assign((MaskT::SIZE + 63) / 64, 0);
+    for (auto it = mask.beginOn(); it; ++it) r.words[it.pos() >> 6] |= std::uint64_t(1) << (it.pos() & 63);
+    r.before.resize(r.words.size());
+    std::uint32_t count = 0;
+    for (std::size_t w = 0; w < r.words.size(); ++w) {
+        r.before[w] = count;
+        count += Hdda::ChildRank::popcount(r.words[w]);
+    }
+    return r;
+}
+
+/// The box of a leaf's non-zero active voxels, dilated by one voxel, relative to its origin.
+Hdda::LeafBox leafBox(const openvdb::FloatTree::LeafNodeType& leaf) {
+    int lo[3] = {8, 8, 8}, hi[3] = {-1, -1, -1};
+    for (auto it = leaf.cbeginValueOn(); it; ++it) {
+        if (*it == 0.0f) continue;
+        const openvdb::Coord p = openvdb::FloatTree::LeafNodeType::offsetToLocalCoord(it.pos());
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], p[a]);
+            hi[a] = std::max(hi[a], p[a]);
+        }
+    }
+    Hdda::LeafBox b;
+    for (int a = 0; a < 3; ++a) {
+        b.lo[a] = std::int8_t(hi[a] < 0 ? 1 : lo[a] - 1);  // empty: lo > hi
+        b.hi[a] = std::int8_t(hi[a] < 0 ? 0 : hi[a] + 1);
+    }
+    return b;
+}
+
+Hdda::Box worldBox(const openvdb::Coord& o, const Hdda::LeafBox& b) {
+    return {Vec3(o.x() + double(b.lo[0]), o.y() + double(b.lo[1]), o.z() + double(b.lo[2])),
+            Vec3(o.x() + double(b.hi[0]), o.y() + double(b.hi[1]), o.z() + double(b.hi[2]))};
 }
 
 }  // namespace
@@ -138,42 +190,56 @@ Hdda::Hdda(const openvdb::FloatTree& tree) {
     };
     const Box none{Vec3(std::numeric_limits<double>::max()), Vec3(std::numeric_limits<double>::lowest())};
     const auto& root = tree.root();
+    std::vector<const Node2*> nodes;
     for (auto it = root.cbeginChildOn(); it; ++it) {
         RootEntry e;
-        e.box = none;
         e.node = &*it;
-        for (auto n2 = it->cbeginChildOn(); n2; ++n2) {
-            Node2Info info;
-            info.content = none;
-            for (auto leaf = n2->cbeginChildOn(); leaf; ++leaf) {
-                if (leaf->isEmpty()) continue;
-                Box b;
-                dilatedBox(leaf->origin(), int(leaf->DIM), b.lo, b.hi);
-                info.boxes.push_back(b);
-                grow(info.content, b);
-            }
-            for (auto tile = n2->cbeginValueOn(); tile; ++tile) {
-                Box b;
-                dilatedBox(tile.getCoord(), int(Node2::ChildNodeType::DIM), b.lo, b.hi);
-                info.boxes.push_back(b);
-                grow(info.content, b);
-            }
-            info.direct = info.boxes.size() <= kDirectTestLimit;
-            if (!info.direct) info.boxes.clear();
-            grow(e.box, info.content);
-            mNode2.emplace(&*n2, std::move(info));
+        e.rank = rankOf(it->getChildMask());
+        e.firstInfo = std::uint32_t(nodes.size());
+        for (auto n2 = it->cbeginChildOn(); n2; ++n2) nodes.push_back(&*n2);
+        mRoot.push_back(std::move(e));
+    }
+    // Leaf boxes read every voxel once: in parallel, each node's entry on its own.
+    mNode2.resize(nodes.size());
+    tbb::parallel_for(std::size_t(0), nodes.size(), [&](std::size_t i) {
+        const Node2& node = *nodes[i];
+        Node2Info& info = mNode2[i];
+        info.content = none;
+        info.rank = rankOf(node.getChildMask());
+        for (auto leaf = node.cbeginChildOn(); leaf; ++leaf) {
+            const LeafBox lb = leafBox(*leaf);
+            info.leaves.push_back(lb);
+            if (lb.lo[0] > lb.hi[0]) continue;
+            const Box b = worldBox(leaf->origin(), lb);
+            info.boxes.push_back(b);
+            grow(info.content, b);
         }
-        for (auto tile = it->cbeginValueOn(); tile; ++tile) {
+        for (auto tile = node.cbeginValueOn(); tile; ++tile) {
+            Box b;
+            dilatedBox(tile.getCoord(), int(Node2::ChildNodeType::DIM), b.lo, b.hi);
+            info.boxes.push_back(b);
+            grow(info.content, b);
+        }
+        info.direct = info.boxes.size() <= kDirectTestLimit;
+        if (!info.direct) std::vector<Box>().swap(info.boxes);
+    });
+    std::vector<RootEntry> kept;
+    for (RootEntry& e : mRoot) {
+        e.box = none;
+        const std::uint32_t end = e.firstInfo + std::uint32_t(e.node->getChildMask().countOn());
+        for (std::uint32_t i = e.firstInfo; i < end; ++i) grow(e.box, mNode2[i].content);
+        for (auto tile = e.node->cbeginValueOn(); tile; ++tile) {
             Box b;
             dilatedBox(tile.getCoord(), int(Node2::DIM), b.lo, b.hi);
             grow(e.box, b);
         }
-        if (e.box.lo.x <= e.box.hi.x) mRoot.push_back(e);  // a node with no content has no box
+        if (e.box.lo.x <= e.box.hi.x) kept.push_back(std::move(e));  // a node with no content has no box
     }
+    mRoot = std::move(kept);
     for (auto it = root.cbeginValueOn(); it; ++it) {
         RootEntry e;
         dilatedBox(it.getCoord(), int(Node1::DIM), e.box.lo, e.box.hi);
-        mRoot.push_back(e);
+        mRoot.push_back(std::move(e));
     }
 }
 
@@ -185,6 +251,7 @@ void Hdda::spans(const Ray& ray, double t0, double t1, SpanList& out) const {
         double a, b;
         if (!hit(c, e.box.lo, e.box.hi, a, b)) continue;
         if (e.node) {
+            c.entry = &e;
             walkNode(c, *e.node, a, b);
         } else if (b > a) {
             out.push_back({a, b});

@@ -1,10 +1,11 @@
 #pragma once
 /// @file Hdda.h
 /// Hierarchical DDA over an OpenVDB float tree: reports the parameter intervals of a ray
-/// that meet an active leaf (one with at least one active voxel) or an active tile, each
-/// dilated by one voxel ([o − 1, o + dim]), skipping empty space at the coarsest level.
+/// that meet the support of the density, skipping empty space at the coarsest level. A
+/// leaf contributes the box of its non-zero active voxels dilated by one voxel (the reach
+/// of trilinear interpolation), an active tile its whole box dilated likewise.
 /// Includes OpenVDB: include it only from the few files that build or use the sparse medium.
-#include <unordered_map>
+#include <cstdint>
 #include <vector>
 
 #include <openvdb/openvdb.h>
@@ -16,7 +17,7 @@ namespace vdbmarch {
 
 class Hdda {
 public:
-    /// @brief Prepares the root-level table of `tree`, which must outlive this object.
+    /// @brief Prepares the tables of `tree`, which must outlive this object.
     explicit Hdda(const openvdb::FloatTree& tree);
 
     /// @brief Replaces `out` with the sorted, merged spans within [t0, t1].
@@ -28,22 +29,52 @@ public:
         Vec3 lo, hi;
     };
 
-    /// A leaf-level node's content box (the union of its children's dilated boxes: the
-    /// walk is clipped to it) and, when it has few occupied slots, those boxes, which are
-    /// cheaper to test directly than walking 16³ mostly empty slots.
+    /// The rank of each set bit of a node's child mask: the position of a child's entry in
+    /// a packed array, found with a popcount instead of a hash lookup.
+    struct ChildRank {
+        std::vector<std::uint64_t> words;
+        std::vector<std::uint32_t> before;  // set bits in the words before each word
+        std::uint32_t operator()(openvdb::Index n) const {
+            const std::uint64_t below = words[n >> 6] & ((std::uint64_t(1) << (n & 63)) - 1);
+            return before[n >> 6] + popcount(below);
+        }
+        /// The bit trick, not __builtin_popcountll: without -mpopcnt (not in the x86-64
+        /// baseline Debian builds for) that is a libgcc call.
+        static std::uint32_t popcount(std::uint64_t x) {
+            x = x - ((x >> 1) & 0x5555555555555555ull);
+            x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
+            x = (x + (x >> 4)) & 0x0f0f0f0f0f0f0f0full;
+            return std::uint32_t((x * 0x0101010101010101ull) >> 56);
+        }
+    };
+
+    /// A leaf's non-zero voxels' box dilated by one voxel, relative to its origin (lo in
+    /// [−1, 6], hi in [1, 8]); lo > hi: the leaf holds no density.
+    struct LeafBox {
+        std::int8_t lo[3], hi[3];
+    };
+
+    /// A leaf-level node: its content box (the union of its children's boxes: the walk is
+    /// clipped to it), its leaves' boxes in child order and, when it has few occupied
+    /// slots, those boxes in world form, cheaper to test directly than walking 16³ slots.
     struct Node2Info {
         Box content;
         bool direct = false;
         std::vector<Box> boxes;
+        ChildRank rank;
+        std::vector<LeafBox> leaves;
+    };
+
+    struct RootEntry {
+        Box box;                        // a tile's dilated box, or a node's content box
+        const Node1* node = nullptr;    // null: an active root tile
+        ChildRank rank;                 // of the node's Node2 children
+        std::uint32_t firstInfo = 0;    // their Node2Info entries start here
     };
 
 private:
-    struct RootEntry {
-        Box box;                       // a tile's dilated box, or a node's content box
-        const Node1* node = nullptr;   // null: an active root tile
-    };
     std::vector<RootEntry> mRoot;
-    std::unordered_map<const Node2*, Node2Info> mNode2;
+    std::vector<Node2Info> mNode2;
 };
 
 }  // namespace vdbmarch
