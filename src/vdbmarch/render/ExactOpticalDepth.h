@@ -8,7 +8,7 @@
 /// Why this gives the same bits under any traversal: a cell's chord comes from its own
 /// index planes and the ray's fixed clip [s0, s1], never from where a span or a walk
 /// began; cells are summed in ray order; a cell with a non-zero corner lies inside every
-XX
+/// traversal's spans (they cover every non-zero voxel dilated by a voxel), and an all-zero
 /// cell adds nothing. So every traversal sums the same non-zero terms in the same order.
 #include <cmath>
 #include <cstdint>
