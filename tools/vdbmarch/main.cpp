@@ -3,10 +3,14 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <optional>
 
+#include "vdbmarch/app/Progress.h"
 #include "vdbmarch/app/RenderCommand.h"
 #include "vdbmarch/app/Versions.h"
 #include "vdbmarch/core/Error.h"
@@ -24,7 +28,18 @@ const char* kExitCodes =
     "Exit codes: 0 success, 1 other error, 2 usage error (bad flag, value or scene file),\n"
     "            3 input error (missing, unreadable, corrupt or unsuitable .vdb), 4 output error.";
 
+/// The progress line(s) of `render`, when shown (stderr is a terminal, or -v).
+std::optional<ProgressText> gProgress;
+
+/// Ends an open progress line on a terminal before other text goes to stderr.
+void closeProgressLine() {
+    if (!gProgress) return;
+    const std::string t = gProgress->close();
+    std::fputs(t.c_str(), stderr);
+}
+
 int fail(const std::string& message, int code) {
+    closeProgressLine();
     std::fprintf(stderr, "vdbmarch: error: %s\n", singleLine(message, 4000).c_str());
     return code;
 }
@@ -104,7 +119,10 @@ int main(int argc, char** argv) {
     render->add_flag("--light-cache", lightCache,
                      "option beyond the model: precompute shadow depth per light on the voxel lattice instead of "
                      "a shadow ray per sample (faster, approximate; see docs/model.md)");
-    render->add_flag("-v,--verbose", verbose, "log load time, memory, traversal choice, rays/s and samples/s");
+    render->add_flag("-v,--verbose", verbose,
+                     "log load time, memory, traversal choice, rays/s and samples/s, and progress of a long render "
+                     "(percent, elapsed, ETA) every $VDBMARCH_PROGRESS_INTERVAL seconds (default 10), which is shown "
+                     "without -v too when stderr is a terminal");
     SceneFlags flags;
     flags.add(*render, "--grid", "grid name, or name[N] for repeated names (default: 'density', else the first "
                                  "non-empty fog grid)");
@@ -167,9 +185,27 @@ int main(int argc, char** argv) {
         request.preview = preview;
         request.exr.compression = compression;
         request.options.threads = int(parseIntegerFlag("--threads", threadsText, 0, 4096));
+        // Read for every render, so a bad value fails alike on a terminal and in a batch job.
+        const double progressInterval = progressIntervalSeconds();
+        if (verbose || ::isatty(STDERR_FILENO)) {
+            gProgress.emplace(::isatty(STDERR_FILENO) != 0);
+            request.options.progressInterval = progressInterval;
+            request.options.progress = [](const RenderProgress& p) {
+                const std::string t = gProgress->update(p);
+                std::fputs(t.c_str(), stderr);
+                std::fflush(stderr);
+            };
+        }
         RenderLog log;
-        log.warning = [](const std::string& m) { std::fprintf(stderr, "vdbmarch: warning: %s\n", singleLine(m).c_str()); };
-        if (verbose) log.verbose = [](const std::string& m) { std::fprintf(stderr, "vdbmarch: %s\n", m.c_str()); };
+        log.warning = [](const std::string& m) {
+            closeProgressLine();
+            std::fprintf(stderr, "vdbmarch: warning: %s\n", singleLine(m).c_str());
+        };
+        if (verbose)
+            log.verbose = [](const std::string& m) {
+                closeProgressLine();
+                std::fprintf(stderr, "vdbmarch: %s\n", m.c_str());
+            };
         runRender(std::move(request), log);
         return 0;
     } catch (const Error& e) {

@@ -3,6 +3,7 @@
 /// The frame: camera, traversal choice, and the parallel tile loop over the image.
 #include <array>
 #include <cstdint>
+#include <functional>
 
 #include "vdbmarch/film/Image.h"
 #include "vdbmarch/medium/Densify.h"
@@ -12,8 +13,26 @@ namespace vdbmarch {
 
 class SparseMedium;
 
+/// @brief How far one phase of a frame is: a report for a progress display.
+struct RenderProgress {
+    enum class Phase { LightCache, Tiles };
+    Phase phase = Phase::Tiles;
+    std::uint64_t done = 0;   ///< lattice points (light cache) or image tiles finished
+    std::uint64_t total = 0;  ///< > 0
+    double elapsedSeconds = 0;  ///< since the phase started
+    double etaSeconds = -1;     ///< estimated time left, elapsed · (total − done) / done; < 0 when done = 0
+
+    double fraction() const { return total > 0 ? double(done) / double(total) : 1.0; }
+};
+
 struct RenderOptions {
     int threads = 0;  ///< 0 = all cores; pixels do not depend on it
+    /// @brief Called with the phase's progress at most once per progressInterval seconds, from
+    /// whichever worker thread finishes a tile (or a row of the light cache) after the interval
+    /// elapsed, never by two threads at once; then once more with done = total if it was called
+    /// during the phase. Null: no reports. It must not throw; reporting never changes a pixel.
+    std::function<void(const RenderProgress&)> progress;
+    double progressInterval = 10;  ///< seconds, > 0
 };
 
 struct RenderStats {
