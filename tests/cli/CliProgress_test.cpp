@@ -37,9 +37,11 @@ struct Fixture {
         f.write({test::makeBox(openvdb::Coord(0), openvdb::Coord(47), 1.0f)});
         f.close();
     }
-    std::string render(const std::string& extra, const std::string& size = "--res 640x360 --spp 2") const {
+    std::string render(const std::string& extra, const std::string& size = "--res 640x360 --spp 2",
+                       int threads = 2) const {
         // Two threads at most, so that a machine with many cores still takes long enough.
-        return "render " + q(vdb) + " -o " + q(exr) + " --threads 2 " + size + " " + extra;
+        return "render " + q(vdb) + " -o " + q(exr) + " --threads " + std::to_string(threads) + " " + size + " " +
+               extra;
     }
 };
 
@@ -52,7 +54,7 @@ struct Report {
 /// The progress lines of `err` in order, each checked for the full format.
 std::vector<Report> reports(const std::string& err, const std::string& phase) {
     static const std::regex line(
-        R"(^vdbmarch: (render|light cache) (\d+)% \((\d+)/(\d+) (tiles|lattice points)\), )"
+        R"(^vdbmarch: (render|light cache) (\d+)% \((\d+)/(\d+) (tiles|shadow rays)\), )"
         R"(([0-9.]+ s|\d+ min \d\d s|\d+ h \d\d min) elapsed, ETA ([0-9.]+ s|\d+ min \d\d s|\d+ h \d\d min)$)");
     std::vector<Report> r;
     std::istringstream in(err);
@@ -93,14 +95,18 @@ TEST(CliProgress, VerboseReportsPercentElapsedAndEtaEndingAt100) {
 
 TEST(CliProgress, VerboseReportsTheLightCacheBuild) {
     Fixture fx;
-    // Short shadow steps make the cache's 50^3 lattice points slow enough to report.
-    const test::CliRun r =
-        test::runGuarded(fx.render("-v --light-cache --shadow-estimator lattice --shadow-step 0.02", "--res 64x36"),
-                         300, 8388608, kFast);
+    // The cache of this box takes about 0.1 s on one thread: report every millisecond.
+    const test::CliRun r = test::runGuarded(fx.render("-v --light-cache on", "--res 64x36", 1), 300, 8388608,
+                                            "VDBMARCH_PROGRESS_INTERVAL=0.001");
     ASSERT_EQ(r.code, 0) << r.err;
     const auto cache = reports(r.err, "light cache");
-    expectProgress(cache, r.err, "light cache");
-    EXPECT_EQ(cache.back().total, 50u * 50u * 50u) << "one light over the 48^3 box plus one point each side";
+    ASSERT_GE(cache.size(), 2u) << r.err;
+    for (std::size_t i = 1; i < cache.size(); ++i) {
+        EXPECT_GE(cache[i].done, cache[i - 1].done) << r.err;
+    }
+    EXPECT_EQ(cache.back().percent, 100) << r.err;
+    EXPECT_TRUE(contains(r.err, "exact shadow rays; " + std::to_string(cache.back().total) + " shadow rays"))
+        << "the last report's total is the rays the cache traced:\n" << r.err;
     EXPECT_LT(r.err.rfind("light cache 100%"), r.err.find("light cache (")) << r.err;
 }
 
@@ -136,7 +142,9 @@ TEST(CliProgress, OnATerminalOneLineIsRewrittenWithoutVerbose) {
     Fixture fx;
     const std::string log = fx.dir.file("tty.log");
     // script(1) runs the binary on a pseudo-terminal and copies what it wrote to stdout.
-    const std::string inner = std::string("env ") + kFast + " " + q(VDBMARCH_BINARY) + " " + fx.render("");
+    // One phase (no light cache), so one line.
+    const std::string inner =
+        std::string("env ") + kFast + " " + q(VDBMARCH_BINARY) + " " + fx.render("--light-cache off");
     const std::string cmd = "timeout -k 5 300 script -qec " + q(inner) + " /dev/null </dev/null >" + q(log) + " 2>&1";
     const int status = std::system(cmd.c_str());
     const std::string out = test::readFile(log, 65536);

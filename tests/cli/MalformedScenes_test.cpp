@@ -78,10 +78,10 @@ std::vector<Malformed> generate(const std::string& vdb) {
         {{"render", "step"}, num, 5}, {{"render", "shadow_step"}, num, 5}, {{"render", "spp"}, integer, 5},
         {{"render", "seed"}, integer, 5}, {{"render", "traversal"}, str, 6},
         {{"render", "interpolation"}, str, 6}, {{"render", "min_transmittance"}, num, 5},
-        {{"render", "light_cache"}, num, 5}};
+        {{"render", "light_cache"}, str, 6}};
     for (const Field& f : fields)
         for (std::size_t i = 0; i < f.count; ++i)
-            if (!(f.path.back() == "light_cache" && f.bad[i].is_boolean()))
+            if (!(f.path.back() == "light_cache" && f.bad[i].is_boolean()))  // true / false: on / off
                 addJson("type-" + joined(f.path), with(base(vdb), f.path, f.bad[i]));
     for (const char* lights : {"{}", "1", "\"sun\"", "[1]", "[[]]", "[{\"dir\": 1}]", "[{\"type\": 3}]",
                                "[{\"irradiance\": \"x\"}]", "[{\"dir\": [0, 0, 0]}]", "[{\"type\": \"point\"}]",

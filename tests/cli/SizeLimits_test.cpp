@@ -60,14 +60,14 @@ TEST(CliSizeLimits, TwoFarVoxelsRenderQuicklyToASaneImage) {
     }
 }
 
-TEST(CliSizeLimits, ImpossibleDenseCopyAndLightCacheAreExit2NamingBytesAndBudget) {
+TEST(CliSizeLimits, ImpossibleDenseCopyIsExit2NamingBytesAndBudget) {
     FarVoxels fx;
-    for (const std::string flag : {"--traversal dda", "--light-cache"}) {
+    for (const std::string flag : {"--traversal dda", "--traversal dda --light-cache on"}) {
         const test::CliRun r =
             test::runGuarded("render " + q(fx.vdb) + " -o " + q(fx.exr) + " --res 16x12 " + flag, 60);
         EXPECT_EQ(r.code, 2) << flag << ": " << r.err;
         EXPECT_TRUE(test::isOneErrorLine(r.err)) << flag;
-        EXPECT_TRUE(contains(r.err, flag)) << r.err;
+        EXPECT_TRUE(contains(r.err, "--traversal dda")) << r.err;
         EXPECT_TRUE(contains(r.err, "bytes")) << r.err;
         EXPECT_TRUE(contains(r.err, "memory budget")) << r.err;
         EXPECT_TRUE(test::leftNothingIn(fx.dir.path()));

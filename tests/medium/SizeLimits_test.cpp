@@ -10,7 +10,6 @@
 #include "vdbmarch/core/Saturating.h"
 #include "vdbmarch/medium/DenseMedium.h"
 #include "vdbmarch/medium/Densify.h"
-#include "vdbmarch/render/LightCache.h"
 
 namespace vdbmarch {
 namespace {
@@ -53,8 +52,6 @@ TEST(LatticeSize, LatticeOfTwoFarVoxelsDoesNotWrap) {
     EXPECT_EQ(g.latticeDims()[0], std::int64_t(1) << 22);
     EXPECT_EQ(g.densePointCount(), kSaturated);
     EXPECT_EQ(denseCopyBytes(g), kSaturated);
-    EXPECT_EQ(LightCache::bytesFor(g, 1), kSaturated);
-    EXPECT_EQ(LightCache::bytesFor(g, 0), 0u);
     const TraversalChoice c = chooseTraversal(g, Traversal::Auto);
     EXPECT_FALSE(c.dense) << c.reason;
     EXPECT_GE(c.occupancy, 0.0);
@@ -67,7 +64,6 @@ TEST(LatticeSize, LatticeSpanningTheWholeIntRange) {
     EXPECT_EQ(g.latticeDims()[0], (std::int64_t(1) << 32) + 2);
     EXPECT_EQ(g.latticeLo()[0], std::int64_t(kIntMin) - 1);
     EXPECT_EQ(g.densePointCount(), ((std::uint64_t(1) << 32) + 2) * 9);
-    EXPECT_EQ(LightCache::bytesFor(g, 3), ((std::uint64_t(1) << 32) + 2) * 9 * 3 * 4);
     // 4 bytes a point, 1 a cell (occupancy), 1 a brick of 8³ cells.
     const std::uint64_t points = ((std::uint64_t(1) << 32) + 2) * 9, cells = ((std::uint64_t(1) << 32) + 1) * 4;
     const std::uint64_t bricks = (((std::uint64_t(1) << 32) + 1 + 7) / 8) * 1 * 1;

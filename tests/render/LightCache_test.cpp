@@ -36,7 +36,7 @@ Scene scene(bool cache, Traversal t = Traversal::Hdda) {
     s.lights = {LightSpec{"directional", normalize(Vec3(0.3, 0.8, 0.52)), Rgb(3.0)},
                 LightSpec{"directional", normalize(Vec3(-1, 0.1, 0.2)), Rgb(1.0)}};
     s.render.spp = 4;
-    s.render.light_cache = cache;
+    s.render.light_cache = cache ? LightCacheMode::On : LightCacheMode::Off;
     s.render.traversal = t;
     return s;
 }
@@ -66,14 +66,47 @@ TEST(LightCache, SamePixelsForAnyThreadCountAndTraversal) {
     ASSERT_EQ(0, std::memcmp(a.rgba.data(), c.rgba.data(), a.rgba.size() * sizeof(float)));
 }
 
-TEST(LightCache, RecordedInTheSceneOnlyWhenOn) {
+TEST(LightCache, RecordedInTheSceneUnlessOff) {
     Scene s = scene(true);
     const std::string on = sceneToJson(s);
-    EXPECT_NE(on.find("\"light_cache\": true"), std::string::npos);
-    EXPECT_TRUE(sceneFromJson(on, "", "t").render.light_cache);
-    s.render.light_cache = false;
+    EXPECT_NE(on.find("\"light_cache\": \"on\""), std::string::npos) << on;
+    EXPECT_EQ(sceneFromJson(on, "", "t").render.light_cache, LightCacheMode::On);
+    s.render.light_cache = LightCacheMode::Off;
     EXPECT_EQ(sceneToJson(s).find("light_cache"), std::string::npos);
+    // Booleans from scenes written before the modes; anything else is refused.
+    EXPECT_EQ(sceneFromJson(R"({"render": {"light_cache": true}})", "", "t").render.light_cache, LightCacheMode::On);
+    EXPECT_EQ(sceneFromJson(R"({"render": {"light_cache": false}})", "", "t").render.light_cache, LightCacheMode::Off);
+    EXPECT_EQ(sceneFromJson(R"({"render": {"light_cache": "auto"}})", "", "t").render.light_cache, LightCacheMode::Auto);
     EXPECT_THROW(sceneFromJson(R"({"render": {"light_cache": 1}})", "", "t"), Error);
+    EXPECT_THROW(sceneFromJson(R"({"render": {"light_cache": "yes"}})", "", "t"), Error);
+}
+
+TEST(LightCache, AutoUsesItOnlyWhereItPaysOff) {
+    // 8x6 pixels over the blob: a brick covers under a pixel, about 8 shadow rays, fewer
+    // than the cache's coarsest level would trace (2 x 8). At 64x48 it pays off.
+    Scene small = scene(false), large = scene(false);
+    small.render.light_cache = large.render.light_cache = LightCacheMode::Auto;
+    small.render.spp = large.render.spp = 1;
+    small.camera.width = 8;
+    small.camera.height = 6;
+    RenderOptions o;
+    EXPECT_EQ(renderScene(small, *blob().medium, o).stats.lightCache.bricks, 0u);
+    EXPECT_GT(renderScene(large, *blob().medium, o).stats.lightCache.bricks, 0u);
+    EXPECT_EQ(small.render.light_cache, LightCacheMode::Auto) << "kept, so a header replays the same choice";
+}
+
+TEST(LightCache, OnWithTheLatticeEstimatorIsAUsageError) {
+    Scene s = scene(true);
+    s.render.shadow_estimator = ShadowEstimator::Lattice;
+    try {
+        render(s);
+        ADD_FAILURE() << "accepted";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.exitCode(), 2);
+        EXPECT_NE(std::string(e.what()).find("--light-cache"), std::string::npos) << e.what();
+    }
+    s.render.light_cache = LightCacheMode::Auto;  // auto: exact shadow rays, no error
+    EXPECT_NO_THROW(render(s));
 }
 
 }  // namespace

@@ -33,7 +33,7 @@ Scene boxScene(bool lightCache) {
     Scene s;
     s.camera.width = 320;
     s.camera.height = 180;
-    s.render.light_cache = lightCache;
+    s.render.light_cache = lightCache ? LightCacheMode::On : LightCacheMode::Off;
     return s;
 }
 
@@ -93,13 +93,27 @@ TEST(Progress, TilesAndLightCacheReportOneAtATimeAndEndAtTotal) {
         EXPECT_FALSE(rec.overlapped) << threads << " threads: two reports ran at once";
         // Tiles of 16x16: 20 x 12 (the last row of tiles is 4 pixels high).
         expectWellFormed(rec.of(Phase::Tiles), 20 * 12, "tiles");
-        // The cache's lattice: the 24^3 box plus one point each side (trilinear support), one light.
-        expectWellFormed(rec.of(Phase::LightCache), 26u * 26u * 26u, "light cache");
+        // The cache plans its shadow rays level by level: its total only grows, until the
+        // last report gives the rays it traced (a brick that fails a test early traces
+        // fewer than planned).
+        const auto cache = rec.of(Phase::LightCache);
+        ASSERT_GE(cache.size(), 2u);
+        for (std::size_t i = 0; i < cache.size(); ++i) {
+            EXPECT_LE(cache[i].done, cache[i].total) << i;
+            if (i > 0) {
+                EXPECT_GE(cache[i].done, cache[i - 1].done) << i;
+            }
+            if (i > 0 && i + 1 < cache.size()) {
+                EXPECT_GE(cache[i].total, cache[i - 1].total) << i;
+            }
+        }
+        EXPECT_EQ(cache.back().done, out.stats.lightCache.shadowRays);
+        EXPECT_EQ(cache.back().total, out.stats.lightCache.shadowRays);
         // The cache is built before the first tile.
         ASSERT_FALSE(rec.reports.empty());
         EXPECT_EQ(rec.reports.front().phase, Phase::LightCache);
         EXPECT_EQ(rec.reports.back().phase, Phase::Tiles);
-        EXPECT_GT(out.stats.lightCacheBytes, 0u);
+        EXPECT_GT(out.stats.lightCache.bytes, 0u);
     }
 }
 
@@ -142,7 +156,7 @@ TEST(Progress, TextHasPercentElapsedAndEta) {
     EXPECT_EQ(describeProgress(progress(Phase::Tiles, 1234, 2940, 12.34, 17.04)),
               "render 41% (1234/2940 tiles), 12.3 s elapsed, ETA 17.0 s");
     EXPECT_EQ(describeProgress(progress(Phase::LightCache, 2, 5, 1, 1.5)),
-              "light cache 40% (2/5 lattice points), 1.0 s elapsed, ETA 1.5 s");
+              "light cache 40% (2/5 shadow rays), 1.0 s elapsed, ETA 1.5 s");
     // Rounded down: 100% only when everything is done.
     EXPECT_EQ(describeProgress(progress(Phase::Tiles, 9999, 10000, 100, 0.01)),
               "render 99% (9999/10000 tiles), 1 min 40 s elapsed, ETA 0.0 s");

@@ -108,11 +108,13 @@ TEST(FarMedia, ImpossibleAllocationsAreUsageErrorsNamingBytesAndBudget) {
     Scene dda = s;
     dda.render.traversal = Traversal::Dda;
     expectRefused(dda, "--traversal dda");
+    // The light cache follows the active voxels: two far voxels need a few bricks.
     Scene cache = s;
-    cache.render.light_cache = true;
-    expectRefused(cache, "--light-cache");
-    cache.render.traversal = Traversal::Hdda;
-    expectRefused(cache, "--light-cache");
+    cache.render.light_cache = LightCacheMode::On;
+    const RenderOutput out = renderScene(cache, *twoFarVoxels().medium, RenderOptions{});
+    EXPECT_TRUE(sane(out.image));
+    EXPECT_GT(out.stats.lightCache.bricks, 0u);
+    EXPECT_LE(out.stats.lightCache.bricks, 16u);
 }
 
 TEST(FarMedia, IndexBoxesAtTheIntLimitsAreInputErrors) {

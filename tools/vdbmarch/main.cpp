@@ -79,6 +79,8 @@ struct SceneFlags {
         if (has(app, "--shadow-estimator"))
             s.render.shadow_estimator = parseShadowEstimator(text("--shadow-estimator"), "--shadow-estimator");
         if (has(app, "--min-transmittance")) s.render.min_transmittance = num("--min-transmittance");
+        if (has(app, "--light-cache"))
+            s.render.light_cache = parseLightCacheMode(text("--light-cache"), "--light-cache");
         if (!lights.empty()) {
             s.lights.clear();
             for (const auto& l : lights) s.lights.push_back(parseLightFlag("--light", l));
@@ -115,10 +117,6 @@ int main(int argc, char** argv) {
     render->add_option("--compression", compression, "EXR compression: none, rle, zips, zip, piz, pxr24, b44, b44a, "
                                                      "dwaa, dwab (default: zip)");
     render->add_option("--threads", threadsText, "worker threads, 0 = all cores, more are capped to the cores (default: 0); pixels do not depend on it");
-    bool lightCache = false;
-    render->add_flag("--light-cache", lightCache,
-                     "option beyond the model: precompute shadow depth per light on the voxel lattice instead of "
-                     "a shadow ray per sample (faster, approximate; see docs/model.md)");
     render->add_flag("-v,--verbose", verbose,
                      "log load time, memory, traversal choice, rays/s and samples/s, and progress of a long render "
                      "(percent, elapsed, ETA) every $VDBMARCH_PROGRESS_INTERVAL seconds (default 10), which is shown "
@@ -146,6 +144,10 @@ int main(int argc, char** argv) {
     flags.add(*render, "--traversal", "auto, hdda or dda (default: auto)");
     flags.add(*render, "--interpolation", "trilinear or nearest (default: trilinear)");
     flags.add(*render, "--min-transmittance", "early termination threshold, 0 disables (default: 1e-4)");
+    flags.add(*render, "--light-cache",
+              "option beyond the model: auto, on or off (default: auto): exact shadow depth per light cached on a "
+              "sparse lattice, coarse where light varies slowly, instead of a shadow ray per sample; auto uses it "
+              "when it traces fewer shadow rays than it saves (see docs/model.md)");
     render->add_option("--light", flags.lights,
                        "directional light X,Y,Z,R,G,B or X,Y,Z,E (toward the light); repeatable, replaces the "
                        "default light normalize(0.3,0.8,0.52) with irradiance 3")
@@ -180,7 +182,6 @@ int main(int argc, char** argv) {
         installSignalCleanup();
         if (!scenePath.empty()) request.scene = loadSceneFile(scenePath);
         flags.apply(*render, request.scene);
-        if (lightCache) request.scene.render.light_cache = true;
         if (!input.empty()) request.scene.vdb = input;
         request.preview = preview;
         request.exr.compression = compression;

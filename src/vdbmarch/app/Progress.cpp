@@ -42,7 +42,7 @@ std::string describeProgress(const RenderProgress& p) {
     if (p.done < p.total && percent > 99) percent = 99;
     if (p.done >= p.total) percent = 100;
     return fmt::format("{} {}% ({}/{} {}), {} elapsed, ETA {}", cache ? "light cache" : "render", percent, p.done,
-                       p.total, cache ? "lattice points" : "tiles", describeDuration(p.elapsedSeconds),
+                       p.total, cache ? "shadow rays" : "tiles", describeDuration(p.elapsedSeconds),
                        p.etaSeconds < 0 ? std::string("unknown") : describeDuration(p.etaSeconds));
 }
 

@@ -89,9 +89,13 @@ void runRender(RenderRequest request, const RenderLog& log) {
                                 100.0 * st.traversal.occupancy, mib(double(st.traversal.denseBytes)),
                                 mib(double(st.traversal.budgetBytes))));
         if (st.traversal.dense) log.verbose(fmt::format("dense copy built in {:.3f} s", st.setupSeconds));
-        if (st.lightCacheBytes > 0)
-            log.verbose(fmt::format("light cache ({}) built in {:.3f} s", mib(double(st.lightCacheBytes)),
-                                    st.lightCacheSeconds));
+        if (st.lightCache.bricks > 0) {
+            const auto& c = st.lightCache;
+            log.verbose(fmt::format("light cache ({}) built in {:.3f} s: {} bricks x lights at 8/4/2/1 voxels "
+                                    "{}/{}/{}/{}, {} left to exact shadow rays; {} shadow rays",
+                                    mib(double(c.bytes)), st.lightCacheSeconds, c.bricks, c.perLevel[0],
+                                    c.perLevel[1], c.perLevel[2], c.perLevel[3], c.perLevel[4], c.shadowRays));
+        }
         const double s = std::max(st.renderSeconds, 1e-9);
         log.verbose(fmt::format("rendered {}x{} spp {} in {:.3f} s: {:.3g} rays/s, {:.3g} samples/s "
                                 "({} camera + {} shadow samples)",

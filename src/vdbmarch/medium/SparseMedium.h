@@ -100,9 +100,16 @@ public:
             } else if (const float value = mAcc.getValue(q); value == 0.0f) {
                 data = zeroBrick();
             } else {
-                if (mTiles.empty()) mTiles.resize(std::size_t(8 * kBrickValues));
+                // Inside a tile every region reads the same value: fill a slot once per value.
+                if (mTiles.empty()) {
+                    mTiles.resize(std::size_t(8 * kBrickValues));
+                    std::fill(std::begin(mTileValue), std::end(mTileValue), 0.0f);
+                }
                 float* fill = &mTiles[std::size_t(n * kBrickValues)];
-                std::fill(fill, fill + kBrickValues, value);
+                if (mTileValue[n] != value) {
+                    std::fill(fill, fill + kBrickValues, value);
+                    mTileValue[n] = value;
+                }
                 data = fill;
             }
             mBricks[n] = data;
@@ -123,6 +130,7 @@ public:
         unsigned mLoaded = 0;
         const float* mBricks[8] = {};
         std::vector<float> mTiles;  // constant stand-ins for active tiles, on demand
+        float mTileValue[8] = {};   // the value each stand-in holds (0: none yet)
     };
 
     Sampler sampler() const { return Sampler(mGrid->tree(), mGeometry.interpolation); }

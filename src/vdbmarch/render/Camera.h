@@ -26,6 +26,8 @@ public:
     }
     const Vec3& eye() const { return mEye; }
     int width() const { return mWidth; }
+    /// @brief A pixel's width per unit distance at the image centre, in radians.
+    double pixelAngle() const { return 2 * mTanX / mWidth; }
     int height() const { return mHeight; }
 
     /// @brief OpenEXR worldToCamera (row-vector convention, camera looks down +z, y up).

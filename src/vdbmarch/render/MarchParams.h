@@ -17,7 +17,7 @@ struct MarchLight {
     Rgb irradiance;
 };
 
-class LightCache;
+class SparseLightCache;
 
 struct MarchParams {
     MediumGeometry geometry;
@@ -37,7 +37,7 @@ struct MarchParams {
     Rgb background;
     std::uint32_t seed = 0;
     std::vector<MarchLight> lights;
-    const LightCache* lightCache = nullptr;  ///< set: shadow depths come from the cache
+    const SparseLightCache* lightCache = nullptr;  ///< set: shadow depths come from the cache where it has them
 
     /// @brief Resolves steps, coefficients and light directions (model.md §1–2, §6).
     static MarchParams fromScene(const Scene& scene, const MediumGeometry& geometry);

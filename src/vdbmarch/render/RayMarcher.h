@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "vdbmarch/render/ExactOpticalDepth.h"
-#include "vdbmarch/render/LightCache.h"
+#include "vdbmarch/render/SparseLightCache.h"
 #include "vdbmarch/render/MarchParams.h"
 #include "vdbmarch/render/Phase.h"
 #include "vdbmarch/render/SampleHash.h"
@@ -70,6 +70,7 @@ private:
     SpanList mSpans, mShadowSpans;
     std::vector<Rgb> mPhaseE;  // p(cosθ_l)·E_l of the current camera ray
     ExactDepthQuery mExact;
+    SparseLightCache::Cursor mCacheCursor;
     MarchCounters mCounters;
 };
 
@@ -107,10 +108,9 @@ Radiance RayMarcher<MediumT>::radiance(const Vec3& eye, const Vec3& dir, const S
             if (!(d > 0)) continue;
             Rgb inscatter(0.0);
             for (std::size_t l = 0; l < nLights; ++l) {
-                double depth;
-                if (p.lightCache) {
-                    depth = p.lightCache->depth(l, x);
-                } else {
+                // Negative: no cache, or none here (a brick it left to exact shadow rays).
+                double depth = p.lightCache ? p.lightCache->depth(l, x, mCacheCursor) : -1.0;
+                if (depth < 0) {
                     const double ul = p.shadowEstimator == ShadowEstimator::Lattice
                                           ? hashUniform(p.seed, key.pixel, key.sample, shadowStream(k, int(l)))
                                           : 0.0;

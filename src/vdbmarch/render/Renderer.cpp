@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <mutex>
 #include <cmath>
 #include <functional>
 #include <memory>
@@ -15,10 +16,12 @@
 
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/core/MemoryBudget.h"
+#include "vdbmarch/core/Saturating.h"
+#include "vdbmarch/medium/BrickCover.h"
 #include "vdbmarch/medium/DenseMedium.h"
 #include "vdbmarch/medium/SparseMedium.h"
 #include "vdbmarch/render/Camera.h"
-#include "vdbmarch/render/LightCache.h"
+#include "vdbmarch/render/SparseLightCache.h"
 #include "vdbmarch/render/RayMarcher.h"
 
 namespace vdbmarch {
@@ -55,20 +58,29 @@ public:
         if (mBusy.exchange(true, std::memory_order_acquire)) return;
         // Read under the busy flag, so successive reports never go backwards.
         const std::uint64_t done = mDone.load(std::memory_order_relaxed);
-        if (done < mTotal) {  // the last item's report is finish()'s
+        if (done < mTotal.load(std::memory_order_relaxed)) {  // the last item's report is finish()'s
             report(done);
             mReported.store(true, std::memory_order_relaxed);
         }
         mBusy.store(false, std::memory_order_release);
     }
 
+    /// @brief Raises the total to `total` if larger: a phase that plans its work as it goes.
+    void raiseTotal(std::uint64_t total) {
+        std::uint64_t t = mTotal.load(std::memory_order_relaxed);
+        while (t < total && !mTotal.compare_exchange_weak(t, total, std::memory_order_relaxed)) {
+        }
+    }
+
     /// @brief `n` more items done, without a report (a task's remainder as it ends).
     void count(std::uint64_t n) { mDone.fetch_add(n, std::memory_order_relaxed); }
 
     /// @brief After the phase, from the calling thread: the closing report at done = total,
-    /// if the phase made any report (a short phase reports nothing at all).
-    void finish() {
-        if (mCallback && mReported.load(std::memory_order_relaxed)) report(mTotal);
+    /// if the phase made any report (a short phase reports nothing at all). A phase that
+    /// planned more than it did gives its real total.
+    void finish(std::uint64_t total = 0) {
+        if (total > 0) mTotal.store(total, std::memory_order_relaxed);
+        if (mCallback && mReported.load(std::memory_order_relaxed)) report(mTotal.load(std::memory_order_relaxed));
     }
 
 private:
@@ -83,15 +95,15 @@ private:
         RenderProgress p;
         p.phase = mPhase;
         p.done = done;
-        p.total = mTotal;
+        p.total = std::max(mTotal.load(std::memory_order_relaxed), done);
         p.elapsedSeconds = double(elapsedNs()) * 1e-9;
-        p.etaSeconds = done > 0 ? p.elapsedSeconds * double(mTotal - done) / double(done) : -1.0;
+        p.etaSeconds = done > 0 ? p.elapsedSeconds * double(p.total - done) / double(done) : -1.0;
         (*mCallback)(p);
     }
 
     const std::function<void(const RenderProgress&)>* mCallback;
     RenderProgress::Phase mPhase;
-    std::uint64_t mTotal;
+    std::atomic<std::uint64_t> mTotal;
     std::int64_t mInterval;
     std::chrono::steady_clock::time_point mStart;
     std::atomic<std::int64_t> mNext;
@@ -142,54 +154,80 @@ void renderTiles(const MediumT& medium, const MarchParams& params, const Camera&
     stats.cameraRays = std::uint64_t(w) * h * spp;
 }
 
-/// Marches the light cache with the same medium, traversal and shadow rules as exact
-/// shadow rays; each lattice point gets its own hashed offset. Progress counts lattice
-/// points (per light): a task adds its count at the end of each z line of the lattice
-/// (LightCache's rows) or every kCacheBatch points, whichever comes first, and whatever
-/// is left when it ends.
+/// Builds the light cache from exact shadow rays through the same medium and traversal
+/// the frame renders with. Progress counts shadow rays; the total grows as each level of
+/// refinement plans its rays.
 template <class MediumT>
 void buildLightCache(const MediumT& medium, const MarchParams& params, const RenderOptions& options,
-                     LightCache& cache) {
-    constexpr std::uint64_t kCacheBatch = 256;
-    const std::size_t lineLength = std::size_t(std::max<std::int64_t>(params.geometry.latticeDims()[2], 1));
-    ProgressMeter meter(options, RenderProgress::Phase::LightCache,
-                        params.geometry.densePointCount() * params.lights.size());
-    struct Task {
-        RayMarcher<MediumT> marcher;
-        ProgressMeter& meter;
-        std::uint64_t pending = 0;
-        Task(const MediumT& m, const MarchParams& p, ProgressMeter& pm) : marcher(m, p), meter(pm) {}
-        ~Task() { meter.count(pending); }
-        Task(const Task&) = delete;
-        Task& operator=(const Task&) = delete;
+                     std::vector<BrickOrigin> bricks, SparseLightCache::Settings settings, SparseLightCache& cache) {
+    ProgressMeter meter(options, RenderProgress::Phase::LightCache, bricks.size() * params.lights.size() * 8);
+    std::uint64_t reported = 0;
+    std::mutex reportedMutex;
+    // A cell is steep where the density's range over its corners could bend τ_l inside it
+    // by more than the tolerance: 1D interpolation error ≤ f''·L²/8 with f'' = ∂_l d ≤
+    // √3·range / h and a chord L ≤ √3·h (h the longest voxel edge), times σt,max.
+    double h = 0;
+    for (int c = 0; c < 3; ++c)
+        h = std::max(h, length(Vec3(params.geometry.indexToWorld.m[0][c], params.geometry.indexToWorld.m[1][c],
+                                    params.geometry.indexToWorld.m[2][c])));
+    const double steepRange =
+        settings.tolerance / (3.0 * std::sqrt(3.0) / 8.0 * settings.sigmaTMax * params.densityScale * h);
+    auto steepCells = [&](const BrickOrigin& b, std::vector<BrickOrigin>& cells) {
+        auto sampler = medium.sampler();
+        float v[8];
+        for (int i = 0; i < 8; ++i)
+            for (int j = 0; j < 8; ++j)
+                for (int k = 0; k < 8; ++k) {
+                    sampler.corners(b[0] + i, b[1] + j, b[2] + k, v);
+                    const auto [lo, hi] = std::minmax_element(v, v + 8);
+                    if (double(*hi) - double(*lo) > steepRange) cells.push_back({{b[0] + i, b[1] + j, b[2] + k}});
+                }
     };
-    cache.build(params.geometry, params.lights.size(), [&] {
-        auto task = std::make_shared<Task>(medium, params, meter);
-        return [task, &params, lineLength](const Vec3& p, std::size_t l, std::size_t n) {
-            const double u = hashUniform(params.seed, n, 0, shadowStream(-1, int(l)));
-            const double depth = task->marcher.shadowDepth(p, params.lights[l], u);
-            if (task->meter.active() && (++task->pending == kCacheBatch || (n + 1) % lineLength == 0)) {
-                task->meter.add(task->pending);
-                task->pending = 0;
+    cache.build(
+        std::move(bricks), params.lights.size(), settings,
+        [&] {
+            auto marcher = std::make_shared<RayMarcher<MediumT>>(medium, params);
+            return [marcher, &params](const Vec3& p, std::size_t l) {
+                return marcher->shadowDepth(p, params.lights[l], 0.0);
+            };
+        },
+        steepCells,
+        [&](std::uint64_t done, std::uint64_t planned) {
+            if (!meter.active()) return;
+            meter.raiseTotal(planned);
+            std::lock_guard<std::mutex> lock(reportedMutex);  // turn running totals into increments
+            if (done > reported) {
+                meter.add(done - reported);
+                reported = done;
             }
-            return depth;
-        };
-    });
-    meter.finish();
+        });
+    meter.finish(std::max<std::uint64_t>(cache.stats().shadowRays, 1));
 }
 
-/// Builds the light cache when asked (its size was checked against the memory budget
-/// before the dense copy, in renderScene), then renders the tiles.
+/// Shadow rays a brick would take per light under exact shadow rays: the camera samples
+/// inside it, from its footprint in pixels at the medium's distance times spp, and the
+/// samples along a cube's mean chord (2/3 of its edge) at the camera step.
+double exactRaysPerBrick(const Camera& camera, const MarchParams& p, int spp) {
+    Vec3 lo, hi;
+    p.geometry.worldBounds(lo, hi);
+    const double dist = std::max(length(0.5 * (lo + hi) - camera.eye()), 1e-300);
+    const double edge = 8 * p.geometry.voxelSize;
+    const double pixels = std::pow(edge / (dist * camera.pixelAngle()), 2.0);
+    return pixels * spp * (2.0 / 3.0) * edge / p.h;
+}
+
+/// Builds the light cache when the scene resolved to one, then renders the tiles.
 template <class MediumT>
 void renderFrame(const MediumT& medium, MarchParams& params, const Camera& camera, const Scene& scene,
-                 const RenderOptions& options, Image& image, RenderStats& stats) {
-    LightCache cache;
-    if (scene.render.light_cache && !params.lights.empty()) {
+                 const RenderOptions& options, std::vector<BrickOrigin>* bricks,
+                 const SparseLightCache::Settings& settings, Image& image, RenderStats& stats) {
+    SparseLightCache cache;
+    if (bricks) {
         const auto start = std::chrono::steady_clock::now();
         tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
-        arena.execute([&] { buildLightCache(medium, params, options, cache); });
+        arena.execute([&] { buildLightCache(medium, params, options, std::move(*bricks), settings, cache); });
         stats.lightCacheSeconds = secondsSince(start);
-        stats.lightCacheBytes = LightCache::bytesFor(params.geometry, params.lights.size());
+        stats.lightCache = cache.stats();
         params.lightCache = &cache;
     }
     const auto start = std::chrono::steady_clock::now();
@@ -218,18 +256,42 @@ RenderOutput renderScene(Scene& scene, const SparseMedium& medium, const RenderO
     // Index boxes near the int32 limits: the samplers read two lattice points past [a, b].
     if (const std::string why = medium.geometry().indexRangeProblem(); !why.empty())
         throw inputError(fmt::format("{}: grid '{}': {}; such a grid cannot be rendered", scene.vdb, scene.grid, why));
-    // Every large allocation is estimated before any is made: the light cache first (it
-    // is refused whatever the traversal), then the dense copy beside it.
+    // Every large allocation is estimated before any is made: the light cache's bricks
+    // first, then the dense copy beside them. The cache itself stays within the budget by
+    // leaving bricks to exact shadow rays.
     std::uint64_t cacheBytes = 0;
-    if (scene.render.light_cache && !params.lights.empty()) {
-        cacheBytes = LightCache::bytesFor(params.geometry, params.lights.size());
-        if (!fitsMemoryBudget(cacheBytes)) {
-            const auto d = params.geometry.latticeDims();
-            throw usageError(overBudgetMessage(fmt::format("--light-cache: {} light(s) over {}x{}x{} lattice points",
-                                                           params.lights.size(), d[0], d[1], d[2]),
+    const bool wantCache = scene.render.light_cache != LightCacheMode::Off && !params.lights.empty();
+    if (scene.render.light_cache == LightCacheMode::On && params.shadowEstimator != ShadowEstimator::Exact)
+        throw usageError("--light-cache on: the light cache approximates the exact shadow estimator; "
+                         "use --shadow-estimator exact or --light-cache off");
+    std::vector<BrickOrigin> bricks;
+    bool cache = false;
+    SparseLightCache::Settings cacheSettings;
+    cacheSettings.sigmaTMax = maxComponent(params.sigmaT);
+    cacheSettings.budgetBytes = memoryBudgetBytes();
+    if (wantCache && params.shadowEstimator == ShadowEstimator::Exact) {
+        const std::uint64_t bound = densityBrickBound(medium.grid().tree());
+        // A brick's list entry and a light's coarsest grid (8 values) per brick and light.
+        cacheBytes = saturatingMul(bound, saturatingAdd(sizeof(BrickOrigin) + 8, saturatingMul(params.lights.size(), 48)));
+        const bool fits = fitsMemoryBudget(cacheBytes);
+        if (scene.render.light_cache == LightCacheMode::On && !fits)
+            throw usageError(overBudgetMessage(fmt::format("--light-cache: {} light(s) over up to {} bricks",
+                                                           params.lights.size(), bound),
                                                cacheBytes));
+        // `on` refines wherever it can; `auto` only while a level costs less than exact
+        // rays would, and not at all if even the coarsest does not.
+        if (scene.render.light_cache == LightCacheMode::Auto)
+            cacheSettings.exactRaysPerBrick = exactRaysPerBrick(camera, params, scene.render.spp);
+        cache = fits && 2 * SparseLightCache::levelCost(3) <= cacheSettings.exactRaysPerBrick;
+        if (cache) {
+            tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+            arena.execute([&] { bricks = densityBricks(medium.grid().tree()); });
+        } else {
+            cacheBytes = 0;
         }
     }
+    // `auto` stays in the scene (and so in the header): replayed, it decides alike, where
+    // `on` would refine further. What it chose is in the stats.
     out.stats.traversal = chooseTraversal(medium.geometry(), scene.render.traversal, cacheBytes);
     if (out.stats.traversal.dense) {
         const auto setup = std::chrono::steady_clock::now();
@@ -237,9 +299,9 @@ RenderOutput renderScene(Scene& scene, const SparseMedium& medium, const RenderO
         std::unique_ptr<DenseMedium> dense;
         arena.execute([&] { dense = densify(medium); });
         out.stats.setupSeconds = secondsSince(setup);
-        renderFrame(*dense, params, camera, scene, options, out.image, out.stats);
+        renderFrame(*dense, params, camera, scene, options, cache ? &bricks : nullptr, cacheSettings, out.image, out.stats);
     } else {
-        renderFrame(medium, params, camera, scene, options, out.image, out.stats);
+        renderFrame(medium, params, camera, scene, options, cache ? &bricks : nullptr, cacheSettings, out.image, out.stats);
     }
     return out;
 }

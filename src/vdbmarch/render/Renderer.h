@@ -7,6 +7,7 @@
 
 #include "vdbmarch/film/Image.h"
 #include "vdbmarch/medium/Densify.h"
+#include "vdbmarch/render/SparseLightCache.h"
 #include "vdbmarch/scene/Scene.h"
 
 namespace vdbmarch {
@@ -40,7 +41,7 @@ struct RenderStats {
     double setupSeconds = 0;   ///< dense copy, if any
     double renderSeconds = 0;  ///< the tile loop
     double lightCacheSeconds = 0;          ///< building --light-cache, if on
-    std::uint64_t lightCacheBytes = 0;
+    SparseLightCache::Stats lightCache;    ///< its size, levels and shadow rays
     std::uint64_t cameraRays = 0;
     std::uint64_t samples = 0;        ///< camera-ray density samples
     std::uint64_t shadowSamples = 0;  ///< shadow-ray density samples

@@ -17,10 +17,14 @@ enum class Traversal { Auto, Hdda, Dda };
 enum class Interpolation { Trilinear, Nearest };
 /// model.md §6: how a shadow ray's optical depth is estimated.
 enum class ShadowEstimator { Exact, Lattice };
+/// Option beyond model.md: the sparse light cache of docs/model.md, or a shadow ray per
+/// sample; `auto` uses the cache where it costs fewer shadow rays than it saves.
+enum class LightCacheMode { Auto, On, Off };
 
 const char* toString(Traversal t);
 const char* toString(Interpolation i);
 const char* toString(ShadowEstimator e);
+const char* toString(LightCacheMode m);
 
 struct CameraSpec {
     std::optional<Vec3> eye;     ///< default: framing the medium (model.md §4)
@@ -70,9 +74,9 @@ struct RenderSpec {
     Traversal traversal = Traversal::Auto;
     Interpolation interpolation = Interpolation::Trilinear;
     double min_transmittance = 1e-4;
-    /// Option beyond model.md: shadow optical depth precomputed once per light on M's
-    /// lattice and interpolated, instead of a shadow ray per sample (docs/model.md).
-    bool light_cache = false;
+    /// Option beyond model.md: `exact` shadow depths precomputed per light on a sparse,
+    /// adaptive lattice and interpolated, instead of a shadow ray per sample (docs/model.md).
+    LightCacheMode light_cache = LightCacheMode::Auto;
 };
 
 struct Scene {

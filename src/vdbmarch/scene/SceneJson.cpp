@@ -169,7 +169,14 @@ void readRender(const Reader& r, const json& j, RenderSpec& rs) {
         rs.shadow_estimator =
             parseShadowEstimator(r.string(*v, "render.shadow_estimator"), r.prefix() + "render.shadow_estimator");
     if (auto v = field(j, "min_transmittance")) rs.min_transmittance = r.number(*v, "render.min_transmittance");
-    if (auto v = field(j, "light_cache")) rs.light_cache = r.boolean(*v, "render.light_cache");
+    if (auto v = field(j, "light_cache")) {
+        // true / false: scenes and headers written before the modes existed.
+        if (v->is_boolean())
+            rs.light_cache = v->get<bool>() ? LightCacheMode::On : LightCacheMode::Off;
+        else
+            rs.light_cache =
+                parseLightCacheMode(r.string(*v, "render.light_cache"), r.prefix() + "render.light_cache");
+    }
 }
 
 /// nlohmann silently keeps the last of repeated keys; a repeated field is a mistake to report.
@@ -277,6 +284,15 @@ const char* toString(ShadowEstimator e) {
     return "?";
 }
 
+const char* toString(LightCacheMode m) {
+    switch (m) {
+        case LightCacheMode::Auto: return "auto";
+        case LightCacheMode::On: return "on";
+        case LightCacheMode::Off: return "off";
+    }
+    return "?";
+}
+
 // Name order must follow the enum order.
 Traversal parseTraversal(const std::string& text, const std::string& what) {
     return static_cast<Traversal>(pickName(text, what, {"auto", "hdda", "dda"}));
@@ -288,6 +304,10 @@ Interpolation parseInterpolation(const std::string& text, const std::string& wha
 
 ShadowEstimator parseShadowEstimator(const std::string& text, const std::string& what) {
     return static_cast<ShadowEstimator>(pickName(text, what, {"exact", "lattice"}));
+}
+
+LightCacheMode parseLightCacheMode(const std::string& text, const std::string& what) {
+    return static_cast<LightCacheMode>(pickName(text, what, {"auto", "on", "off"}));
 }
 
 Scene sceneFromJson(const std::string& text, const std::string& sceneDir, const std::string& sourceName) {
@@ -401,8 +421,9 @@ std::string sceneToJson(const Scene& s) {
                    {"traversal", toString(s.render.traversal)},
                    {"interpolation", toString(s.render.interpolation)},
                    {"min_transmittance", s.render.min_transmittance}};
-    // An option beyond scene.md: written only when on, so default headers match scene.md.
-    if (s.render.light_cache) j["render"]["light_cache"] = true;
+    // An option beyond scene.md: written unless off, so headers of renders without it
+    // match scene.md.
+    if (s.render.light_cache != LightCacheMode::Off) j["render"]["light_cache"] = toString(s.render.light_cache);
     std::string out;
     write(j, "", false, out);
     return out + "\n";

@@ -40,5 +40,7 @@ Interpolation parseInterpolation(const std::string& text, const std::string& wha
 
 /// @brief "exact" | "lattice"; `what` names the source in the error.
 ShadowEstimator parseShadowEstimator(const std::string& text, const std::string& what);
+/// @brief "auto", "on" or "off", else a usage error naming `what`.
+LightCacheMode parseLightCacheMode(const std::string& text, const std::string& what);
 
 }  // namespace vdbmarch

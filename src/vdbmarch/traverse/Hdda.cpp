@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include "vdbmarch/traverse/CellWalk.h"
+#include "vdbmarch/traverse/LeafBounds.h"
 
 namespace vdbmarch {
 
@@ -159,19 +160,11 @@ Hdda::ChildRank rankOf(const MaskT& mask) {
 
 /// The box of a leaf's non-zero active voxels, dilated by one voxel, relative to its origin.
 Hdda::LeafBox leafBox(const openvdb::FloatTree::LeafNodeType& leaf) {
-    int lo[3] = {8, 8, 8}, hi[3] = {-1, -1, -1};
-    for (auto it = leaf.cbeginValueOn(); it; ++it) {
-        if (*it == 0.0f) continue;
-        const openvdb::Coord p = openvdb::FloatTree::LeafNodeType::offsetToLocalCoord(it.pos());
-        for (int a = 0; a < 3; ++a) {
-            lo[a] = std::min(lo[a], p[a]);
-            hi[a] = std::max(hi[a], p[a]);
-        }
-    }
+    const openvdb::CoordBBox bounds = nonZeroBounds(leaf);
     Hdda::LeafBox b;
     for (int a = 0; a < 3; ++a) {
-        b.lo[a] = std::int8_t(hi[a] < 0 ? 1 : lo[a] - 1);  // empty: lo > hi
-        b.hi[a] = std::int8_t(hi[a] < 0 ? 0 : hi[a] + 1);
+        b.lo[a] = std::int8_t(bounds.empty() ? 1 : bounds.min()[a] - leaf.origin()[a] - 1);  // empty: lo > hi
+        b.hi[a] = std::int8_t(bounds.empty() ? 0 : bounds.max()[a] - leaf.origin()[a] + 1);
     }
     return b;
 }
