@@ -109,10 +109,13 @@ def main():
     if "scatter" in cases:
         rows += case("scatter60", scatter, (0, 0, 24), (0, 0, 0), res, 8.0, 0.05, [2], ["auto", "hdda", "dda"],
                      a.repeat)
-    # The option beyond the model: cached shadow depth instead of exact shadow rays.
+    # vdbmarch's defaults (exact shadows, `--light-cache auto`) against vdb_render's matched run.
     if "lightcache" in cases:
-        rows += case("sample", sample, (0, 0.2, 12), (0, 0.2, 0), res, 1.0, 0.05, [2], ["auto"], a.repeat,
-                     extra=("--light-cache",) + MATCHED)
+        for name, vdb, eye, look, r, sig, vox in (("sample", sample, (0, 0.2, 12), (0, 0.2, 0), res, 1.0, 0.05),
+                                                  ("smoke1", smoke, (-7.4, 40.5, 260), (-7.4, 40.5, 0.5), small,
+                                                   2.0, 0.47619)):
+            if os.path.exists(vdb):
+                rows += case(name, vdb, eye, look, r, sig, vox, [2], ["auto"], a.repeat, extra=("--light-cache", "auto"))
     # The cost of the default `exact` shadow estimator against `lattice` at shadow steps
     # 1 and 0.5 (0.5 is what `lattice` needs to come within 0.1 % of exact: shadow_bias.py).
     if "estimators" in cases:
