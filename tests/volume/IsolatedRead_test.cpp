@@ -2,14 +2,20 @@
 /// The isolated reader (volume/IsolatedRead.cpp): a result and an Error cross from the
 /// child unchanged; a crash, an abort, a runaway loop, a runaway allocation or another
 /// exception in the child ends as one Input error naming the file, in bounded time, and
-/// the parent carries on. The loader and `info` go through it (see cli tests).
+/// the parent carries on; a stalled child is tried once more; forks after parallel work
+/// never hang. The loader and `info` go through it (see cli tests).
 #include <gtest/gtest.h>
+
+#include <unistd.h>
 
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>
+
+#include <tbb/parallel_for.h>
 
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/volume/IsolatedRead.h"
@@ -56,7 +62,7 @@ TEST(IsolatedRead, FaultsInTheChildBecomeOneInputError) {
         {"crashed", []() -> std::string { std::abort(); }},
         {"cannot read", []() -> std::string { throw std::runtime_error("library\nmessage"); }},
         {"exit status", []() -> std::string { std::_Exit(9); }},
-        {"longer than", []() -> std::string { for (;;) ::pause(); }},
+        {"longer than", []() -> std::string { for (volatile unsigned long i = 0;; i = i + 1) {} }},
         {"CPU", []() -> std::string { for (volatile unsigned long i = 0;; i = i + 1) {} }},
     };
     for (const auto& [expect, work] : faults) {
@@ -66,6 +72,7 @@ TEST(IsolatedRead, FaultsInTheChildBecomeOneInputError) {
             limits.cpuSeconds = 1;
             limits.wallSeconds = 7;
         }
+        if (expect == "longer than") limits.cpuSeconds = 5;  // the wall clock ends this one
         const auto start = std::chrono::steady_clock::now();
         const Error e = failure(work, limits);
         EXPECT_EQ(e.kind(), ErrorKind::Input);
@@ -73,6 +80,64 @@ TEST(IsolatedRead, FaultsInTheChildBecomeOneInputError) {
         EXPECT_NE(std::string(e.what()).find("f.vdb: "), std::string::npos) << e.what();
         EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
         EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 8.0);
+    }
+}
+
+TEST(IsolatedRead, AStalledReaderIsTriedOnceMoreThenNamedAsStalled) {
+    // A child blocked without using CPU (a dead network mount; a lock a thread held at the
+    // fork) is not evidence against the file: one more try, then an error that says so.
+    char dir[] = "/tmp/vdbmarch-stall-XXXXXX";
+    ASSERT_NE(::mkdtemp(dir), nullptr);
+    const std::string tries = std::string(dir) + "/tries";
+    const auto start = std::chrono::steady_clock::now();
+    const Error e = failure([&]() -> std::string {
+        if (FILE* f = std::fopen(tries.c_str(), "a")) {
+            std::fputc('x', f);
+            std::fclose(f);
+        }
+        for (;;) ::pause();
+    });
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    EXPECT_EQ(e.kind(), ErrorKind::Input);
+    EXPECT_TRUE(oneLine(e.what())) << e.what();
+    EXPECT_NE(std::string(e.what()).find("f.vdb: reading the file stalled"), std::string::npos) << e.what();
+    EXPECT_GE(seconds, 2 * quick().wallSeconds - 0.5);
+    EXPECT_LT(seconds, 2 * quick().wallSeconds + 3);
+    FILE* f = std::fopen(tries.c_str(), "r");
+    ASSERT_NE(f, nullptr);
+    int n = 0;
+    while (std::fgetc(f) == 'x') ++n;
+    std::fclose(f);
+    EXPECT_EQ(n, 2);
+    std::remove(tries.c_str());
+    ::rmdir(dir);
+
+    // A reader that stalls once and then answers is a success.
+    const std::string once = std::string(dir) + "-once";
+    const std::string got = runIsolated("f.vdb", quick(), [&]() -> std::string {
+        if (FILE* g = std::fopen(once.c_str(), "r")) {
+            std::fclose(g);
+            return "answered";
+        }
+        if (FILE* g = std::fopen(once.c_str(), "w")) std::fclose(g);
+        for (;;) ::pause();
+    });
+    EXPECT_EQ(got, "answered");
+    std::remove(once.c_str());
+}
+
+TEST(IsolatedRead, ForksRightAfterParallelWorkDoNotHang) {
+    // TBB's workers are joined before each fork (IsolatedRead.cpp, quiesceTbb): the child,
+    // itself running TBB and allocating, must never inherit a lock a worker was holding.
+    for (int round = 0; round < 40; ++round) {
+        std::vector<std::string> sink(256);
+        tbb::parallel_for(0, 256, [&](int i) { sink[std::size_t(i)] = std::string(std::size_t(64 + i * 13), 'v'); });
+        const std::string got = runIsolated("f.vdb", quick(), [] {
+            std::vector<std::string> out(64);
+            tbb::parallel_for(0, 64, [&](int i) { out[std::size_t(i)] = std::to_string(i); });
+            return out[63];
+        });
+        ASSERT_EQ(got, "63") << "round " << round;
     }
 }
 

@@ -5,6 +5,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <sys/resource.h>
+#include <sys/time.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -16,6 +17,7 @@
 #include <fstream>
 #include <new>
 
+#include <tbb/global_control.h>
 #include <tbb/task_arena.h>
 
 #include "vdbmarch/core/Error.h"
@@ -111,6 +113,21 @@ bool writeAll(int fd, const void* data, std::size_t n) {
     ::_exit(ok ? 0 : 70);
 }
 
+/// fork() copies the calling thread only. A TBB worker still leaving its last task (freeing
+/// memory, updating TBB's own tables) can hold a lock at that instant; the child then waits on
+/// it forever (once in CI, under ASan, after the test had just written a file with OpenVDB).
+/// Joining TBB's workers first leaves nothing of TBB running; TBB starts new workers on its
+/// next use. Where TBB cannot stop (the caller is inside a parallel region or holds an
+/// arena), finalize declines and the fork goes ahead with the workers idle.
+void quiesceTbb() {
+    tbb::task_scheduler_handle handle{tbb::attach{}};
+    (void)tbb::finalize(handle, std::nothrow);
+}
+
+double cpuSeconds(const rusage& ru) {
+    return double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
 std::string signalName(int sig) {
     const char* s = ::strsignal(sig);
     return fmt::format("signal {}{}{}", sig, s ? ": " : "", s ? s : "");
@@ -131,7 +148,11 @@ ReadLimits readLimitsFor(const VdbLayout& layout, std::uint64_t memoryBound) {
     return l;
 }
 
-std::string runIsolated(const std::string& path, const ReadLimits& limits, const std::function<std::string()>& work) {
+namespace {
+
+std::string runIsolatedOnce(const std::string& path, const ReadLimits& limits,
+                            const std::function<std::string()>& work, bool* stalled) {
+    quiesceTbb();
     int fds[2];
     if (::pipe2(fds, O_CLOEXEC) != 0) throw Error(ErrorKind::Other, fmt::format("pipe: {}", std::strerror(errno)));
     std::fflush(nullptr);  // nothing buffered may be written twice
@@ -176,12 +197,22 @@ std::string runIsolated(const std::string& path, const ReadLimits& limits, const
     ::close(fds[0]);
     if (timedOut || tooLong) ::kill(pid, SIGKILL);
     int status = 0;
-    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    rusage usage{};
+    while (::wait4(pid, &status, 0, &usage) < 0 && errno == EINTR) {
     }
 
-    if (timedOut)
+    if (timedOut) {
+        // A reader that used almost no CPU in all that time was blocked, not busy with the
+        // file: say so (the caller tries once more) rather than call a good file hostile.
+        const double cpu = cpuSeconds(usage);
+        if (cpu < 0.1 * limits.wallSeconds) {
+            *stalled = true;
+            throw inputError(fmt::format("{}: reading the file stalled ({:.1f} s of CPU in {:.0f} s); is it on a "
+                                         "mount that stopped answering?", path, cpu, limits.wallSeconds));
+        }
         throw inputError(fmt::format("{}: reading the file took longer than {:.0f} s; the file is corrupt or hostile",
                                      path, limits.wallSeconds));
+    }
     if (tooLong) throw inputError(fmt::format("{}: reading the file produced more data than it can hold", path));
     if (WIFSIGNALED(status)) {
         const int sig = WTERMSIG(status);
@@ -214,6 +245,19 @@ std::string runIsolated(const std::string& path, const ReadLimits& limits, const
             throw inputError(fmt::format("{}: cannot read ({}); the file may be truncated or corrupt", path,
                                          singleLine(payload)));
     }
+}
+
+}  // namespace
+
+std::string runIsolated(const std::string& path, const ReadLimits& limits, const std::function<std::string()>& work) {
+    bool stalled = false;
+    try {
+        return runIsolatedOnce(path, limits, work, &stalled);
+    } catch (const Error&) {
+        if (!stalled) throw;
+    }
+    stalled = false;
+    return runIsolatedOnce(path, limits, work, &stalled);
 }
 
 }  // namespace vdbmarch
