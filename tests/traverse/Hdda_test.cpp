@@ -152,5 +152,54 @@ TEST(Hdda, RandomTreesAndRaysMatchBruteForceAndReversal) {
     }
 }
 
+TEST(Hdda, CoarseSpansCoverTheFineOnes) {
+    // Coarse spans (for the exact shadow estimator, which reads every cell of a span) may
+    // add empty space inside full leaf-level nodes but must cover every fine span.
+    std::mt19937_64 rng(11);
+    std::size_t widened = 0;
+    for (int t = 0; t < 6; ++t) {
+        FloatTree tree(0.0f);
+        std::uniform_int_distribution<int> coord(-120, 120);
+        for (int n = 0; n < 300; ++n) tree.setValueOn(Coord(coord(rng), coord(rng) / 2, coord(rng) / 3), 1);
+        // A node filled by tiles but for 8³ holes, a "full" one: its fine spans have gaps
+        // that the coarse ones fill.
+        const Coord o(128 * (t % 2), 0, -128 * (t % 3));
+        tree.fill(openvdb::CoordBBox(o, o + Coord(127)), 1.0f, true);
+        std::uniform_int_distribution<int> block(0, 15);
+        for (int n = 0; n < 150; ++n) {
+            const Coord b = o + Coord(8 * block(rng), 8 * block(rng), 8 * block(rng));
+            tree.fill(openvdb::CoordBBox(b, b + Coord(7)), 0.0f, false);
+        }
+        const Hdda hdda(tree);
+        const Box m = mediumBox(tree);
+        std::uniform_real_distribution<double> pos(-250, 250), dir(-1, 1);
+        for (int n = 0; n < 300; ++n) {
+            Ray r{{pos(rng), pos(rng), pos(rng)}, {dir(rng), dir(rng), dir(rng)}};
+            if (n % 4 == 0) r.d[n % 3] = 0;
+            if (length(r.d) < 1e-3) continue;
+            double t0 = 0, t1 = kInf;
+            if (!clipToBox(r, m.lo, m.hi, t0, t1)) continue;
+            SpanList fine, coarse;
+            hdda.spans(r, t0, t1, fine);
+            hdda.spans(r, t0, t1, coarse, true);
+            expectSpans(fine, bruteForce(tree, r), "fine " + std::to_string(t) + "/" + std::to_string(n));
+            double fineLength = 0, coarseLength = 0;
+            for (const Span& f : fine) {
+                fineLength += f.t1 - f.t0;
+                bool covered = false;
+                for (const Span& c : coarse) covered = covered || (c.t0 <= f.t0 && f.t1 <= c.t1);
+                EXPECT_TRUE(covered) << "tree " << t << " ray " << n << " span [" << f.t0 << ", " << f.t1 << "]";
+            }
+            for (const Span& c : coarse) {
+                coarseLength += c.t1 - c.t0;
+                EXPECT_GE(c.t0, t0);
+                EXPECT_LE(c.t1, t1);
+            }
+            if (coarseLength > fineLength + 1e-6) ++widened;
+        }
+    }
+    EXPECT_GT(widened, 20u);  // coarse spans do skip the leaf walk somewhere
+}
+
 }  // namespace
 }  // namespace vdbmarch

@@ -137,8 +137,10 @@ public:
 
     /// @brief Spans of the ray within [t0, t1] that may hold density (hierarchical DDA).
     void spans(const Ray& ray, double t0, double t1, SpanList& out) const { mHdda.spans(ray, t0, t1, out); }
-    /// @brief The same spans: the HDDA's are already at leaf level.
-    void coarseSpans(const Ray& ray, double t0, double t1, SpanList& out) const { spans(ray, t0, t1, out); }
+    /// @brief Spans that may also cover a little empty space, cheaper to find (Hdda::spans).
+    void coarseSpans(const Ray& ray, double t0, double t1, SpanList& out) const {
+        mHdda.spans(ray, t0, t1, out, true);
+    }
 
 private:
     openvdb::FloatGrid::ConstPtr mGrid;

@@ -20,6 +20,12 @@
 
 namespace vdbmarch {
 
+/// @brief Whether a cell's eight corners hold one value.
+inline bool uniform(const float v[8]) {
+    return v[1] == v[0] && v[2] == v[0] && v[3] == v[0] && v[4] == v[0] && v[5] == v[0] && v[6] == v[0] &&
+           v[7] == v[0];
+}
+
 struct ExactDepthQuery {
     double s0 = 0, s1 = 0;  ///< the ray's clip to M (the same for every traversal)
     double pad = 0;         ///< span ends widened by this, to absorb their rounding
@@ -76,7 +82,12 @@ double exactOpticalDepth(SamplerT& sampler, const Ray& ray, const SpanList& span
                     } else {
                         float v[8];
                         sampler.corners(cell[0], cell[1], cell[2], v);
-                        if ((v[0] + v[1] + v[2] + v[3]) + (v[4] + v[5] + v[6] + v[7]) > 0.0f) {
+                        if (v[0] > 0.0f && uniform(v)) {
+                            // Inside tiles and other constant regions: the rule below gives
+                            // exactly half·(c + c) there (trilinear of equal corners is c), so
+                            // this is the same bits without its two evaluations.
+                            part = 0.5 * (tExit - tEnter) * (double(v[0]) + double(v[0]));
+                        } else if ((v[0] + v[1] + v[2] + v[3]) + (v[4] + v[5] + v[6] + v[7]) > 0.0f) {
                             const double mid = 0.5 * (tEnter + tExit), half = 0.5 * (tExit - tEnter);
                             double sum = 0;
                             for (const double t : {mid - half * kGauss, mid + half * kGauss}) {

@@ -20,10 +20,15 @@ struct Context {
     Vec3 inv;  // 1 / ray.d per axis (0 where ray.d is 0, handled apart)
     const Hdda::RootEntry* entry = nullptr;  // the node being walked
     const Hdda::Node2Info* info = nullptr;   // and the leaf-level node within it
+    bool coarse = false;  // full leaf-level nodes report their content box whole
 };
 
 /// Occupied slots of a leaf-level node below which testing their boxes beats a walk.
 constexpr std::size_t kDirectTestLimit = 24;
+
+/// Share of its content box that a leaf-level node's boxes must fill for coarse spans to
+/// report the box whole: a few empty cells cost the cell walk less than the slot walk.
+constexpr double kFullFraction = 0.7;
 
 /// Box [o − 1, o + dim] in index space: the support of trilinear interpolation of [o, o + dim − 1].
 inline void dilatedBox(const openvdb::Coord& o, int dim, Vec3& lo, Vec3& hi) {
@@ -77,6 +82,10 @@ void visitChild(Context& c, const Hdda::Node2& node, openvdb::Index n) {
     if (info.content.lo.x > info.content.hi.x) return;  // only leaves without density
     double a, b;
     if (!hit(c, info.content.lo, info.content.hi, a, b)) return;
+    if (c.coarse && info.full) {
+        if (b > a) c.out.push_back({a, b});
+        return;
+    }
     if (!info.direct) {
         c.info = &info;
         return walkNode(c, node, a, b);
@@ -199,21 +208,28 @@ Hdda::Hdda(const openvdb::FloatTree& tree) {
         Node2Info& info = mNode2[i];
         info.content = none;
         info.rank = rankOf(node.getChildMask());
+        // Voxels the boxes hold (a box of n voxels a side spans n + 1 dilated: they overlap
+        // only by that dilation), against those of the content box, below.
+        auto voxels = [](const Box& b) { return (b.hi.x - b.lo.x - 1) * (b.hi.y - b.lo.y - 1) * (b.hi.z - b.lo.z - 1); };
+        double filled = 0;
+        auto add = [&](const Box& b) {
+            info.boxes.push_back(b);
+            grow(info.content, b);
+            filled += voxels(b);
+        };
         for (auto leaf = node.cbeginChildOn(); leaf; ++leaf) {
             const LeafBox lb = leafBox(*leaf);
             info.leaves.push_back(lb);
             if (lb.lo[0] > lb.hi[0]) continue;
-            const Box b = worldBox(leaf->origin(), lb);
-            info.boxes.push_back(b);
-            grow(info.content, b);
+            add(worldBox(leaf->origin(), lb));
         }
         for (auto tile = node.cbeginValueOn(); tile; ++tile) {
             Box b;
             dilatedBox(tile.getCoord(), int(Node2::ChildNodeType::DIM), b.lo, b.hi);
-            info.boxes.push_back(b);
-            grow(info.content, b);
+            add(b);
         }
         info.direct = info.boxes.size() <= kDirectTestLimit;
+        info.full = !info.boxes.empty() && filled >= kFullFraction * voxels(info.content);
         if (!info.direct) std::vector<Box>().swap(info.boxes);
     });
     std::vector<RootEntry> kept;
@@ -236,10 +252,11 @@ Hdda::Hdda(const openvdb::FloatTree& tree) {
     }
 }
 
-void Hdda::spans(const Ray& ray, double t0, double t1, SpanList& out) const {
+void Hdda::spans(const Ray& ray, double t0, double t1, SpanList& out, bool coarse) const {
     out.clear();
     const Vec3 inv(ray.d.x != 0 ? 1 / ray.d.x : 0, ray.d.y != 0 ? 1 / ray.d.y : 0, ray.d.z != 0 ? 1 / ray.d.z : 0);
     Context c{ray, t0, t1, out, mNode2, inv};
+    c.coarse = coarse;
     for (const auto& e : mRoot) {
         double a, b;
         if (!hit(c, e.box.lo, e.box.hi, a, b)) continue;

@@ -20,8 +20,10 @@ public:
     /// @brief Prepares the tables of `tree`, which must outlive this object.
     explicit Hdda(const openvdb::FloatTree& tree);
 
-    /// @brief Replaces `out` with the sorted, merged spans within [t0, t1].
-    void spans(const Ray& ray, double t0, double t1, SpanList& out) const;
+    /// @brief Replaces `out` with the sorted, merged spans within [t0, t1]. `coarse`: a
+    /// leaf-level node whose leaves and tiles fill most of their union reports the union
+    /// whole, for walks that read every cell of a span anyway (the exact shadow estimator).
+    void spans(const Ray& ray, double t0, double t1, SpanList& out, bool coarse = false) const;
 
     using Node1 = openvdb::FloatTree::RootNodeType::ChildNodeType;  // 4096³, 32³ slots
     using Node2 = Node1::ChildNodeType;                              // 128³, 16³ slots of leaves
@@ -60,6 +62,7 @@ public:
     struct Node2Info {
         Box content;
         bool direct = false;
+        bool full = false;  // its boxes fill most of `content` (kFullFraction)
         std::vector<Box> boxes;
         ChildRank rank;
         std::vector<LeafBox> leaves;
