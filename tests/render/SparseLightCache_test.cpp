@@ -1,6 +1,7 @@
 // SparseLightCache on synthetic optical-depth fields: exact where trilinear is exact,
 // refined where it is not, exact shadow rays where nothing passes, the same for any
-// thread count, and within its tolerance at points it never tested.
+// thread count, within its tolerance at points it never tested, and under `auto` no
+// level paid for by every brick when a pilot shows it does not pay.
 #include <gtest/gtest.h>
 
 #include <tbb/task_arena.h>
@@ -126,17 +127,50 @@ TEST(SparseLightCache, SameCacheForAnyThreadCount) {
     const Field f = [](const Vec3& p, std::size_t l) {
         return std::sin(0.3 * p.x + l) * std::cos(0.2 * p.y) + 1.0 + 0.05 * p.z;
     };
-    Built one, three;
-    build(one, f, 2, slab(4, 4, 2), 1);
-    build(three, f, 2, slab(4, 4, 2), 3);
-    for (int lvl = 0; lvl < 5; ++lvl) EXPECT_EQ(one.cache.stats().perLevel[lvl], three.cache.stats().perLevel[lvl]);
-    EXPECT_EQ(one.calls, three.calls);
-    std::mt19937_64 rng(9);
-    SparseLightCache::Cursor a, c;
-    for (int n = 0; n < 5000; ++n) {
-        const Vec3 p = randomPointIn(rng, Vec3(-8, 0, 0), Vec3(24, 32, 16));
-        for (std::size_t l = 0; l < 2; ++l) ASSERT_EQ(one.cache.depth(l, p, a), three.cache.depth(l, p, c));
+    // Also under `auto` with pilots (over 64 bricks, a finite limit).
+    SparseLightCache::Settings pilots;
+    pilots.exactRaysPerBrick = 1500;
+    for (const auto& [bricks, settings] : {std::pair{slab(4, 4, 2), SparseLightCache::Settings{}},
+                                           std::pair{slab(10, 8, 2), pilots}}) {
+        Built one, three;
+        build(one, f, 2, bricks, 1, settings);
+        build(three, f, 2, bricks, 3, settings);
+        for (int lvl = 0; lvl < 5; ++lvl)
+            EXPECT_EQ(one.cache.stats().perLevel[lvl], three.cache.stats().perLevel[lvl]);
+        EXPECT_EQ(one.calls, three.calls);
+        std::mt19937_64 rng(9);
+        SparseLightCache::Cursor a, c;
+        for (int n = 0; n < 5000; ++n) {
+            const Vec3 p = randomPointIn(rng, Vec3(-8, 0, 0), Vec3(72, 64, 16));
+            for (std::size_t l = 0; l < 2; ++l) ASSERT_EQ(one.cache.depth(l, p, a), three.cache.depth(l, p, c));
+        }
     }
+}
+
+TEST(SparseLightCache, UnderAutoAPilotSkipsLevelsThatDoNotPay) {
+    // A field no level resolves, over enough bricks for pilots (Settings::exactRaysPerBrick
+    // finite, as `--light-cache auto` sets it): each level is tried on a few bricks, fails
+    // there, and the rest never pay for it. With the limit infinite (`on`) every brick
+    // pays for every level. Either way every brick ends exact.
+    SparseLightCache::Settings s;
+    s.sigmaTMax = 2;
+    const Field rough = [](const Vec3& p, std::size_t) { return 1 + 0.8 * std::sin(2.3 * p.x + 1.7 * p.y + 0.9 * p.z); };
+    Built on, pilot;
+    build(on, rough, 1, slab(20, 20, 1), 2, s);
+    s.exactRaysPerBrick = 2000;
+    build(pilot, rough, 1, slab(20, 20, 1), 2, s);
+    EXPECT_EQ(on.cache.stats().perLevel[4], 400u);
+    EXPECT_EQ(pilot.cache.stats().perLevel[4], 400u);
+    std::printf("rays: on %llu, auto %llu\n", (unsigned long long)on.calls, (unsigned long long)pilot.calls);
+    EXPECT_LT(double(pilot.calls), 0.25 * double(on.calls));
+
+    // A linear field passes every pilot at S = 8, so every brick goes on and stays there.
+    const Field linear = [](const Vec3& p, std::size_t) { return 0.5 + 0.01 * p.x - 0.02 * p.y + 0.03 * p.z; };
+    Built smooth;
+    build(smooth, linear, 1, slab(20, 20, 1), 2, s);
+    EXPECT_EQ(smooth.cache.stats().perLevel[0], 400u);
+    SparseLightCache::Cursor c;
+    EXPECT_NEAR(smooth.cache.depth(0, Vec3(100.5, 70.25, 3.5), c), linear(Vec3(100.5, 70.25, 3.5), 0), 2e-6);
 }
 
 TEST(SparseLightCache, OverItsMemoryBudgetEveryBrickTracesExactRays) {

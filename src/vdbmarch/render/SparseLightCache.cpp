@@ -28,6 +28,8 @@ struct Known {
 };
 
 constexpr int kBrick = 8;
+/// Bricks a level is first tried on under `auto` (below), evenly spread over those left.
+constexpr std::size_t kPilotBricks = 32;
 
 std::uint64_t hashBrick(const SparseLightCache::Brick& b) {
     std::uint64_t h = std::uint32_t(b[0] >> 3);
@@ -114,19 +116,14 @@ void SparseLightCache::buildLight(std::size_t l, const Settings& settings, const
         return std::abs(transmittance(interp) - te) <= settings.tolerance * std::max(te, settings.floorT);
     };
 
-    // Exact τ at every steep cell's centre, traced once and tested at every level.
+    // Exact τ at a brick's steep cells' centres, traced the first time the brick passes its
+    // lattice tests (most failing bricks never need them) and kept for the finer levels.
     std::vector<float> steepTau(mSteep.size());
-    if (!mSteep.empty() && 2 * levelCost(3) <= settings.exactRaysPerBrick) {
-        planned += mSteep.size();
-        forEachParallel(mSteep.size(), makeEvaluator, progress, done, planned, [&](std::size_t i, Evaluator& eval) {
-            const Brick& c = mSteep[i];
-            steepTau[i] = float(eval(Vec3(c[0] + 0.5, c[1] + 0.5, c[2] + 0.5), l));
-            return std::uint64_t(1);
-        });
-    }
-
-    for (int shift = 3; shift >= 0 && !active.empty(); --shift) {
-        if (2 * levelCost(shift) > settings.exactRaysPerBrick) break;  // exact rays are cheaper
+    std::vector<std::uint8_t> steepTraced(mBricks.size(), 0);
+    // Level `shift` over the bricks `set` (indices into mBricks, sorted): traces what it
+    // lacks, stores the bricks that pass and returns those that fail. False: over budget.
+    auto level = [&](int shift, const std::vector<std::uint32_t>& set, std::vector<std::uint32_t>& failing) {
+        const std::vector<std::uint32_t>& active = set;
         const int S = 1 << shift, n = kBrick / S + 1, cells = n * n * n;
         // The level's points and, above S = 1, its tests: the whole next finer lattice,
         // whose points become the next level's if the brick fails.
@@ -148,8 +145,10 @@ void SparseLightCache::buildLight(std::size_t l, const Settings& settings, const
         const std::uint64_t centreRays = shift == 0 ? active.size() * std::uint64_t(kBrick * kBrick * kBrick) : 0;
         const std::uint64_t levelBytes = todo.size() * (sizeof(Point) + sizeof(float)) +
                                          active.size() * std::uint64_t(cells) * sizeof(float);
-        if (known.bytes() + levelBytes + mValues.size() * sizeof(float) > settings.budgetBytes) break;
+        if (known.bytes() + levelBytes + mValues.size() * sizeof(float) > settings.budgetBytes) return false;
         planned += todo.size() + centreRays;
+        for (const std::uint32_t a : active)  // at most: bricks that fail their lattice tests skip them
+            if (!steepTraced[a]) planned += mSteepStart[a + 1] - mSteepStart[a];
 
         std::vector<float> values(todo.size());
         forEachParallel(todo.size(), makeEvaluator, progress, done, planned, [&](std::size_t i, Evaluator& eval) {
@@ -182,14 +181,7 @@ void SparseLightCache::buildLight(std::size_t l, const Settings& settings, const
                     for (int k = 0; k < n; ++k)
                         g[(i * n + j) * n + k] = known.at({b[0] + i * S, b[1] + j * S, b[2] + k * S});
             bool ok = true;
-            const double inv = 1.0 / S;
-            for (std::size_t c = mSteepStart[active[a]]; c < mSteepStart[active[a] + 1] && ok; ++c) {
-                const Brick& cell = mSteep[c];
-                ok = accepted(interpolate(g, n, (cell[0] - b[0] + 0.5) * inv, (cell[1] - b[1] + 0.5) * inv,
-                                          (cell[2] - b[2] + 0.5) * inv),
-                              steepTau[c]);
-            }
-            if (ok && shift > 0) {
+            if (shift > 0) {
                 for (int i = 0; i < m && ok; ++i)
                     for (int j = 0; j < m && ok; ++j)
                         for (int k = 0; k < m && ok; ++k) {
@@ -206,11 +198,27 @@ void SparseLightCache::buildLight(std::size_t l, const Settings& settings, const
                             ++rays;
                         }
             }
+            const std::size_t first = mSteepStart[active[a]], last = mSteepStart[active[a] + 1];
+            if (ok && first < last && !steepTraced[active[a]]) {
+                for (std::size_t c = first; c < last; ++c) {
+                    const Brick& cell = mSteep[c];
+                    steepTau[c] = float(eval(Vec3(cell[0] + 0.5, cell[1] + 0.5, cell[2] + 0.5), l));
+                }
+                rays += last - first;
+                steepTraced[active[a]] = 1;
+            }
+            const double inv = 1.0 / S;
+            for (std::size_t c = first; c < last && ok; ++c) {
+                const Brick& cell = mSteep[c];
+                ok = accepted(interpolate(g, n, (cell[0] - b[0] + 0.5) * inv, (cell[1] - b[1] + 0.5) * inv,
+                                          (cell[2] - b[2] + 0.5) * inv),
+                              steepTau[c]);
+            }
             pass[a] = ok ? 1 : 0;
             return rays;
         });
 
-        std::vector<std::uint32_t> failing;
+        failing.clear();
         for (std::size_t a = 0; a < active.size(); ++a) {
             if (!pass[a]) {
                 failing.push_back(active[a]);
@@ -223,7 +231,41 @@ void SparseLightCache::buildLight(std::size_t l, const Settings& settings, const
                            grids.begin() + std::ptrdiff_t((a + 1) * cells));
             ++mStats.perLevel[3 - shift];
         }
-        active = std::move(failing);
+        return true;
+    };
+
+    // Under `auto`, a level is worth its rays where the bricks it lets pass save more exact
+    // shadow rays than it traces. Pass rates differ by medium and level (a smoke's bricks
+    // rarely pass at S = 2 or 1, a cloud's often pass at 1 after failing at 4), so a pilot
+    // of evenly spread bricks measures both before the rest commit; a skipped level's
+    // points are traced by the next level if it goes ahead.
+    const bool gated = std::isfinite(settings.exactRaysPerBrick);
+    for (int shift = 3; shift >= 0 && !active.empty(); --shift) {
+        std::vector<std::uint32_t> failing, rest, pilot;
+        if (!gated || active.size() <= 2 * kPilotBricks) {
+            if (gated && 2 * levelCost(shift) > settings.exactRaysPerBrick) break;  // finer costs more
+            if (!level(shift, active, failing)) break;
+            active = std::move(failing);
+            continue;
+        }
+        const std::size_t stride = active.size() / kPilotBricks;
+        for (std::size_t a = 0; a < active.size(); ++a) (a % stride == 0 ? pilot : rest).push_back(active[a]);
+        const std::uint64_t before = done.load();
+        const std::size_t passedBefore = mStats.perLevel[3 - shift];
+        if (!level(shift, pilot, failing)) break;
+        const double cost = double(done.load() - before) / double(pilot.size());
+        const double passRate = double(mStats.perLevel[3 - shift] - passedBefore) / double(pilot.size());
+        std::vector<std::uint32_t> restFailing;
+        if (passRate * settings.exactRaysPerBrick >= cost) {
+            if (!level(shift, rest, restFailing)) {
+                restFailing = rest;  // over budget: the rest go on failing
+                shift = -1;          // and no finer level is tried
+            }
+        } else {
+            restFailing = std::move(rest);
+        }
+        active.clear();
+        std::merge(failing.begin(), failing.end(), restFailing.begin(), restFailing.end(), std::back_inserter(active));
     }
     mStats.perLevel[4] += active.size();  // exact shadow rays there
     doneTotal = done;

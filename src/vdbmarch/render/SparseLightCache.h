@@ -40,7 +40,9 @@ public:
         /// Bytes the refinement may hold at once; past it, bricks still failing go exact.
         std::uint64_t budgetBytes = ~std::uint64_t(0);
         /// Shadow rays a brick would take per light if left to exact rays (its camera
-        /// samples): a brick is refined only while the next level costs at most half that.
+        /// samples), E; infinite for `on`. Finite (`auto`): a level is tried first on a
+        /// pilot of bricks and goes on only if pass rate × E ≥ its rays per brick (with
+        /// few bricks: while it costs at most E/2). docs/model.md §light cache.
         double exactRaysPerBrick = std::numeric_limits<double>::infinity();
     };
 
