@@ -123,14 +123,13 @@ void SparseLightCache::buildLight(std::size_t l, const Settings& settings, const
     // Level `shift` over the bricks `set` (indices into mBricks, sorted): traces what it
     // lacks, stores the bricks that pass and returns those that fail. False: over budget.
     auto level = [&](int shift, const std::vector<std::uint32_t>& set, std::vector<std::uint32_t>& failing) {
-        const std::vector<std::uint32_t>& active = set;
         const int S = 1 << shift, n = kBrick / S + 1, cells = n * n * n;
         // The level's points and, above S = 1, its tests: the whole next finer lattice,
         // whose points become the next level's if the brick fails.
         const int step = shift > 0 ? S / 2 : S, m = kBrick / step + 1;
         std::vector<Point> need;
-        need.reserve(active.size() * std::size_t(m) * m * m);
-        for (const std::uint32_t a : active) {
+        need.reserve(set.size() * std::size_t(m) * m * m);
+        for (const std::uint32_t a : set) {
             const Brick& b = mBricks[a];
             for (int i = 0; i < m; ++i)
                 for (int j = 0; j < m; ++j)
@@ -142,12 +141,12 @@ void SparseLightCache::buildLight(std::size_t l, const Settings& settings, const
         std::set_difference(need.begin(), need.end(), known.points.begin(), known.points.end(),
                             std::back_inserter(todo));
         std::vector<Point>().swap(need);
-        const std::uint64_t centreRays = shift == 0 ? active.size() * std::uint64_t(kBrick * kBrick * kBrick) : 0;
+        const std::uint64_t centreRays = shift == 0 ? set.size() * std::uint64_t(kBrick * kBrick * kBrick) : 0;
         const std::uint64_t levelBytes = todo.size() * (sizeof(Point) + sizeof(float)) +
-                                         active.size() * std::uint64_t(cells) * sizeof(float);
+                                         set.size() * std::uint64_t(cells) * sizeof(float);
         if (known.bytes() + levelBytes + mValues.size() * sizeof(float) > settings.budgetBytes) return false;
         planned += todo.size() + centreRays;
-        for (const std::uint32_t a : active)  // at most: bricks that fail their lattice tests skip them
+        for (const std::uint32_t a : set)  // at most: bricks that fail their lattice tests skip them
             if (!steepTraced[a]) planned += mSteepStart[a + 1] - mSteepStart[a];
 
         std::vector<float> values(todo.size());
@@ -170,11 +169,11 @@ void SparseLightCache::buildLight(std::size_t l, const Settings& settings, const
         }
 
         // Each brick's grid at S, and whether it passes its tests.
-        std::vector<float> grids(active.size() * std::size_t(cells));
-        std::vector<std::uint8_t> pass(active.size());
-        forEachParallel(active.size(), makeEvaluator, progress, done, planned, [&](std::size_t a, Evaluator& eval) {
+        std::vector<float> grids(set.size() * std::size_t(cells));
+        std::vector<std::uint8_t> pass(set.size());
+        forEachParallel(set.size(), makeEvaluator, progress, done, planned, [&](std::size_t a, Evaluator& eval) {
             std::uint64_t rays = 0;
-            const Brick& b = mBricks[active[a]];
+            const Brick& b = mBricks[set[a]];
             float* g = &grids[a * std::size_t(cells)];
             for (int i = 0; i < n; ++i)
                 for (int j = 0; j < n; ++j)
@@ -198,14 +197,14 @@ void SparseLightCache::buildLight(std::size_t l, const Settings& settings, const
                             ++rays;
                         }
             }
-            const std::size_t first = mSteepStart[active[a]], last = mSteepStart[active[a] + 1];
-            if (ok && first < last && !steepTraced[active[a]]) {
+            const std::size_t first = mSteepStart[set[a]], last = mSteepStart[set[a] + 1];
+            if (ok && first < last && !steepTraced[set[a]]) {
                 for (std::size_t c = first; c < last; ++c) {
                     const Brick& cell = mSteep[c];
                     steepTau[c] = float(eval(Vec3(cell[0] + 0.5, cell[1] + 0.5, cell[2] + 0.5), l));
                 }
                 rays += last - first;
-                steepTraced[active[a]] = 1;
+                steepTraced[set[a]] = 1;
             }
             const double inv = 1.0 / S;
             for (std::size_t c = first; c < last && ok; ++c) {
@@ -219,12 +218,12 @@ void SparseLightCache::buildLight(std::size_t l, const Settings& settings, const
         });
 
         failing.clear();
-        for (std::size_t a = 0; a < active.size(); ++a) {
+        for (std::size_t a = 0; a < set.size(); ++a) {
             if (!pass[a]) {
-                failing.push_back(active[a]);
+                failing.push_back(set[a]);
                 continue;
             }
-            Record& r = mRecords[std::size_t(active[a]) * mLights + l];
+            Record& r = mRecords[std::size_t(set[a]) * mLights + l];
             r.shift = shift;
             r.offset = mValues.size();
             mValues.insert(mValues.end(), grids.begin() + std::ptrdiff_t(a * cells),
