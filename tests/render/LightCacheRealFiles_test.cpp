@@ -3,6 +3,7 @@
 // (Traversal and thread independence: LightCache_test.)
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 
 #include "support/ImageCompare.h"
@@ -56,6 +57,30 @@ TEST(LightCacheRealFiles, WithinTheBoundsOfExactShadowRays) {
         EXPECT_LE(e, 3e-3) << f.file;
         EXPECT_LE(std::abs(m), 1e-3) << f.file;
     }
+}
+
+TEST(LightCacheRealFiles, NearFieldBricksGiveTheSamePixelsUnderBothTraversals) {
+    // smoke1's sharp edges: bricks that only the near field lets pass at S = 1.
+    const std::string path = std::string(VDBMARCH_SHARED_VDB_DIR) + "/openvdb_sample_smoke1_houdini_lib1.1.vdb";
+    if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data file not found: " << path;
+    const LoadedVolume v = loadVolume(path, "", Interpolation::Trilinear);
+    auto render = [&](Traversal t, int threads) {
+        Scene s;
+        s.camera.width = 96;
+        s.camera.height = 54;
+        s.medium.sigma_s = Rgb(2.0);
+        s.render.light_cache = LightCacheMode::On;
+        s.render.traversal = t;
+        RenderOptions o;
+        o.threads = threads;
+        return renderScene(s, *v.medium, o);
+    };
+    const RenderOutput h = render(Traversal::Hdda, 2), d = render(Traversal::Dda, 1);
+    std::printf("bricks with the near field: %llu of %llu\n", (unsigned long long)h.stats.lightCache.nearField,
+                (unsigned long long)h.stats.lightCache.bricks);
+    EXPECT_GT(h.stats.lightCache.nearField, 0u);
+    EXPECT_EQ(h.stats.lightCache.nearField, d.stats.lightCache.nearField);
+    ASSERT_EQ(0, std::memcmp(h.image.rgba.data(), d.image.rgba.data(), h.image.rgba.size() * sizeof(float)));
 }
 
 }  // namespace

@@ -111,6 +111,36 @@ TEST(SparseLightCache, AStepNoLatticeResolvesFallsBackToExactShadowRays) {
     EXPECT_LT(b.cache.depth(0, Vec3(40, 2, 2), c), 0.0);
 }
 
+TEST(SparseLightCache, TheNearFieldResolvesDepthThatCurvesInsideCells) {
+    // Toward +x, τ = F(x) bends within every voxel cell (F'' up to 4.8): no lattice level
+    // interpolates it, but the near field is exact across the cell, and at its exit face
+    // (x = ⌊x⌋ + 1) τ is the same at all four corners, so their interpolation is too.
+    auto F = [](double x) { return 2.0 + std::sin(2.2 * x); };
+    const Field f = [&](const Vec3& p, std::size_t) { return F(p.x); };
+    auto near = [&](const Vec3& x, std::size_t, Vec3& exit) {
+        exit = Vec3(std::floor(x.x) + 1, x.y, x.z);
+        return F(x.x) - F(exit.x);
+    };
+    Built without;
+    build(without, f, 1, slab(2, 1, 1));
+    EXPECT_EQ(without.cache.stats().perLevel[4], 2u) << "without the near field both bricks go exact";
+
+    SparseLightCache cache;
+    tbb::task_arena arena(2);
+    arena.execute([&] {
+        cache.build(slab(2, 1, 1), 1, {}, [&] { return SparseLightCache::Evaluator(f); }, {}, {},
+                    [&] { return SparseLightCache::NearField(near); });
+    });
+    EXPECT_EQ(cache.stats().perLevel[3], 2u);
+    EXPECT_EQ(cache.stats().nearField, 2u);
+    std::mt19937_64 rng(11);
+    SparseLightCache::Cursor c;
+    for (int n = 0; n < 2000; ++n) {
+        const Vec3 p = randomPointIn(rng, Vec3(-8, 0, 0), Vec3(8, 8, 8));
+        EXPECT_NEAR(cache.depth(0, p, c, near), F(p.x), 2e-6) << p.x << "," << p.y << "," << p.z;
+    }
+}
+
 TEST(SparseLightCache, LightsAreIndependent) {
     const Field f = [](const Vec3& p, std::size_t l) { return l == 0 ? 0.1 * p.x + 1 : (p.y > 4.5 ? 3.0 : 0.0); };
     Built b;

@@ -8,6 +8,7 @@
 #include <limits>
 #include <vector>
 
+#include "vdbmarch/render/CellDepth.h"
 #include "vdbmarch/render/ExactOpticalDepth.h"
 #include "vdbmarch/render/SparseLightCache.h"
 #include "vdbmarch/render/MarchParams.h"
@@ -109,7 +110,11 @@ Radiance RayMarcher<MediumT>::radiance(const Vec3& eye, const Vec3& dir, const S
             Rgb inscatter(0.0);
             for (std::size_t l = 0; l < nLights; ++l) {
                 // Negative: no cache, or none here (a brick it left to exact shadow rays).
-                double depth = p.lightCache ? p.lightCache->depth(l, x, mCacheCursor) : -1.0;
+                double depth = -1.0;
+                if (p.lightCache)
+                    depth = p.lightCache->depth(l, x, mCacheCursor, [&](const Vec3& y, std::size_t li, Vec3& exit) {
+                        return cellDepth(mSampler, y, p.lights[li].dirIndex, p.densityScale, exit);
+                    });
                 if (depth < 0) {
                     const double ul = p.shadowEstimator == ShadowEstimator::Lattice
                                           ? hashUniform(p.seed, key.pixel, key.sample, shadowStream(k, int(l)))
@@ -149,12 +154,11 @@ double RayMarcher<MediumT>::shadowDepth(const Vec3& x, const MarchLight& light, 
     const Ray ray{x, light.dirIndex};
     double s0 = 0, s1 = std::numeric_limits<double>::infinity();
     if (!clipToBox(ray, g.boxLo, g.boxHi, s0, s1)) return 0.0;
-    if (p.shadowEstimator == ShadowEstimator::Lattice) {
-        mMedium.spans(ray, s0, s1, mShadowSpans);
-        return latticeDepth(ray, s1, u);
-    }
-    // The cell walk reads every cell anyway: coarse spans (whole bricks) cost less to find.
+    // Coarse spans (whole bricks) are a superset of the fine ones and cost far less to
+    // find: an extra sample or cell there reads only zeros, which neither estimator adds,
+    // so the depth is the same bits.
     mMedium.coarseSpans(ray, s0, s1, mShadowSpans);
+    if (p.shadowEstimator == ShadowEstimator::Lattice) return latticeDepth(ray, s1, u);
     mExact.s0 = s0;
     mExact.s1 = s1;
     return exactOpticalDepth(mSampler, ray, mShadowSpans, mExact, mCounters.shadowSamples);

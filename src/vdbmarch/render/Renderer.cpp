@@ -154,6 +154,18 @@ void renderTiles(const MediumT& medium, const MarchParams& params, const Camera&
     stats.cameraRays = std::uint64_t(w) * h * spp;
 }
 
+/// The light cache's near field over `medium` (trilinear only: with nearest
+/// interpolation the medium has no trilinear cells for it to integrate).
+template <class MediumT>
+SparseLightCache::NearFieldFactory nearFieldFor(const MediumT& medium, const MarchParams& params) {
+    if (params.geometry.interpolation == Interpolation::Nearest) return {};
+    return [&medium, &params] {
+        return [sampler = medium.sampler(), &params](const Vec3& x, std::size_t l, Vec3& exit) mutable {
+            return cellDepth(sampler, x, params.lights[l].dirIndex, params.densityScale, exit);
+        };
+    };
+}
+
 /// Builds the light cache from exact shadow rays through the same medium and traversal
 /// the frame renders with. Progress counts shadow rays; the total grows as each level of
 /// refinement plans its rays.
@@ -200,7 +212,8 @@ void buildLightCache(const MediumT& medium, const MarchParams& params, const Ren
                 meter.add(done - reported);
                 reported = done;
             }
-        });
+        },
+        nearFieldFor(medium, params));
     meter.finish(std::max<std::uint64_t>(cache.stats().shadowRays, 1));
 }
 

@@ -66,7 +66,7 @@ std::int64_t SparseLightCache::find(const Brick& b) const {
 
 void SparseLightCache::build(std::vector<Brick> bricks, std::size_t lights, const Settings& settings,
                              const EvaluatorFactory& makeEvaluator, const SteepCells& steepCells,
-                             const Progress& progress) {
+                             const Progress& progress, const NearFieldFactory& makeNearField) {
     mBricks = std::move(bricks);
     mLights = lights;
     mStats = Stats{};
@@ -95,7 +95,7 @@ void SparseLightCache::build(std::vector<Brick> bricks, std::size_t lights, cons
         mSteepStart[mBricks.size()] = mSteep.size();
     }
     std::uint64_t done = 0, planned = 0;
-    for (std::size_t l = 0; l < lights; ++l) buildLight(l, settings, makeEvaluator, progress, done, planned);
+    for (std::size_t l = 0; l < lights; ++l) buildLight(l, settings, makeEvaluator, makeNearField, progress, done, planned);
     std::vector<Brick>().swap(mSteep);
     std::vector<std::size_t>().swap(mSteepStart);
     mStats.bricks = mBricks.size() * lights;
@@ -105,7 +105,8 @@ void SparseLightCache::build(std::vector<Brick> bricks, std::size_t lights, cons
 }
 
 void SparseLightCache::buildLight(std::size_t l, const Settings& settings, const EvaluatorFactory& makeEvaluator,
-                                  const Progress& progress, std::uint64_t& doneTotal, std::uint64_t& planned) {
+                                  const NearFieldFactory& makeNearField, const Progress& progress,
+                                  std::uint64_t& doneTotal, std::uint64_t& planned) {
     std::vector<std::uint32_t> active(mBricks.size());
     for (std::size_t i = 0; i < active.size(); ++i) active[i] = std::uint32_t(i);
     Known known;
@@ -147,7 +148,7 @@ void SparseLightCache::buildLight(std::size_t l, const Settings& settings, const
         if (known.bytes() + levelBytes + mValues.size() * sizeof(float) > settings.budgetBytes) return false;
         planned += todo.size() + centreRays;
         for (const std::uint32_t a : set)  // at most: bricks that fail their lattice tests skip them
-            if (!steepTraced[a]) planned += mSteepStart[a + 1] - mSteepStart[a];
+            if (!steepTraced[a] && shift > 0) planned += mSteepStart[a + 1] - mSteepStart[a];
 
         std::vector<float> values(todo.size());
         forEachParallel(todo.size(), makeEvaluator, progress, done, planned, [&](std::size_t i, Evaluator& eval) {
@@ -170,7 +171,7 @@ void SparseLightCache::buildLight(std::size_t l, const Settings& settings, const
 
         // Each brick's grid at S, and whether it passes its tests.
         std::vector<float> grids(set.size() * std::size_t(cells));
-        std::vector<std::uint8_t> pass(set.size());
+        std::vector<std::uint8_t> pass(set.size()), nearPass(set.size());
         forEachParallel(set.size(), makeEvaluator, progress, done, planned, [&](std::size_t a, Evaluator& eval) {
             std::uint64_t rays = 0;
             const Brick& b = mBricks[set[a]];
@@ -188,14 +189,35 @@ void SparseLightCache::buildLight(std::size_t l, const Settings& settings, const
                             const double exact = known.at({b[0] + i * step, b[1] + j * step, b[2] + k * step});
                             ok = accepted(interpolate(g, n, 0.5 * i, 0.5 * j, 0.5 * k), exact);
                         }
-            } else if (ok) {
-                for (int i = 0; i < kBrick && ok; ++i)
-                    for (int j = 0; j < kBrick && ok; ++j)
-                        for (int k = 0; k < kBrick && ok; ++k) {
+            } else {
+                // Every cell centre against an exact ray, as the lattice alone and with the
+                // near field; the near field is also tested at the brick's own lattice points
+                // (their exact τ is known), since it does not reproduce them by construction.
+                // The steep cells' centres are among these points.
+                const NearField nearField = makeNearField ? makeNearField() : NearField{};
+                auto withNear = [&](const Vec3& x) {
+                    Vec3 e;
+                    const double local = nearField(x, l, e);
+                    return local + interpolate(g, n, e.x - b[0], e.y - b[1], e.z - b[2]);
+                };
+                bool plain = true, near = bool(nearField);
+                for (int i = 0; i < kBrick && (plain || near); ++i)
+                    for (int j = 0; j < kBrick && (plain || near); ++j)
+                        for (int k = 0; k < kBrick && (plain || near); ++k) {
                             const Vec3 c(b[0] + i + 0.5, b[1] + j + 0.5, b[2] + k + 0.5);
-                            ok = accepted(interpolate(g, n, i + 0.5, j + 0.5, k + 0.5), eval(c, l));
+                            const double exact = eval(c, l);
                             ++rays;
+                            plain = plain && accepted(interpolate(g, n, i + 0.5, j + 0.5, k + 0.5), exact);
+                            near = near && accepted(withNear(c), exact);
                         }
+                near = near && !plain;
+                for (int i = 0; i < kBrick && near; ++i)
+                    for (int j = 0; j < kBrick && near; ++j)
+                        for (int k = 0; k < kBrick && near; ++k)
+                            near = accepted(withNear(Vec3(b[0] + i, b[1] + j, b[2] + k)), g[(i * n + j) * n + k]);
+                nearPass[a] = near ? 1 : 0;
+                pass[a] = plain || near ? 1 : 0;
+                return rays;
             }
             const std::size_t first = mSteepStart[set[a]], last = mSteepStart[set[a] + 1];
             if (ok && first < last && !steepTraced[set[a]]) {
@@ -225,6 +247,8 @@ void SparseLightCache::buildLight(std::size_t l, const Settings& settings, const
             }
             Record& r = mRecords[std::size_t(set[a]) * mLights + l];
             r.shift = shift;
+            r.near = nearPass[a] != 0;
+            mStats.nearField += nearPass[a];
             r.offset = mValues.size();
             mValues.insert(mValues.end(), grids.begin() + std::ptrdiff_t(a * cells),
                            grids.begin() + std::ptrdiff_t((a + 1) * cells));

@@ -11,8 +11,10 @@
 /// lattice (for S = 1: at every cell centre) to within the tolerance on the transmittance.
 /// Lattice-point tests cannot see τ_l curve inside one voxel cell, where the density
 /// itself changes steeply (a dense medium's edge): the centres of such "steep" cells are
-/// tested at every level too. A brick that fails even at S = 1 stores nothing: its samples
-/// trace exact shadow rays.
+/// tested at every level too. A brick that fails at S = 1 is tested once more with the
+/// near field (CellDepth.h): τ_l = the exact depth across the sample's own voxel cell plus
+/// the S = 1 lattice interpolated where the ray leaves that cell; the same points, no new
+/// rays. A brick that fails that too stores nothing: its samples trace exact shadow rays.
 /// Every stored value is an exact shadow ray from that point, so the cache is the same for
 /// any thread count and traversal. docs/model.md gives its measured error.
 #include <algorithm>
@@ -20,6 +22,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <stdexcept>
 #include <vector>
 
 #include "vdbmarch/core/Vec3.h"
@@ -57,6 +60,10 @@ public:
     /// τ_l at an index-space point toward light l; one per task, called from one thread.
     using Evaluator = std::function<double(const Vec3& point, std::size_t light)>;
     using EvaluatorFactory = std::function<Evaluator()>;
+    /// The near field toward light l: τ_l from x to the exit of its lattice cell, and
+    /// that exit point (cellDepth()).
+    using NearField = std::function<double(const Vec3& x, std::size_t light, Vec3& exit)>;
+    using NearFieldFactory = std::function<NearField()>;
     /// Appends the base corners of a brick's steep cells (see above) to the list.
     using SteepCells = std::function<void(const Brick& brick, std::vector<Brick>& cells)>;
     /// Called after each batch of shadow rays with (rays so far, rays planned so far).
@@ -65,15 +72,16 @@ public:
     struct Stats {
         std::uint64_t bricks = 0;            ///< bricks × lights
         std::uint64_t perLevel[5] = {};      ///< of those, at S = 8, 4, 2, 1 and exact
+        std::uint64_t nearField = 0;         ///< of those at S = 1, the ones with the near field
         std::uint64_t shadowRays = 0;        ///< exact shadow rays traced to build it
         std::uint64_t bytes = 0;             ///< held after the build
     };
 
     /// @brief Builds the cache over `bricks` (sorted, unique) for `lights` lights, in the
-    /// calling thread's task arena.
+    /// calling thread's task arena. Without `makeNearField` no brick gets the near field.
     void build(std::vector<Brick> bricks, std::size_t lights, const Settings& settings,
                const EvaluatorFactory& makeEvaluator, const SteepCells& steepCells = {},
-               const Progress& progress = {});
+               const Progress& progress = {}, const NearFieldFactory& makeNearField = {});
 
     const Stats& stats() const { return mStats; }
 
@@ -84,8 +92,11 @@ public:
     };
 
     /// @brief Interpolated τ_l toward light l at index point x, or a negative value where
-    /// the cache holds nothing (the caller traces an exact shadow ray).
-    double depth(std::size_t l, const Vec3& x, Cursor& cursor) const {
+    /// the cache holds nothing (the caller traces an exact shadow ray). `near(x, l, exit)`
+    /// is the near field (a NearField, or any callable of that form), called only in
+    /// bricks that need it.
+    template <class Near>
+    double depth(std::size_t l, const Vec3& x, Cursor& cursor, Near&& near) const {
         const Brick b{{floorInt(x.x) & ~7, floorInt(x.y) & ~7, floorInt(x.z) & ~7}};
         if (b != cursor.brick) {
             cursor.brick = b;
@@ -94,10 +105,21 @@ public:
         if (cursor.index < 0) return -1.0;
         const Record& r = mRecords[std::size_t(cursor.index) * mLights + l];
         if (r.shift < 0) return -1.0;
+        const float* grid = &mValues[r.offset];
+        if (r.near) {
+            // The exit lies on x's own cell, inside this brick's S = 1 grid.
+            Vec3 exit;
+            const double local = near(x, l, exit);
+            return local + interpolate(grid, 9, exit.x - b[0], exit.y - b[1], exit.z - b[2]);
+        }
         // Cells of edge S = 2^shift: exact binary scaling, n = 8 / S + 1 points per axis.
         const double inv = 1.0 / double(1 << r.shift);
-        return interpolate(&mValues[r.offset], (8 >> r.shift) + 1, (x.x - b[0]) * inv, (x.y - b[1]) * inv,
-                           (x.z - b[2]) * inv);
+        return interpolate(grid, (8 >> r.shift) + 1, (x.x - b[0]) * inv, (x.y - b[1]) * inv, (x.z - b[2]) * inv);
+    }
+
+    /// @brief depth() of a cache built without the near field.
+    double depth(std::size_t l, const Vec3& x, Cursor& cursor) const {
+        return depth(l, x, cursor, [](const Vec3&, std::size_t, Vec3&) -> double { throw std::logic_error("near field"); });
     }
 
     /// @brief Trilinear interpolation in an n³ grid of points (x slowest) at grid
@@ -113,12 +135,14 @@ public:
 private:
     struct Record {
         std::int32_t shift = -1;  ///< log2 S; −1: exact shadow rays
+        bool near = false;        ///< S = 1 with the near field
         std::uint64_t offset = 0;  ///< first value in mValues
     };
 
     std::int64_t find(const Brick& b) const;
     void buildLight(std::size_t l, const Settings& settings, const EvaluatorFactory& makeEvaluator,
-                    const Progress& progress, std::uint64_t& done, std::uint64_t& planned);
+                    const NearFieldFactory& makeNearField, const Progress& progress, std::uint64_t& done,
+                    std::uint64_t& planned);
 
     // Every brick's steep cells (base corners), brick a's from mSteepStart[a].
     std::vector<Brick> mSteep;
