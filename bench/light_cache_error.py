@@ -81,15 +81,15 @@ def main():
             continue
         t_cache, log = render(vdb, cached, base + ["--light-cache", "on"])
         m = re.search(r"light cache \(([0-9.]+ MiB)\) built in ([0-9.]+) s: ([0-9]+) bricks x lights at "
-                      r"8/4/2/1 voxels ([0-9/]+), ([0-9]+) left", log)
+                      r"8/4/2/1 voxels ([0-9/]+) \(([0-9]+) with the near field\), ([0-9]+) left", log)
         e, dm = compare(cached, ref)
         worst = (max(worst[0], e), max(worst[1], abs(dm)))
-        row = (f"| {label} | {100 * e:.3f} % | {100 * dm:+.3f} % | {m.group(3)} | {m.group(4)} | {m.group(5)} | "
+        row = (f"| {label} | {100 * e:.3f} % | {100 * dm:+.3f} % | {m.group(3)} | {m.group(4)} | {m.group(5)} | {m.group(6)} | "
                f"{m.group(1)} | {m.group(2)} | {t_cache:.2f} | {t_exact:.2f} | {t_exact / t_cache:.1f}x |")
         print(row, flush=True)
         rows.append(row)
-    head = ("| medium | rel. RMSE | mean | bricks x lights | at 8/4/2/1 voxels | exact | cache | build s | "
-            "wall on s | wall off s | speed-up |\n|---|---|---|---|---|---|---|---|---|---|---|")
+    head = ("| medium | rel. RMSE | mean | bricks x lights | at 8/4/2/1 voxels | near field | exact | cache | build s | "
+            "wall on s | wall off s | speed-up |\n|---|---|---|---|---|---|---|---|---|---|---|---|")
     text = (f"Light cache against exact shadow rays, {a.res}, spp {a.spp}, 2 threads "
             f"(`python3 bench/light_cache_error.py --res {a.res} --spp {a.spp}`).\n\n{head}\n" + "\n".join(rows) +
             f"\n\nWorst: relative RMSE {100 * worst[0]:.3f} %, |mean| {100 * worst[1]:.3f} %.\n")

@@ -12,6 +12,8 @@
 
 #include "vdbmarch/medium/MediumGeometry.h"
 #include "vdbmarch/medium/Trilinear.h"
+#include "vdbmarch/medium/BrickCover.h"
+#include "vdbmarch/traverse/BrickMap.h"
 #include "vdbmarch/traverse/Hdda.h"
 
 namespace vdbmarch {
@@ -19,7 +21,13 @@ namespace vdbmarch {
 class SparseMedium {
 public:
     SparseMedium(openvdb::FloatGrid::ConstPtr grid, const MediumGeometry& geometry)
-        : mGrid(std::move(grid)), mGeometry(geometry), mHdda(mGrid->tree()) {}
+        : mGrid(std::move(grid)), mGeometry(geometry), mHdda(mGrid->tree()) {
+        // The brick list costs 12 bytes a brick while the map is built: only below a bound.
+        if (densityBrickBound(mGrid->tree()) <= kMaxMapBricks) mBrickMap = BrickMap(densityBricks(mGrid->tree()));
+    }
+
+    /// Bricks (BrickCover.h) up to which shadow rays walk a BrickMap instead of the tree.
+    static constexpr std::uint64_t kMaxMapBricks = std::uint64_t(1) << 24;
 
     const MediumGeometry& geometry() const { return mGeometry; }
     const openvdb::FloatGrid& grid() const { return *mGrid; }
@@ -137,8 +145,10 @@ public:
 
     /// @brief Spans of the ray within [t0, t1] that may hold density (hierarchical DDA).
     void spans(const Ray& ray, double t0, double t1, SpanList& out) const { mHdda.spans(ray, t0, t1, out); }
-    /// @brief Spans that may also cover a little empty space, cheaper to find (Hdda::spans).
+    /// @brief Spans that may also cover some empty space, cheaper to find: whole bricks
+    /// from the brick map, else Hdda::spans' coarse form.
     void coarseSpans(const Ray& ray, double t0, double t1, SpanList& out) const {
+        if (!mBrickMap.empty()) return mBrickMap.spans(ray, t0, t1, out);
         mHdda.spans(ray, t0, t1, out, true);
     }
 
@@ -146,6 +156,7 @@ private:
     openvdb::FloatGrid::ConstPtr mGrid;
     MediumGeometry mGeometry;
     Hdda mHdda;
+    BrickMap mBrickMap;
 };
 
 }  // namespace vdbmarch
