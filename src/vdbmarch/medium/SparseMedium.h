@@ -22,8 +22,10 @@ class SparseMedium {
 public:
     SparseMedium(openvdb::FloatGrid::ConstPtr grid, const MediumGeometry& geometry)
         : mGrid(std::move(grid)), mGeometry(geometry), mHdda(mGrid->tree()) {
-        // The brick list costs 12 bytes a brick while the map is built: only below a bound.
-        if (densityBrickBound(mGrid->tree()) <= kMaxMapBricks) mBrickMap = BrickMap(densityBricks(mGrid->tree()));
+        // The brick list costs 12 bytes a brick while the map is built: only below a bound,
+        // and only for an index box the renderer accepts (brick origins are int).
+        if (mGeometry.indexRangeProblem().empty() && densityBrickBound(mGrid->tree()) <= kMaxMapBricks)
+            mBrickMap = BrickMap(densityBricks(mGrid->tree()));
     }
 
     /// Bricks (BrickCover.h) up to which shadow rays walk a BrickMap instead of the tree.
