@@ -3,6 +3,9 @@
 // of every dilated leaf and tile box [o − 1, o + dim] (model.md §6), on trees with many
 // leaves per node, leaves at node borders, empty leaves and active tiles, under thousands
 // of random oblique rays and hand-picked axis-parallel, grazing and inside-start rays.
+// The sparse medium's other traversal, the brick map's fine spans (each brick's box of
+// cells), is held to the same coverage on the same trees and rays, and to staying inside
+// the occupied bricks.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -10,6 +13,8 @@
 #include <openvdb/tools/Interpolation.h>
 
 #include "support/DilatedBoxes.h"
+#include "vdbmarch/medium/BrickCover.h"
+#include "vdbmarch/traverse/BrickMap.h"
 #include "vdbmarch/traverse/Hdda.h"
 
 namespace vdbmarch {
@@ -46,19 +51,41 @@ bool within(const Span& s, const SpanList& list, double tol) {
 /// box's interior (shrunk by 1e-6 voxel), and stays inside the chords of the closed boxes
 /// (grown by 1e-6). On a box's face the density is 0, so a ray lying exactly in a face may
 /// or may not report it; everywhere else this is exact equality with brute force.
+enum class Under { Hdda, BrickMap };
+
 struct Checked {
     const FloatTree& tree;
+    Under under = Under::Hdda;
     std::vector<Box> boxes = dilatedBoxes(tree);
     Box m = mediumBox(tree);
     Hdda hdda{tree};
+    std::vector<BrickMap::Occupied> covered = coveredBricks(tree);
+    BrickMap map{covered};
     openvdb::tree::ValueAccessor<const FloatTree> acc{tree};
 
-    /// HDDA spans of the ray's overlap [t0, t1] with M; false when it misses M.
+    /// Spans of the traversal under test over the ray's overlap [t0, t1] with M; false
+    /// when it misses M.
     bool spans(const Ray& r, double& t0, double& t1, SpanList& out) const {
         out.clear();
         if (!clipToBox(r, m.lo, m.hi, t0, t1)) return false;
-        hdda.spans(r, t0, t1, out);
+        if (under == Under::Hdda) {
+            hdda.spans(r, t0, t1, out);
+        } else {
+            map.fineSpans(r, t0, t1, out);
+        }
         return true;
+    }
+
+    /// What a span may not leave: the closed dilated boxes (HDDA), or the whole occupied
+    /// bricks widened by the brick map's margin (its boxes are per-brick unions).
+    SpanList outerChords(const Ray& r, double t0, double t1) const {
+        if (under == Under::Hdda) return chords(boxes, r, t0, t1, 1e-6);
+        std::vector<Box> bricks;
+        for (const BrickMap::Occupied& b : covered) {
+            const Vec3 lo(b.origin[0], b.origin[1], b.origin[2]);
+            bricks.push_back({lo, lo + Vec3(8.0)});
+        }
+        return chords(bricks, r, t0, t1, BrickMap::kBoxMargin + 1e-6);
     }
 
     void expectSandwiched(const Ray& r, const std::string& what) {
@@ -68,14 +95,16 @@ struct Checked {
         for (std::size_t i = 1; i < got.size(); ++i) ASSERT_LT(got[i - 1].t1, got[i].t0) << what << ": not merged";
         for (const Span& s : chords(boxes, r, t0, t1, -1e-6))
             ASSERT_TRUE(within(s, got, kTol)) << what << ": box interior [" << s.t0 << ", " << s.t1 << "] not covered";
-        const SpanList outer = chords(boxes, r, t0, t1, 1e-6);
+        const SpanList outer = outerChords(r, t0, t1);
         for (const Span& s : got)
             ASSERT_TRUE(within(s, outer, kTol)) << what << ": span [" << s.t0 << ", " << s.t1 << "] outside every box";
         expectDensityCovered(r, t0, t1, got, what);
     }
 
-    /// Exact equality with brute force over the closed boxes, for rays in general position.
+    /// Exact equality with brute force over the closed boxes, for rays in general position
+    /// (the HDDA; the brick map's boxes are looser by design).
     void expectExact(const Ray& r, const std::string& what) {
+        if (under != Under::Hdda) return;
         double t0 = 0, t1 = kInf;
         SpanList got;
         const SpanList want = spans(r, t0, t1, got) ? chords(boxes, r, t0, t1, 0.0) : SpanList{};
@@ -182,16 +211,17 @@ FloatTree makeTree(Pattern p, std::uint64_t seed) {
     return tree;
 }
 
-class HddaWalkPath : public ::testing::TestWithParam<std::tuple<Pattern, int>> {};
+class HddaWalkPath : public ::testing::TestWithParam<std::tuple<Pattern, int, Under>> {};
 
 TEST_P(HddaWalkPath, RandomRaysMatchBruteForce) {
-    const auto [pattern, seed] = GetParam();
+    const auto [pattern, seed, under] = GetParam();
     const FloatTree tree = makeTree(pattern, std::uint64_t(seed));
     // The walk path, not the direct box tests, must be under test.
     std::size_t walked = 0;
     for (std::size_t n : occupiedSlotsPerNode2(tree)) walked += n > 24;
     ASSERT_GE(walked, 1u);
-    Checked check{tree};
+    Checked check{tree, under};
+    ASSERT_FALSE(check.map.empty());
     const Box& m = check.m;
     std::mt19937_64 rng(1000 + std::uint64_t(seed));
     std::uniform_real_distribution<double> unit(0, 1), dir(-1, 1);
@@ -218,14 +248,16 @@ TEST_P(HddaWalkPath, RandomRaysMatchBruteForce) {
 
 INSTANTIATE_TEST_SUITE_P(Trees, HddaWalkPath,
                          ::testing::Combine(::testing::Values(Pattern::Sparse, Pattern::Dense, Pattern::Borders),
-                                            ::testing::Values(1, 2, 3)));
+                                            ::testing::Values(1, 2, 3), ::testing::Values(Under::Hdda, Under::BrickMap)));
 
 TEST(HddaWalkPath, AxisParallelAndGrazingRaysBesideLeaves) {
     // Rays parallel to the axes at every offset around a leaf's faces: inside the dilation
     // (o − 1 < y < o + 8), exactly on its faces, and just outside, in walked nodes.
-    for (Pattern p : {Pattern::Sparse, Pattern::Dense, Pattern::Borders}) {
+    for (const auto& [p, under] : {std::pair{Pattern::Sparse, Under::Hdda}, std::pair{Pattern::Dense, Under::Hdda},
+                                   std::pair{Pattern::Borders, Under::Hdda}, std::pair{Pattern::Sparse, Under::BrickMap},
+                                   std::pair{Pattern::Dense, Under::BrickMap}, std::pair{Pattern::Borders, Under::BrickMap}}) {
         const FloatTree tree = makeTree(p, 11);
-        Checked check{tree};
+        Checked check{tree, under};
         const std::vector<double> offsets{-1.5, -1.0 - 1e-7, -1.0, -1.0 + 1e-7, -0.5, 0.0, 3.5,
                                           7.0, 8.0 - 1e-7, 8.0, 8.0 + 1e-7, 8.5, 9.0};
         int count = 0;
@@ -265,17 +297,19 @@ TEST(HddaWalkPath, DiagonalRaysThroughSlotCorners) {
     // Rays through the corners shared by eight slots (x, y, z all multiples of 8, or one
     // voxel below), where the neighbour rule must look up in two or three axes at once.
     const FloatTree tree = makeTree(Pattern::Dense, 5);
-    Checked check{tree};
-    const Coord node(128, 0, -128);
-    for (int i = 0; i <= 16; i += 2)
-        for (double off : {0.0, -1.0, -0.5, 1e-7}) {
-            for (const Vec3 d : {Vec3(1, 1, 1), Vec3(1, -1, 1), Vec3(1, 1, 0), Vec3(0, 1, -1), Vec3(-1, -1, -1)}) {
-                const Vec3 p(node.x() + i * 8 + off, node.y() + i * 8 + off, node.z() + i * 8 + off);
-                check.expectSandwiched(Ray{p - d * 300.0, d}, "through slot corners");
-                check.expectSandwiched(Ray{p, d}, "from a slot corner");
-                if (::testing::Test::HasFatalFailure()) return;
+    for (Under under : {Under::Hdda, Under::BrickMap}) {
+        Checked check{tree, under};
+        const Coord node(128, 0, -128);
+        for (int i = 0; i <= 16; i += 2)
+            for (double off : {0.0, -1.0, -0.5, 1e-7}) {
+                for (const Vec3 d : {Vec3(1, 1, 1), Vec3(1, -1, 1), Vec3(1, 1, 0), Vec3(0, 1, -1), Vec3(-1, -1, -1)}) {
+                    const Vec3 p(node.x() + i * 8 + off, node.y() + i * 8 + off, node.z() + i * 8 + off);
+                    check.expectSandwiched(Ray{p - d * 300.0, d}, "through slot corners");
+                    check.expectSandwiched(Ray{p, d}, "from a slot corner");
+                    if (::testing::Test::HasFatalFailure()) return;
+                }
             }
-        }
+    }
 }
 
 TEST(HddaWalkPath, FewSlotsUseDirectTestsAndAgree) {

@@ -51,34 +51,62 @@ std::uint64_t densityBrickBound(const openvdb::FloatTree& tree) {
     return n;
 }
 
-std::vector<BrickOrigin> densityBricks(const openvdb::FloatTree& tree) {
+std::vector<BrickMap::Occupied> coveredBricks(const openvdb::FloatTree& tree) {
+    using Occupied = BrickMap::Occupied;
     openvdb::tree::LeafManager<const openvdb::FloatTree> leaves(tree);
     // Up to 2³ bricks per leaf, each in its own slot: no locking, the same list for any
     // thread count once sorted.
     const BrickOrigin none{{1, 1, 1}};  // not a multiple of 8
-    std::vector<BrickOrigin> out(leaves.leafCount() * 8, none);
+    // Cells [lo − 1, hi] of the voxel box, cut to each brick they reach.
+    auto cover = [](const openvdb::CoordBBox& voxels, auto&& emit) {
+        int from[3], to[3];
+        brickRange(voxels, from, to);
+        for (std::int64_t x = from[0]; x <= to[0]; x += 8)
+            for (std::int64_t y = from[1]; y <= to[1]; y += 8)
+                for (std::int64_t z = from[2]; z <= to[2]; z += 8) {
+                    Occupied b;
+                    b.origin = {{int(x), int(y), int(z)}};
+                    for (int a = 0; a < 3; ++a) {
+                        const std::int64_t o = b.origin[a];
+                        b.lo[a] = std::int8_t(std::max<std::int64_t>(std::int64_t(voxels.min()[a]) - 1, o) - o);
+                        b.hi[a] = std::int8_t(std::min<std::int64_t>(voxels.max()[a], o + 7) - o);
+                    }
+                    emit(b);
+                }
+    };
+    std::vector<Occupied> out(leaves.leafCount() * 8);
+    for (Occupied& b : out) b.origin = none;
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.leafCount()), [&](const tbb::blocked_range<std::size_t>& r) {
         for (std::size_t i = r.begin(); i != r.end(); ++i) {
             const openvdb::CoordBBox box = nonZeroBounds(leaves.leaf(i));
             if (box.empty()) continue;
-            int from[3], to[3];
-            brickRange(box, from, to);
             std::size_t slot = i * 8;
-            for (int x = from[0]; x <= to[0]; x += 8)
-                for (int y = from[1]; y <= to[1]; y += 8)
-                    for (int z = from[2]; z <= to[2]; z += 8) out[slot++] = {{x, y, z}};
+            cover(box, [&](const Occupied& b) { out[slot++] = b; });
         }
     });
-    out.erase(std::remove(out.begin(), out.end(), none), out.end());
-    forEachTileBox(tree, [&](const openvdb::CoordBBox& box) {
-        int from[3], to[3];
-        brickRange(box, from, to);
-        for (std::int64_t x = from[0]; x <= to[0]; x += 8)
-            for (std::int64_t y = from[1]; y <= to[1]; y += 8)
-                for (std::int64_t z = from[2]; z <= to[2]; z += 8) out.push_back({{int(x), int(y), int(z)}});
-    });
-    std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
+    out.erase(std::remove_if(out.begin(), out.end(), [&](const Occupied& b) { return b.origin == none; }), out.end());
+    forEachTileBox(tree, [&](const openvdb::CoordBBox& box) { cover(box, [&](const Occupied& b) { out.push_back(b); }); });
+    // Sorted by origin, then one entry per brick holding the union of its boxes.
+    std::sort(out.begin(), out.end(), [](const Occupied& a, const Occupied& b) { return a.origin < b.origin; });
+    std::size_t w = 0;
+    for (std::size_t r = 0; r < out.size(); ++r) {
+        if (w > 0 && out[w - 1].origin == out[r].origin) {
+            for (int a = 0; a < 3; ++a) {
+                out[w - 1].lo[a] = std::min(out[w - 1].lo[a], out[r].lo[a]);
+                out[w - 1].hi[a] = std::max(out[w - 1].hi[a], out[r].hi[a]);
+            }
+        } else {
+            out[w++] = out[r];
+        }
+    }
+    out.resize(w);
+    return out;
+}
+
+std::vector<BrickOrigin> densityBricks(const openvdb::FloatTree& tree) {
+    const std::vector<BrickMap::Occupied> covered = coveredBricks(tree);
+    std::vector<BrickOrigin> out(covered.size());
+    for (std::size_t i = 0; i < covered.size(); ++i) out[i] = covered[i].origin;
     return out;
 }
 

@@ -10,6 +10,8 @@
 
 #include <openvdb/openvdb.h>
 
+#include "vdbmarch/traverse/BrickMap.h"
+
 namespace vdbmarch {
 
 using BrickOrigin = std::array<int, 3>;
@@ -19,5 +21,9 @@ std::uint64_t densityBrickBound(const openvdb::FloatTree& tree);
 
 /// @brief The bricks, sorted and unique, found in parallel in the calling task arena.
 std::vector<BrickOrigin> densityBricks(const openvdb::FloatTree& tree);
+
+/// @brief The same bricks, each with the box of its cells that can hold density (the
+/// union over the leaves and tiles that reach it of their cells [lo − 1, hi]).
+std::vector<BrickMap::Occupied> coveredBricks(const openvdb::FloatTree& tree);
 
 }  // namespace vdbmarch

@@ -1,11 +1,13 @@
 #pragma once
 /// @file SparseMedium.h
 /// The medium as the sanitised OpenVDB tree (inactive = 0, NaN/Inf/negative = 0), looked
-/// up through a per-thread accessor, with the hierarchical DDA as its traversal.
+/// up through a per-thread accessor, traversed hierarchically: a two-level brick map
+/// (BrickMap.h) or, for media too large for one, the tree's own HDDA (Hdda.h).
 /// Includes OpenVDB: keep it out of widely included headers.
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include <openvdb/openvdb.h>
@@ -20,15 +22,9 @@ namespace vdbmarch {
 
 class SparseMedium {
 public:
-    SparseMedium(openvdb::FloatGrid::ConstPtr grid, const MediumGeometry& geometry)
-        : mGrid(std::move(grid)), mGeometry(geometry), mHdda(mGrid->tree()) {
-        // The brick list costs 12 bytes a brick while the map is built: only below a bound,
-        // and only for an index box the renderer accepts (brick origins are int).
-        if (mGeometry.indexRangeProblem().empty() && densityBrickBound(mGrid->tree()) <= kMaxMapBricks)
-            mBrickMap = BrickMap(densityBricks(mGrid->tree()));
-    }
+    SparseMedium(openvdb::FloatGrid::ConstPtr grid, const MediumGeometry& geometry);
 
-    /// Bricks (BrickCover.h) up to which shadow rays walk a BrickMap instead of the tree.
+    /// Bricks (BrickCover.h) up to which rays walk a BrickMap instead of the tree.
     static constexpr std::uint64_t kMaxMapBricks = std::uint64_t(1) << 24;
 
     const MediumGeometry& geometry() const { return mGeometry; }
@@ -145,19 +141,23 @@ public:
 
     Sampler sampler() const { return Sampler(mGrid->tree(), mGeometry.interpolation); }
 
-    /// @brief Spans of the ray within [t0, t1] that may hold density (hierarchical DDA).
-    void spans(const Ray& ray, double t0, double t1, SpanList& out) const { mHdda.spans(ray, t0, t1, out); }
+    /// @brief Spans of the ray within [t0, t1] that may hold density: each brick's box of
+    /// cells from the brick map, else the tree's hierarchical DDA.
+    void spans(const Ray& ray, double t0, double t1, SpanList& out) const {
+        if (mHdda) return mHdda->spans(ray, t0, t1, out);
+        mBrickMap.fineSpans(ray, t0, t1, out);
+    }
     /// @brief Spans that may also cover some empty space, cheaper to find: whole bricks
     /// from the brick map, else Hdda::spans' coarse form.
     void coarseSpans(const Ray& ray, double t0, double t1, SpanList& out) const {
-        if (!mBrickMap.empty()) return mBrickMap.spans(ray, t0, t1, out);
-        mHdda.spans(ray, t0, t1, out, true);
+        if (mHdda) return mHdda->spans(ray, t0, t1, out, true);
+        mBrickMap.spans(ray, t0, t1, out);
     }
 
 private:
     openvdb::FloatGrid::ConstPtr mGrid;
     MediumGeometry mGeometry;
-    Hdda mHdda;
+    std::optional<Hdda> mHdda;
     BrickMap mBrickMap;
 };
 

@@ -7,13 +7,25 @@
 
 namespace vdbmarch {
 
-BrickMap::BrickMap(const std::vector<Brick>& bricks) {
+namespace {
+
+std::vector<BrickMap::Occupied> whole(const std::vector<BrickMap::Brick>& bricks) {
+    std::vector<BrickMap::Occupied> out(bricks.size());
+    for (std::size_t i = 0; i < bricks.size(); ++i) out[i].origin = bricks[i];
+    return out;
+}
+
+}  // namespace
+
+BrickMap::BrickMap(const std::vector<Brick>& bricks) : BrickMap(whole(bricks)) {}
+
+BrickMap::BrickMap(const std::vector<Occupied>& bricks) {
     if (bricks.empty()) return;
-    Brick lo = bricks.front(), hi = bricks.front();
-    for (const Brick& b : bricks)
+    Brick lo = bricks.front().origin, hi = bricks.front().origin;
+    for (const Occupied& b : bricks)
         for (int a = 0; a < 3; ++a) {
-            lo[a] = std::min(lo[a], b[a]);
-            hi[a] = std::max(hi[a], b[a]);
+            lo[a] = std::min(lo[a], b.origin[a]);
+            hi[a] = std::max(hi[a], b.origin[a]);
         }
     std::uint64_t count = 1;
     for (int a = 0; a < 3; ++a) {
@@ -25,23 +37,47 @@ BrickMap::BrickMap(const std::vector<Brick>& bricks) {
     if (count > kMaxBoxBricks) return;
     mBits.assign((count + 63) / 64, 0);
     mBlocks.assign(std::size_t(mBlockDims[0]) * mBlockDims[1] * mBlockDims[2], 0);
-    for (const Brick& b : bricks) {
-        const int i = (b[0] - lo[0]) / kBrick, j = (b[1] - lo[1]) / kBrick, k = (b[2] - lo[2]) / kBrick;
-        const std::uint64_t n = (std::uint64_t(i) * mDims[1] + j) * mDims[2] + k;
+    auto index = [&](const Brick& o) {
+        return bitIndex((o[0] - lo[0]) / kBrick, (o[1] - lo[1]) / kBrick, (o[2] - lo[2]) / kBrick);
+    };
+    for (const Occupied& b : bricks) {
+        const std::uint64_t n = index(b.origin);
         mBits[n >> 6] |= std::uint64_t(1) << (n & 63);
+        const int i = (b.origin[0] - lo[0]) / kBrick, j = (b.origin[1] - lo[1]) / kBrick, k = (b.origin[2] - lo[2]) / kBrick;
         mBlocks[(std::size_t(i / kBlock) * mBlockDims[1] + j / kBlock) * mBlockDims[2] + k / kBlock] = 1;
+    }
+    mBefore.resize(mBits.size());
+    std::uint32_t set = 0;
+    for (std::size_t w = 0; w < mBits.size(); ++w) {
+        mBefore[w] = set;
+        set += popcount64(mBits[w]);
+    }
+    // A brick listed twice keeps the union of its boxes.
+    const Box none{{7, 7, 7}, {0, 0, 0}};
+    mBoxes.assign(set, none);
+    for (const Occupied& b : bricks) {
+        Box& box = mBoxes[rank(index(b.origin))];
+        for (int a = 0; a < 3; ++a) {
+            box.lo[a] = std::min(box.lo[a], b.lo[a]);
+            box.hi[a] = std::max(box.hi[a], b.hi[a]);
+        }
     }
 }
 
-void BrickMap::spans(const Ray& ray, double t0, double t1, SpanList& out) const {
+template <bool kFine>
+void BrickMap::walk(const Ray& ray, double t0, double t1, SpanList& out) const {
     out.clear();
     if (empty()) return;
     constexpr double kBlockEdge = double(kBrick) * kBlock;
     const Vec3 hi = mOrigin + Vec3(mBlockDims[0], mBlockDims[1], mBlockDims[2]) * kBlockEdge;
     if (!clipToBox(ray, mOrigin, hi, t0, t1)) return;
+    // Bricks come in ray order; a widened box (a ray grazing the face it was widened
+    // across) may start before the last span: then the list is sorted once at the end.
+    bool sorted = true;
     auto add = [&](double ta, double tb) {
         if (!(tb > ta)) return;
-        if (!out.empty() && out.back().t1 >= ta) {
+        if (!out.empty() && ta < out.back().t0) sorted = false;
+        if (!out.empty() && out.back().t1 >= ta && sorted) {
             out.back().t1 = std::max(out.back().t1, tb);
         } else {
             out.push_back({ta, tb});
@@ -56,11 +92,26 @@ void BrickMap::spans(const Ray& ray, double t0, double t1, SpanList& out) const 
         double ca = ta, cb = tb;
         if (!clipToBox(ray, origin, origin + Vec3(dims[0], dims[1], dims[2]) * double(kBrick), ca, cb)) return true;
         walkCells(ray, ca, cb, origin, kBrick, dims, [&](const std::array<int, 3>& c, double sa, double sb) {
-            if (brick(first[0] + c[0], first[1] + c[1], first[2] + c[2])) add(sa, sb);
+            const std::uint64_t n = bitIndex(first[0] + c[0], first[1] + c[1], first[2] + c[2]);
+            if (!bit(n)) return true;
+            if constexpr (!kFine) {
+                add(sa, sb);
+            } else {
+                const Box& b = mBoxes[rank(n)];
+                const Vec3 brick = origin + Vec3(c[0], c[1], c[2]) * double(kBrick);
+                const Vec3 blo(b.lo[0] - kBoxMargin, b.lo[1] - kBoxMargin, b.lo[2] - kBoxMargin);
+                const Vec3 bhi(b.hi[0] + 1 + kBoxMargin, b.hi[1] + 1 + kBoxMargin, b.hi[2] + 1 + kBoxMargin);
+                double ba = t0, bb = t1;
+                if (clipToBox(ray, brick + blo, brick + bhi, ba, bb)) add(ba, bb);
+            }
             return true;
         });
         return true;
     });
+    if (!sorted) sortAndMerge(out);
 }
+
+template void BrickMap::walk<false>(const Ray&, double, double, SpanList&) const;
+template void BrickMap::walk<true>(const Ray&, double, double, SpanList&) const;
 
 }  // namespace vdbmarch

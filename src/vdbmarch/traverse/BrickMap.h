@@ -2,13 +2,15 @@
 /// @file BrickMap.h
 /// A two-level occupancy bitmap over the medium's 8³-cell bricks (BrickCover.h), walked
 /// with Amanatides–Woo: blocks of 8³ bricks first, then the bricks of the occupied blocks.
-/// It answers coarse spans (whole bricks, a superset of the fine spans) for walks that
-/// read every cell or sample of a span anyway — the shadow rays — without touching the
-/// VDB tree: no child-mask or table lookups, a bit per brick.
+/// It answers spans without touching the VDB tree (no child-mask or table lookups): whole
+/// bricks for walks that read every cell of a span anyway (the shadow rays), or each
+/// brick's own box of cells that can hold density (the camera rays), found by the rank
+/// of the brick's bit.
 #include <array>
 #include <cstdint>
 #include <vector>
 
+#include "vdbmarch/core/Popcount.h"
 #include "vdbmarch/traverse/Ray.h"
 #include "vdbmarch/traverse/Span.h"
 
@@ -18,6 +20,13 @@ class BrickMap {
 public:
     using Brick = std::array<int, 3>;  ///< a brick's origin, each a multiple of 8
 
+    /// A brick and the box of its cells that can hold density: cells origin + [lo, hi]
+    /// per axis (offsets 0–7, inclusive), the cell c being [c, c + 1].
+    struct Occupied {
+        Brick origin;
+        std::array<std::int8_t, 3> lo{{0, 0, 0}}, hi{{7, 7, 7}};
+    };
+
     /// @brief Bricks past which a map is not worth its memory (a bit each over the bricks'
     /// bounding box): the caller keeps its own spans instead.
     static constexpr std::uint64_t kMaxBoxBricks = std::uint64_t(1) << 29;  // 64 MiB of bits
@@ -25,28 +34,53 @@ public:
     BrickMap() = default;
     /// @brief Over `bricks` (any order); empty() when they are none or their box exceeds
     /// kMaxBoxBricks.
+    explicit BrickMap(const std::vector<Occupied>& bricks);
+    /// @brief Whole bricks: the same as Occupied entries with their default (whole) boxes.
     explicit BrickMap(const std::vector<Brick>& bricks);
 
     bool empty() const { return mBits.empty(); }
-    std::uint64_t bytes() const { return mBits.size() * sizeof(std::uint64_t) + mBlocks.size(); }
+    std::uint64_t bytes() const {
+        return mBits.size() * (sizeof(std::uint64_t) + sizeof(std::uint32_t)) + mBlocks.size() +
+               mBoxes.size() * sizeof(Box);
+    }
 
     /// @brief Replaces `out` with the merged spans of the occupied bricks within [t0, t1],
     /// in ray order.
-    void spans(const Ray& ray, double t0, double t1, SpanList& out) const;
+    void spans(const Ray& ray, double t0, double t1, SpanList& out) const { walk<false>(ray, t0, t1, out); }
+
+    /// @brief The same with each brick narrowed to its box of cells (widened by
+    /// kBoxMargin against rounding): the tighter superset for walks that sample a span.
+    void fineSpans(const Ray& ray, double t0, double t1, SpanList& out) const { walk<true>(ray, t0, t1, out); }
+
+    std::size_t count() const { return mBoxes.size(); }
+
+    /// Voxels by which a box's slab test is widened: spans must contain every point of
+    /// non-zero density, and the box's edges are where density reaches 0.
+    static constexpr double kBoxMargin = 1.0 / 1024;
 
 private:
     static constexpr int kBrick = 8, kBlock = 8;  // cells per brick, bricks per block (per axis)
+    struct Box {
+        std::int8_t lo[3], hi[3];
+    };
 
-    bool brick(int i, int j, int k) const {
-        const std::uint64_t n = (std::uint64_t(i) * mDims[1] + j) * mDims[2] + k;
-        return (mBits[n >> 6] >> (n & 63)) & 1;
+    std::uint64_t bitIndex(int i, int j, int k) const { return (std::uint64_t(i) * mDims[1] + j) * mDims[2] + k; }
+    bool bit(std::uint64_t n) const { return (mBits[n >> 6] >> (n & 63)) & 1; }
+    /// The entry of set bit n in mBoxes: the set bits before it.
+    std::uint32_t rank(std::uint64_t n) const {
+        return mBefore[n >> 6] + popcount64(mBits[n >> 6] & ((std::uint64_t(1) << (n & 63)) - 1));
     }
+
+    template <bool kFine>
+    void walk(const Ray& ray, double t0, double t1, SpanList& out) const;
 
     Vec3 mOrigin;                // index-space corner of brick (0, 0, 0)
     std::array<int, 3> mDims{};  // in bricks
     std::array<int, 3> mBlockDims{};
     std::vector<std::uint64_t> mBits;  // a bit per brick, x slowest
     std::vector<std::uint8_t> mBlocks;  // whether a block holds an occupied brick
+    std::vector<std::uint32_t> mBefore;  // set bits in the words of mBits before each
+    std::vector<Box> mBoxes;             // each occupied brick's box, in bit order
 };
 
 }  // namespace vdbmarch

@@ -162,7 +162,7 @@ Hdda::ChildRank rankOf(const MaskT& mask) {
     std::uint32_t count = 0;
     for (std::size_t w = 0; w < r.words.size(); ++w) {
         r.before[w] = count;
-        count += Hdda::ChildRank::popcount(r.words[w]);
+        count += popcount64(r.words[w]);
     }
     return r;
 }

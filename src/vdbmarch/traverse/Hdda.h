@@ -10,6 +10,7 @@
 
 #include <openvdb/openvdb.h>
 
+#include "vdbmarch/core/Popcount.h"
 #include "vdbmarch/traverse/Ray.h"
 #include "vdbmarch/traverse/Span.h"
 
@@ -38,15 +39,7 @@ public:
         std::vector<std::uint32_t> before;  // set bits in the words before each word
         std::uint32_t operator()(openvdb::Index n) const {
             const std::uint64_t below = words[n >> 6] & ((std::uint64_t(1) << (n & 63)) - 1);
-            return before[n >> 6] + popcount(below);
-        }
-        /// The bit trick, not __builtin_popcountll: without -mpopcnt (not in the x86-64
-        /// baseline Debian builds for) that is a libgcc call.
-        static std::uint32_t popcount(std::uint64_t x) {
-            x = x - ((x >> 1) & 0x5555555555555555ull);
-            x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
-            x = (x + (x >> 4)) & 0x0f0f0f0f0f0f0f0full;
-            return std::uint32_t((x * 0x0101010101010101ull) >> 56);
+            return before[n >> 6] + popcount64(below);
         }
     };
 
