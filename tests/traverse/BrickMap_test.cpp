@@ -77,6 +77,19 @@ TEST(BrickMap, ClipsToTheRequestedInterval) {
     EXPECT_TRUE(spans.empty()) << "a ray beside every brick";
 }
 
+TEST(BrickMap, OriginsListTheBricksSortedAndOnce) {
+    std::mt19937_64 rng(9);
+    std::uniform_int_distribution<int> c(-20, 20);
+    std::vector<Brick> bricks;
+    for (int n = 0; n < 3000; ++n) bricks.push_back({{8 * c(rng), 8 * c(rng), 8 * c(rng)}});
+    const BrickMap map(bricks);
+    std::sort(bricks.begin(), bricks.end());
+    bricks.erase(std::unique(bricks.begin(), bricks.end()), bricks.end());
+    EXPECT_EQ(map.origins(), bricks);
+    EXPECT_EQ(map.count(), bricks.size());
+    EXPECT_TRUE(BrickMap().origins().empty());
+}
+
 TEST(BrickMap, ABoxTooLargeForItsBitsLeavesItEmpty) {
     // Two bricks 2^10 bricks apart on each axis: 2^30 bits, over the limit.
     const int far = 8 << 10;

@@ -69,8 +69,17 @@ TraversalChoice chooseTraversal(const MediumGeometry& geometry, Traversal reques
         case Traversal::Auto: {
             const bool small = fits && c.denseBytes <= c.autoLimitBytes;
             c.dense = small && c.occupancy >= 0.25;
-            c.reason = c.dense ? "dda (auto: dense copy fits and occupancy >= 25%)"
-                               : (small ? "hdda (auto: occupancy < 25%)" : "hdda (auto: dense copy over budget)");
+            if (c.dense) {
+                c.reason = "dda (auto: dense copy fits and occupancy >= 25%)";
+            } else if (small) {
+                c.reason = "hdda (auto: occupancy < 25%)";
+            } else if (!fits) {
+                c.reason = "hdda (auto: dense copy over budget)";
+            } else {
+                // auto's own limit, not the printed budget, refused it: say which.
+                c.reason = fmt::format("hdda (auto: dense copy over auto's limit of {}, min(2 GiB, 10% of RAM))",
+                                       describeBytes(c.autoLimitBytes));
+            }
             break;
         }
     }

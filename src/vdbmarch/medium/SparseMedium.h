@@ -30,6 +30,12 @@ public:
     const MediumGeometry& geometry() const { return mGeometry; }
     const openvdb::FloatGrid& grid() const { return *mGrid; }
 
+    /// @brief densityBricks(tree) (BrickCover.h), read off the brick map where there is one
+    /// instead of a second pass over every voxel; in the calling task arena otherwise.
+    std::vector<BrickOrigin> bricks() const {
+        return mBrickMap.empty() ? densityBricks(mGrid->tree()) : mBrickMap.origins();
+    }
+
     /// @brief Per-thread density lookup in index space (not thread-safe; one per thread).
     class Sampler {
     public:

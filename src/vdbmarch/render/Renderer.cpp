@@ -298,7 +298,7 @@ RenderOutput renderScene(Scene& scene, const SparseMedium& medium, const RenderO
         cache = fits && 2 * SparseLightCache::levelCost(3) <= cacheSettings.exactRaysPerBrick;
         if (cache) {
             tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
-            arena.execute([&] { bricks = densityBricks(medium.grid().tree()); });
+            arena.execute([&] { bricks = medium.bricks(); });
         } else {
             cacheBytes = 0;
         }

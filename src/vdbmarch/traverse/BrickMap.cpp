@@ -64,6 +64,21 @@ BrickMap::BrickMap(const std::vector<Occupied>& bricks) {
     }
 }
 
+std::vector<BrickMap::Brick> BrickMap::origins() const {
+    std::vector<Brick> out;
+    out.reserve(count());
+    // Bit order is x slowest, z fastest: the lexicographic order of the origins.
+    for (std::size_t w = 0; w < mBits.size(); ++w)
+        for (std::uint64_t bits = mBits[w]; bits != 0; bits &= bits - 1) {
+            const std::uint64_t n = w * 64 + popcount64((bits & (~bits + 1)) - 1);  // the lowest set bit
+            const std::uint64_t k = n % std::uint64_t(mDims[2]), ij = n / std::uint64_t(mDims[2]);
+            const std::uint64_t j = ij % std::uint64_t(mDims[1]), i = ij / std::uint64_t(mDims[1]);
+            out.push_back({{int(mOrigin[0]) + int(i) * kBrick, int(mOrigin[1]) + int(j) * kBrick,
+                            int(mOrigin[2]) + int(k) * kBrick}});
+        }
+    return out;
+}
+
 template <bool kFine>
 void BrickMap::walk(const Ray& ray, double t0, double t1, SpanList& out) const {
     out.clear();

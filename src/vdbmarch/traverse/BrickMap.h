@@ -53,6 +53,8 @@ public:
     void fineSpans(const Ray& ray, double t0, double t1, SpanList& out) const { walk<true>(ray, t0, t1, out); }
 
     std::size_t count() const { return mBoxes.size(); }
+    /// @brief The occupied bricks' origins, sorted (x, then y, then z), each once.
+    std::vector<Brick> origins() const;
 
     /// Voxels by which a box's slab test is widened: spans must contain every point of
     /// non-zero density, and the box's edges are where density reaches 0.
