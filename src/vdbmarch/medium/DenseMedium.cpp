@@ -64,31 +64,16 @@ void DenseMedium::buildBricks() {
 
 void DenseMedium::spans(const Ray& ray, double t0, double t1, SpanList& out, bool cellLevel) const {
     out.clear();
-    auto add = [&](double ta, double tb) {
-        if (!out.empty() && out.back().t1 >= ta) {
-            out.back().t1 = std::max(out.back().t1, tb);
-        } else {
-            out.push_back({ta, tb});
-        }
-    };
-    const Vec3 hi = mCellOrigin + Vec3(mBrickDims[0], mBrickDims[1], mBrickDims[2]) * double(kBrick);
-    if (!clipToBox(ray, mCellOrigin, hi, t0, t1)) return;
-    walkCells(ray, t0, t1, mCellOrigin, kBrick, mBrickDims, [&](const std::array<int, 3>& b, double ta, double tb) {
-        const auto state = mBricks[(std::size_t(b[0]) * mBrickDims[1] + b[1]) * mBrickDims[2] + b[2]];
-        if (state == kFull || (state == kPartial && !cellLevel)) add(ta, tb);
-        if (state != kPartial || !cellLevel) return true;
-        const Vec3 origin = mCellOrigin + Vec3(b[0], b[1], b[2]) * double(kBrick);
-        const std::array<int, 3> dims{std::min(kBrick, mCellDims[0] - b[0] * kBrick),
-                                      std::min(kBrick, mCellDims[1] - b[1] * kBrick),
-                                      std::min(kBrick, mCellDims[2] - b[2] * kBrick)};
-        double ca = ta, cb = tb;
-        if (!clipToBox(ray, origin, origin + Vec3(dims[0], dims[1], dims[2]), ca, cb)) return true;
-        walkCells(ray, ca, cb, origin, 1.0, dims, [&](const std::array<int, 3>& c, double sa, double sb) {
-            if (occupied(b[0] * kBrick + c[0], b[1] * kBrick + c[1], b[2] * kBrick + c[2])) add(sa, sb);
-            return true;
+    walkNested(
+        ray, t0, t1, mCellOrigin, 1.0, kBrick, mCellDims,
+        [&](const std::array<int, 3>& b, double ta, double tb) {
+            const auto state = mBricks[(std::size_t(b[0]) * mBrickDims[1] + b[1]) * mBrickDims[2] + b[2]];
+            if (state == kFull || (state == kPartial && !cellLevel)) appendSpan(out, ta, tb);
+            return state == kPartial && cellLevel;
+        },
+        [&](const std::array<int, 3>& c, double sa, double sb) {
+            if (occupied(c[0], c[1], c[2])) appendSpan(out, sa, sb);
         });
-        return true;
-    });
 }
 
 }  // namespace vdbmarch

@@ -20,7 +20,6 @@ namespace vdbmarch {
 /// corners(i, j, k, float[8]).
 template <class SamplerT>
 double cellDepth(SamplerT& sampler, const Vec3& x, const Vec3& dir, double scale, Vec3& exit) {
-    constexpr double kGauss = 0.57735026918962576451;  // 1/√3
     const int c[3] = {floorInt(x.x), floorInt(x.y), floorInt(x.z)};
     double tExit = std::numeric_limits<double>::infinity();
     for (int a = 0; a < 3; ++a) {
@@ -35,13 +34,7 @@ double cellDepth(SamplerT& sampler, const Vec3& x, const Vec3& dir, double scale
     float v[8];
     sampler.corners(c[0], c[1], c[2], v);
     if (uniform(v)) return v[0] > 0.0f ? tExit * double(v[0]) * scale : 0.0;
-    const double half = 0.5 * tExit;
-    double sum = 0;
-    for (const double t : {half - half * kGauss, half + half * kGauss}) {
-        const Vec3 p = x + t * dir;
-        sum += trilinear(v, onCell(p, 0) - c[0], onCell(p, 1) - c[1], onCell(p, 2) - c[2]);
-    }
-    return std::max(0.0, half * sum * scale);
+    return std::max(0.0, gaussChord(v, c, x, dir, 0.0, tExit) * scale);
 }
 
 }  // namespace vdbmarch

@@ -10,6 +10,7 @@
 /// began; cells are summed in ray order; a cell with a non-zero corner lies inside every
 /// traversal's spans (they cover every non-zero voxel dilated by a voxel), and an all-zero
 /// cell adds nothing. So every traversal sums the same non-zero terms in the same order.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -24,6 +25,21 @@ namespace vdbmarch {
 inline bool uniform(const float v[8]) {
     return v[1] == v[0] && v[2] == v[0] && v[3] == v[0] && v[4] == v[0] && v[5] == v[0] && v[6] == v[0] &&
            v[7] == v[0];
+}
+
+/// @brief ∫ of the trilinear interpolant of cell `c`'s corners `v` along o + t·d over
+/// [ta, tb] by the 2-point Gauss–Legendre rule: exact (to rounding) for the cubic it is
+/// along a line. Nodes are clamped onto the cell against rounding at its faces.
+inline double gaussChord(const float v[8], const int c[3], const Vec3& o, const Vec3& d, double ta, double tb) {
+    constexpr double kGauss = 0.57735026918962576451;  // 1/√3: the 2-point Gauss–Legendre nodes
+    const double mid = 0.5 * (ta + tb), half = 0.5 * (tb - ta);
+    double sum = 0;
+    for (const double t : {mid - half * kGauss, mid + half * kGauss}) {
+        const Vec3 p = o + d * t;
+        auto frac = [&](int a) { return std::min(1.0, std::max(0.0, p[a] - c[a])); };
+        sum += trilinear(v, frac(0), frac(1), frac(2));
+    }
+    return half * sum;
 }
 
 struct ExactDepthQuery {
@@ -41,7 +57,6 @@ template <class SamplerT>
 double exactOpticalDepth(SamplerT& sampler, const Ray& ray, const SpanList& spans, const ExactDepthQuery& q,
                          std::uint64_t& cells) {
     constexpr double kInf = std::numeric_limits<double>::infinity();
-    constexpr double kGauss = 0.57735026918962576451;  // 1/√3: the 2-point Gauss–Legendre nodes
     // Cell c covers [c + off, c + 1 + off] on each axis: lattice cells (trilinear) or the
     // voxels' own cells (nearest).
     const double off = q.nearest ? -0.5 : 0.0;
@@ -88,14 +103,7 @@ double exactOpticalDepth(SamplerT& sampler, const Ray& ray, const SpanList& span
                             // this is the same bits without its two evaluations.
                             part = 0.5 * (tExit - tEnter) * (double(v[0]) + double(v[0]));
                         } else if ((v[0] + v[1] + v[2] + v[3]) + (v[4] + v[5] + v[6] + v[7]) > 0.0f) {
-                            const double mid = 0.5 * (tEnter + tExit), half = 0.5 * (tExit - tEnter);
-                            double sum = 0;
-                            for (const double t : {mid - half * kGauss, mid + half * kGauss}) {
-                                const Vec3 p = ray.at(t);
-                                auto frac = [&](int a) { return std::min(1.0, std::max(0.0, p[a] - cell[a])); };
-                                sum += trilinear(v, frac(0), frac(1), frac(2));
-                            }
-                            part = half * sum;
+                            part = gaussChord(v, cell, ray.o, ray.d, tEnter, tExit);
                         } else {
                             part = 0;
                         }

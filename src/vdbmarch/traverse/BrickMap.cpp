@@ -83,46 +83,37 @@ template <bool kFine>
 void BrickMap::walk(const Ray& ray, double t0, double t1, SpanList& out) const {
     out.clear();
     if (empty()) return;
-    constexpr double kBlockEdge = double(kBrick) * kBlock;
-    const Vec3 hi = mOrigin + Vec3(mBlockDims[0], mBlockDims[1], mBlockDims[2]) * kBlockEdge;
-    if (!clipToBox(ray, mOrigin, hi, t0, t1)) return;
     // Bricks come in ray order; a widened box (a ray grazing the face it was widened
     // across) may start before the last span: then the list is sorted once at the end.
     bool sorted = true;
     auto add = [&](double ta, double tb) {
         if (!(tb > ta)) return;
         if (!out.empty() && ta < out.back().t0) sorted = false;
-        if (!out.empty() && out.back().t1 >= ta && sorted) {
-            out.back().t1 = std::max(out.back().t1, tb);
+        if (sorted) {
+            appendSpan(out, ta, tb);
         } else {
             out.push_back({ta, tb});
         }
     };
-    walkCells(ray, t0, t1, mOrigin, kBlockEdge, mBlockDims, [&](const std::array<int, 3>& block, double ta, double tb) {
-        if (!mBlocks[(std::size_t(block[0]) * mBlockDims[1] + block[1]) * mBlockDims[2] + block[2]]) return true;
-        const Vec3 origin = mOrigin + Vec3(block[0], block[1], block[2]) * kBlockEdge;
-        const std::array<int, 3> first{block[0] * kBlock, block[1] * kBlock, block[2] * kBlock};
-        const std::array<int, 3> dims{std::min(kBlock, mDims[0] - first[0]), std::min(kBlock, mDims[1] - first[1]),
-                                      std::min(kBlock, mDims[2] - first[2])};
-        double ca = ta, cb = tb;
-        if (!clipToBox(ray, origin, origin + Vec3(dims[0], dims[1], dims[2]) * double(kBrick), ca, cb)) return true;
-        walkCells(ray, ca, cb, origin, kBrick, dims, [&](const std::array<int, 3>& c, double sa, double sb) {
-            const std::uint64_t n = bitIndex(first[0] + c[0], first[1] + c[1], first[2] + c[2]);
-            if (!bit(n)) return true;
+    walkNested(
+        ray, t0, t1, mOrigin, double(kBrick), kBlock, mDims,
+        [&](const std::array<int, 3>& block, double, double) {
+            return mBlocks[(std::size_t(block[0]) * mBlockDims[1] + block[1]) * mBlockDims[2] + block[2]] != 0;
+        },
+        [&](const std::array<int, 3>& c, double sa, double sb) {
+            const std::uint64_t n = bitIndex(c[0], c[1], c[2]);
+            if (!bit(n)) return;
             if constexpr (!kFine) {
                 add(sa, sb);
             } else {
                 const Box& b = mBoxes[rank(n)];
-                const Vec3 brick = origin + Vec3(c[0], c[1], c[2]) * double(kBrick);
+                const Vec3 brick = mOrigin + Vec3(c[0], c[1], c[2]) * double(kBrick);
                 const Vec3 blo(b.lo[0] - kBoxMargin, b.lo[1] - kBoxMargin, b.lo[2] - kBoxMargin);
                 const Vec3 bhi(b.hi[0] + 1 + kBoxMargin, b.hi[1] + 1 + kBoxMargin, b.hi[2] + 1 + kBoxMargin);
                 double ba = t0, bb = t1;
                 if (clipToBox(ray, brick + blo, brick + bhi, ba, bb)) add(ba, bb);
             }
-            return true;
         });
-        return true;
-    });
     if (!sorted) sortAndMerge(out);
 }
 

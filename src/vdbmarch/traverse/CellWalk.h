@@ -2,6 +2,7 @@
 /// @file CellWalk.h
 /// Amanatides–Woo traversal of a uniform grid of cells, the building block of both the
 /// dense DDA (unit cells) and each level of the hierarchical DDA (child-node cells).
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -42,6 +43,35 @@ void walkCells(const Ray& r, double t0, double t1, const Vec3& origin, double si
         if (cell[axis] < 0 || cell[axis] >= dims[axis]) return;
         tNext[axis] = (origin[axis] + (cell[axis] + (step[axis] > 0 ? 1 : 0)) * size - r.o[axis]) / r.d[axis];
     }
+}
+
+/// @brief Two levels of walkCells over a grid of `fineDims` cells of edge `fineSize` from
+/// `origin`: first its coarse cells (`ratio`³ fine cells each, the last ones clipped to the
+/// grid), calling coarse(coarseCell, ta, tb), which returns whether to walk that cell's
+/// fine cells; then those, calling fine(fineCell, sa, sb) with the fine cell's index in the
+/// whole grid. Clips [t0, t1] to the coarse grid's box itself.
+template <class Coarse, class Fine>
+void walkNested(const Ray& r, double t0, double t1, const Vec3& origin, double fineSize, int ratio,
+                const std::array<int, 3>& fineDims, Coarse&& coarse, Fine&& fine) {
+    const std::array<int, 3> coarseDims{(fineDims[0] + ratio - 1) / ratio, (fineDims[1] + ratio - 1) / ratio,
+                                        (fineDims[2] + ratio - 1) / ratio};
+    const double coarseSize = fineSize * ratio;
+    const Vec3 hi = origin + Vec3(coarseDims[0], coarseDims[1], coarseDims[2]) * coarseSize;
+    if (!clipToBox(r, origin, hi, t0, t1)) return;
+    walkCells(r, t0, t1, origin, coarseSize, coarseDims, [&](const std::array<int, 3>& b, double ta, double tb) {
+        if (!coarse(b, ta, tb)) return true;
+        const std::array<int, 3> first{b[0] * ratio, b[1] * ratio, b[2] * ratio};
+        const std::array<int, 3> dims{std::min(ratio, fineDims[0] - first[0]), std::min(ratio, fineDims[1] - first[1]),
+                                      std::min(ratio, fineDims[2] - first[2])};
+        const Vec3 o = origin + Vec3(b[0], b[1], b[2]) * coarseSize;
+        double ca = ta, cb = tb;
+        if (!clipToBox(r, o, o + Vec3(dims[0], dims[1], dims[2]) * fineSize, ca, cb)) return true;
+        walkCells(r, ca, cb, o, fineSize, dims, [&](const std::array<int, 3>& c, double sa, double sb) {
+            fine(std::array<int, 3>{first[0] + c[0], first[1] + c[1], first[2] + c[2]}, sa, sb);
+            return true;
+        });
+        return true;
+    });
 }
 
 }  // namespace vdbmarch

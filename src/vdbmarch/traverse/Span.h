@@ -12,6 +12,16 @@ struct Span {
 
 using SpanList = std::vector<Span>;
 
+/// @brief Appends [t0, t1] to spans found in ray order, merged into the last one where
+/// they overlap or touch.
+inline void appendSpan(SpanList& spans, double t0, double t1) {
+    if (!spans.empty() && spans.back().t1 >= t0) {
+        spans.back().t1 = std::max(spans.back().t1, t1);
+    } else {
+        spans.push_back({t0, t1});
+    }
+}
+
 /// @brief Sorts spans by start and merges those that overlap or touch, in place.
 inline void sortAndMerge(SpanList& spans) {
     if (spans.size() < 2) return;
