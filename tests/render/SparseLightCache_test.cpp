@@ -17,6 +17,14 @@ namespace {
 
 using Field = std::function<double(const Vec3&, std::size_t)>;
 
+/// depth() of a cache built without the near field, where none of its bricks may use one.
+double farDepth(const SparseLightCache& cache, std::size_t l, const Vec3& x, SparseLightCache::Cursor& c) {
+    return cache.depth(l, x, c, [](const Vec3&, std::size_t, Vec3&) -> double {
+        ADD_FAILURE() << "a near-field brick in a cache built without the near field";
+        return 0;
+    });
+}
+
 struct Built {
     SparseLightCache cache;
     std::uint64_t calls = 0;
@@ -64,7 +72,7 @@ TEST(SparseLightCache, ALinearFieldStaysAtTheCoarsestLevelAndIsReproduced) {
     SparseLightCache::Cursor c;
     for (int n = 0; n < 2000; ++n) {
         const Vec3 p = randomPointIn(rng, Vec3(-8, 0, 0), Vec3(16, 16, 16));
-        EXPECT_NEAR(b.cache.depth(0, p, c), f(p, 0), 2e-6) << p.x << "," << p.y << "," << p.z;
+        EXPECT_NEAR(farDepth(b.cache, 0, p, c), f(p, 0), 2e-6) << p.x << "," << p.y << "," << p.z;
     }
 }
 
@@ -86,7 +94,7 @@ TEST(SparseLightCache, RefinesWhereTheFieldCurvesAndMeetsItsToleranceBetweenTest
     double worst = 0;
     for (int n = 0; n < 20000; ++n) {
         const Vec3 p = randomPointIn(rng, Vec3(-8, 0, 0), Vec3(24, 24, 8));
-        double d = b.cache.depth(0, p, c);
+        double d = farDepth(b.cache, 0, p, c);
         if (d < 0) d = f(p, 0);
         const double te = std::exp(-sigmaT * f(p, 0)), ti = std::exp(-sigmaT * d);
         worst = std::max(worst, std::abs(ti - te) / std::max(te, s.floorT));
@@ -104,11 +112,11 @@ TEST(SparseLightCache, AStepNoLatticeResolvesFallsBackToExactShadowRays) {
     EXPECT_EQ(st.perLevel[4], 1u) << "the brick [0, 8) holds the step";
     EXPECT_EQ(st.perLevel[0], 2u) << "the bricks either side are constant";
     SparseLightCache::Cursor c;
-    EXPECT_LT(b.cache.depth(0, Vec3(3.5, 2, 2), c), 0.0);
-    EXPECT_NEAR(b.cache.depth(0, Vec3(-3.5, 2, 2), c), 0.0, 1e-12);
-    EXPECT_NEAR(b.cache.depth(0, Vec3(12.5, 2, 2), c), 4.0, 1e-6);
+    EXPECT_LT(farDepth(b.cache, 0, Vec3(3.5, 2, 2), c), 0.0);
+    EXPECT_NEAR(farDepth(b.cache, 0, Vec3(-3.5, 2, 2), c), 0.0, 1e-12);
+    EXPECT_NEAR(farDepth(b.cache, 0, Vec3(12.5, 2, 2), c), 4.0, 1e-6);
     // Outside every brick: nothing cached.
-    EXPECT_LT(b.cache.depth(0, Vec3(40, 2, 2), c), 0.0);
+    EXPECT_LT(farDepth(b.cache, 0, Vec3(40, 2, 2), c), 0.0);
 }
 
 TEST(SparseLightCache, TheNearFieldResolvesDepthThatCurvesInsideCells) {
@@ -149,8 +157,8 @@ TEST(SparseLightCache, LightsAreIndependent) {
     EXPECT_EQ(b.cache.stats().perLevel[0], 1u);
     EXPECT_EQ(b.cache.stats().perLevel[4], 1u);
     SparseLightCache::Cursor c;
-    EXPECT_NEAR(b.cache.depth(0, Vec3(-4, 3, 3), c), 0.6, 1e-6);
-    EXPECT_LT(b.cache.depth(1, Vec3(-4, 3, 3), c), 0.0);
+    EXPECT_NEAR(farDepth(b.cache, 0, Vec3(-4, 3, 3), c), 0.6, 1e-6);
+    EXPECT_LT(farDepth(b.cache, 1, Vec3(-4, 3, 3), c), 0.0);
 }
 
 TEST(SparseLightCache, SameCacheForAnyThreadCount) {
@@ -172,7 +180,7 @@ TEST(SparseLightCache, SameCacheForAnyThreadCount) {
         SparseLightCache::Cursor a, c;
         for (int n = 0; n < 5000; ++n) {
             const Vec3 p = randomPointIn(rng, Vec3(-8, 0, 0), Vec3(72, 64, 16));
-            for (std::size_t l = 0; l < 2; ++l) ASSERT_EQ(one.cache.depth(l, p, a), three.cache.depth(l, p, c));
+            for (std::size_t l = 0; l < 2; ++l) ASSERT_EQ(farDepth(one.cache, l, p, a), farDepth(three.cache, l, p, c));
         }
     }
 }
@@ -200,7 +208,7 @@ TEST(SparseLightCache, UnderAutoAPilotSkipsLevelsThatDoNotPay) {
     build(smooth, linear, 1, slab(20, 20, 1), 2, s);
     EXPECT_EQ(smooth.cache.stats().perLevel[0], 400u);
     SparseLightCache::Cursor c;
-    EXPECT_NEAR(smooth.cache.depth(0, Vec3(100.5, 70.25, 3.5), c), linear(Vec3(100.5, 70.25, 3.5), 0), 2e-6);
+    EXPECT_NEAR(farDepth(smooth.cache, 0, Vec3(100.5, 70.25, 3.5), c), linear(Vec3(100.5, 70.25, 3.5), 0), 2e-6);
 }
 
 TEST(SparseLightCache, OverItsMemoryBudgetEveryBrickTracesExactRays) {
@@ -212,7 +220,7 @@ TEST(SparseLightCache, OverItsMemoryBudgetEveryBrickTracesExactRays) {
     EXPECT_EQ(b.cache.stats().perLevel[4], 8u);
     EXPECT_EQ(b.calls, 0u);
     SparseLightCache::Cursor c;
-    EXPECT_LT(b.cache.depth(0, Vec3(1, 1, 1), c), 0.0);
+    EXPECT_LT(farDepth(b.cache, 0, Vec3(1, 1, 1), c), 0.0);
 }
 
 }  // namespace

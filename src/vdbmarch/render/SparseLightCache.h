@@ -22,7 +22,6 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
-#include <stdexcept>
 #include <vector>
 
 #include "vdbmarch/core/Vec3.h"
@@ -117,10 +116,6 @@ public:
         return interpolate(grid, (8 >> r.shift) + 1, (x.x - b[0]) * inv, (x.y - b[1]) * inv, (x.z - b[2]) * inv);
     }
 
-    /// @brief depth() of a cache built without the near field.
-    double depth(std::size_t l, const Vec3& x, Cursor& cursor) const {
-        return depth(l, x, cursor, [](const Vec3&, std::size_t, Vec3&) -> double { throw std::logic_error("near field"); });
-    }
 
     /// @brief Trilinear interpolation in an n³ grid of points (x slowest) at grid
     /// coordinates (lx, ly, lz) ∈ [0, n − 1]³; the build's tests use it too.
