@@ -3,10 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <string>
 
 #include "support/ImageCompare.h"
 #include "support/TestVolumes.h"
+#include "vdbmarch/core/MemoryBudget.h"
 #include "vdbmarch/medium/SparseMedium.h"
 #include "vdbmarch/render/Renderer.h"
 
@@ -74,6 +77,32 @@ TEST(ImageAgreement, HddaAndDenseDdaGiveTheSamePixels) {
         }
         EXPECT_GT(peak, 0.05);  // the image is not black
         EXPECT_EQ(identical, a.rgba.size()) << "HDDA and dense DDA differ in some bits";
+    }
+}
+
+TEST(ImageAgreement, TheTreesHddaGivesTheBrickMapsPixels) {
+    // A medium loaded under a memory budget too small for its brick map walks the tree's
+    // HDDA instead (the path of media too large for a map): the same pixels.
+    auto grid = test::sampleFunction(Transform::createLinearTransform(0.05), Vec3d(-1.1), Vec3d(1.1),
+                                     test::blobDensity);
+    const LoadedVolume mapped = test::loadThroughFile(grid, "blob-mapped.vdb");
+    ASSERT_TRUE(mapped.medium->usesBrickMap());
+    const char* before = std::getenv(kMemoryBudgetEnv);
+    const std::string saved = before ? before : "";
+    ::setenv(kMemoryBudgetEnv, "4K", 1);
+    const LoadedVolume tree = test::loadThroughFile(grid, "blob-tree.vdb");
+    if (before) {
+        ::setenv(kMemoryBudgetEnv, saved.c_str(), 1);
+    } else {
+        ::unsetenv(kMemoryBudgetEnv);
+    }
+    ASSERT_FALSE(tree.medium->usesBrickMap());
+    Scene s = blobScene();
+    for (ShadowEstimator est : {ShadowEstimator::Exact, ShadowEstimator::Lattice}) {
+        s.render.shadow_estimator = est;
+        const Image a = render(mapped, s), b = render(tree, s);
+        ASSERT_EQ(a.rgba.size(), b.rgba.size());
+        EXPECT_EQ(0, std::memcmp(a.rgba.data(), b.rgba.data(), a.rgba.size() * sizeof(float))) << toString(est);
     }
 }
 

@@ -90,6 +90,16 @@ TEST(BrickMap, OriginsListTheBricksSortedAndOnce) {
     EXPECT_TRUE(BrickMap().origins().empty());
 }
 
+TEST(BrickMap, AMapOverItsByteLimitIsEmpty) {
+    std::vector<BrickMap::Occupied> bricks(2);
+    bricks[1].origin = {{8 * 100, 0, 0}};  // a box of 101 bricks, 2 occupied
+    const std::uint64_t need = BrickMap::bytesFor(101, 2);
+    EXPECT_TRUE(BrickMap(bricks, need - 1).empty());
+    const BrickMap map(bricks, need);
+    ASSERT_FALSE(map.empty());
+    EXPECT_EQ(map.bytes(), BrickMap::bytesFor(128, 2));  // whole words of bits
+}
+
 TEST(BrickMap, ABoxTooLargeForItsBitsLeavesItEmpty) {
     // Two bricks 2^10 bricks apart on each axis: 2^30 bits, over the limit.
     const int far = 8 << 10;

@@ -24,6 +24,9 @@ class SparseMedium {
 public:
     SparseMedium(openvdb::FloatGrid::ConstPtr grid, const MediumGeometry& geometry);
 
+    /// @brief Whether spans come from the brick map (else from the tree's HDDA).
+    bool usesBrickMap() const { return !mHdda; }
+
     /// Bricks (BrickCover.h) up to which rays walk a BrickMap instead of the tree.
     static constexpr std::uint64_t kMaxMapBricks = std::uint64_t(1) << 24;
 

@@ -19,7 +19,7 @@ std::vector<BrickMap::Occupied> whole(const std::vector<BrickMap::Brick>& bricks
 
 BrickMap::BrickMap(const std::vector<Brick>& bricks) : BrickMap(whole(bricks)) {}
 
-BrickMap::BrickMap(const std::vector<Occupied>& bricks) {
+BrickMap::BrickMap(const std::vector<Occupied>& bricks, std::uint64_t maxBytes) {
     if (bricks.empty()) return;
     Brick lo = bricks.front().origin, hi = bricks.front().origin;
     for (const Occupied& b : bricks)
@@ -34,7 +34,7 @@ BrickMap::BrickMap(const std::vector<Occupied>& bricks) {
         count *= std::uint64_t(mDims[a]);
         mOrigin[a] = lo[a];
     }
-    if (count > kMaxBoxBricks) return;
+    if (count > kMaxBoxBricks || bytesFor(count, bricks.size()) > maxBytes) return;
     mBits.assign((count + 63) / 64, 0);
     mBlocks.assign(std::size_t(mBlockDims[0]) * mBlockDims[1] * mBlockDims[2], 0);
     auto index = [&](const Brick& o) {

@@ -32,16 +32,19 @@ public:
     static constexpr std::uint64_t kMaxBoxBricks = std::uint64_t(1) << 29;  // 64 MiB of bits
 
     BrickMap() = default;
-    /// @brief Over `bricks` (any order); empty() when they are none or their box exceeds
-    /// kMaxBoxBricks.
-    explicit BrickMap(const std::vector<Occupied>& bricks);
+    /// @brief Over `bricks` (any order); empty() when they are none, their box exceeds
+    /// kMaxBoxBricks or the map would take more than `maxBytes` (bytesFor()).
+    explicit BrickMap(const std::vector<Occupied>& bricks, std::uint64_t maxBytes = UINT64_MAX);
     /// @brief Whole bricks: the same as Occupied entries with their default (whole) boxes.
     explicit BrickMap(const std::vector<Brick>& bricks);
 
     bool empty() const { return mBits.empty(); }
-    std::uint64_t bytes() const {
-        return mBits.size() * (sizeof(std::uint64_t) + sizeof(std::uint32_t)) + mBlocks.size() +
-               mBoxes.size() * sizeof(Box);
+    std::uint64_t bytes() const { return bytesFor(mBits.size() * 64, mBoxes.size()); }
+    /// @brief What a map over a box of `boxBricks` bricks, `occupied` of them, takes: a bit
+    /// and a share of the prefix counts and block bytes per brick of the box, a box each.
+    static std::uint64_t bytesFor(std::uint64_t boxBricks, std::uint64_t occupied) {
+        const std::uint64_t words = (boxBricks + 63) / 64;
+        return words * (sizeof(std::uint64_t) + sizeof(std::uint32_t)) + boxBricks / 512 + 1 + occupied * sizeof(Box);
     }
 
     /// @brief Replaces `out` with the merged spans of the occupied bricks within [t0, t1],
