@@ -2,6 +2,7 @@
 // the image is a property of the medium, not of its voxelisation or placement.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -87,21 +88,24 @@ TEST(ImageAgreement, TheTreesHddaGivesTheBrickMapsPixels) {
                                      test::blobDensity);
     const LoadedVolume mapped = test::loadThroughFile(grid, "blob-mapped.vdb");
     ASSERT_TRUE(mapped.medium->usesBrickMap());
-    const char* before = std::getenv(kMemoryBudgetEnv);
-    const std::string saved = before ? before : "";
-    ::setenv(kMemoryBudgetEnv, "4K", 1);
-    const LoadedVolume tree = test::loadThroughFile(grid, "blob-tree.vdb");
-    if (before) {
-        ::setenv(kMemoryBudgetEnv, saved.c_str(), 1);
-    } else {
-        ::unsetenv(kMemoryBudgetEnv);
-    }
+    // The budget is restored however the load ends.
+    struct Budget {
+        const char* before = std::getenv(kMemoryBudgetEnv);
+        std::string saved = before ? before : "";
+        Budget() { ::setenv(kMemoryBudgetEnv, "4K", 1); }
+        ~Budget() { before ? ::setenv(kMemoryBudgetEnv, saved.c_str(), 1) : ::unsetenv(kMemoryBudgetEnv); }
+    };
+    const LoadedVolume tree = [&] {
+        const Budget small;
+        return test::loadThroughFile(grid, "blob-tree.vdb");
+    }();
     ASSERT_FALSE(tree.medium->usesBrickMap());
     Scene s = blobScene();
     for (ShadowEstimator est : {ShadowEstimator::Exact, ShadowEstimator::Lattice}) {
         s.render.shadow_estimator = est;
         const Image a = render(mapped, s), b = render(tree, s);
         ASSERT_EQ(a.rgba.size(), b.rgba.size());
+        EXPECT_GT(*std::max_element(a.rgba.begin(), a.rgba.end()), 0.05f);  // the image is not black
         EXPECT_EQ(0, std::memcmp(a.rgba.data(), b.rgba.data(), a.rgba.size() * sizeof(float))) << toString(est);
     }
 }

@@ -92,12 +92,30 @@ TEST(BrickMap, OriginsListTheBricksSortedAndOnce) {
 
 TEST(BrickMap, AMapOverItsByteLimitIsEmpty) {
     std::vector<BrickMap::Occupied> bricks(2);
-    bricks[1].origin = {{8 * 100, 0, 0}};  // a box of 101 bricks, 2 occupied
-    const std::uint64_t need = BrickMap::bytesFor(101, 2);
+    bricks[1].origin = {{8 * 100, 0, 0}};  // a box of 101 bricks in 13 blocks, 2 occupied
+    const std::uint64_t need = BrickMap::bytesFor(101, 13, 2);
+    EXPECT_EQ(need, 2 * 12 + 13 + 2 * 6u);  // 2 words of bits and prefix counts, 13 block bytes, 2 boxes
     EXPECT_TRUE(BrickMap(bricks, need - 1).empty());
     const BrickMap map(bricks, need);
     ASSERT_FALSE(map.empty());
-    EXPECT_EQ(map.bytes(), BrickMap::bytesFor(128, 2));  // whole words of bits
+    EXPECT_EQ(map.bytes(), need);
+}
+
+TEST(BrickMap, OriginsAtBothEndsOfTheIntRange) {
+    // Brick offsets from the lowest origin exceed int32 here; they are 64-bit.
+    const int far = (1 << 30) - 8;
+    const std::vector<Brick> bricks{{{-(1 << 30), 0, 0}}, {{far, 0, 0}}};
+    const BrickMap map(bricks);
+    ASSERT_FALSE(map.empty());
+    EXPECT_EQ(map.origins(), bricks);
+    SpanList spans;
+    map.spans(Ray{Vec3(-2e9, 4, 4), Vec3(1, 0, 0)}, 0, 1e10, spans);
+    ASSERT_EQ(spans.size(), 2u);
+    EXPECT_NEAR(spans[0].t0, 2e9 - (1 << 30), 1e-3);
+    EXPECT_NEAR(spans[1].t1, 2e9 + far + 8, 1e-3);
+    // A box whose brick count wraps 64 bits is refused, not allocated short.
+    const std::vector<Brick> wide{{{-(1 << 30), -(1 << 30), 0}}, {{far, far, 8 * 255}}};
+    EXPECT_TRUE(BrickMap(wide).empty());
 }
 
 TEST(BrickMap, ABoxTooLargeForItsBitsLeavesItEmpty) {

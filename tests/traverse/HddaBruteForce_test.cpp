@@ -76,16 +76,17 @@ struct Checked {
         return true;
     }
 
-    /// What a span may not leave: the closed dilated boxes (HDDA), or the whole occupied
-    /// bricks widened by the brick map's margin (its boxes are per-brick unions).
+    /// What a span may not leave: the closed dilated boxes (HDDA), or each occupied
+    /// brick's box of cells widened by the brick map's margin (per-brick unions of the
+    /// leaves' pieces), which lie inside the occupied bricks.
     SpanList outerChords(const Ray& r, double t0, double t1) const {
         if (under == Under::Hdda) return chords(boxes, r, t0, t1, 1e-6);
-        std::vector<Box> bricks;
+        std::vector<Box> cells;
         for (const BrickMap::Occupied& b : covered) {
-            const Vec3 lo(b.origin[0], b.origin[1], b.origin[2]);
-            bricks.push_back({lo, lo + Vec3(8.0)});
+            const Vec3 o(b.origin[0], b.origin[1], b.origin[2]);
+            cells.push_back({o + Vec3(b.lo[0], b.lo[1], b.lo[2]), o + Vec3(b.hi[0] + 1.0, b.hi[1] + 1.0, b.hi[2] + 1.0)});
         }
-        return chords(bricks, r, t0, t1, BrickMap::kBoxMargin + 1e-6);
+        return chords(cells, r, t0, t1, BrickMap::kBoxMargin + 1e-6);
     }
 
     void expectSandwiched(const Ray& r, const std::string& what) {

@@ -74,7 +74,11 @@ std::vector<BrickMap::Occupied> coveredBricks(const openvdb::FloatTree& tree) {
                     emit(b);
                 }
     };
-    std::vector<Occupied> out(leaves.leafCount() * 8);
+    std::vector<Occupied> out;
+    // The leaves' slots and the tiles' bricks at once, so that pushing the tiles' does not
+    // reallocate (a peak of twice the list) — within reason: the bound saturates.
+    if (const std::uint64_t bound = densityBrickBound(tree); bound <= (std::uint64_t(1) << 26)) out.reserve(bound);
+    out.resize(leaves.leafCount() * 8);
     for (Occupied& b : out) b.origin = none;
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.leafCount()), [&](const tbb::blocked_range<std::size_t>& r) {
         for (std::size_t i = r.begin(); i != r.end(); ++i) {

@@ -13,10 +13,9 @@ SparseMedium::SparseMedium(openvdb::FloatGrid::ConstPtr grid, const MediumGeomet
     // the tree's HDDA is built only where it does not (the same pixels, more slowly).
     const std::uint64_t bound = densityBrickBound(mGrid->tree());
     const std::uint64_t listBytes = saturatingMul(bound, sizeof(BrickMap::Occupied));
-    if (mGeometry.indexRangeProblem().empty() && bound <= kMaxMapBricks && fitsMemoryBudget(listBytes)) {
-        const std::uint64_t budget = memoryBudgetBytes();
+    const std::uint64_t budget = memoryBudgetBytes();
+    if (mGeometry.indexRangeProblem().empty() && bound <= kMaxMapBricks && listBytes <= budget)
         mBrickMap = BrickMap(coveredBricks(mGrid->tree()), budget - listBytes);
-    }
     if (mBrickMap.empty()) mHdda.emplace(mGrid->tree());
 }
 

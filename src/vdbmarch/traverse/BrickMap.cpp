@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 
+#include "vdbmarch/core/Saturating.h"
 #include "vdbmarch/traverse/CellWalk.h"
 
 namespace vdbmarch {
@@ -27,23 +28,25 @@ BrickMap::BrickMap(const std::vector<Occupied>& bricks, std::uint64_t maxBytes) 
             lo[a] = std::min(lo[a], b.origin[a]);
             hi[a] = std::max(hi[a], b.origin[a]);
         }
+    // Offsets in 64 bits: origins span up to 2³² (int32 coordinates at both ends).
     std::uint64_t count = 1;
     for (int a = 0; a < 3; ++a) {
         mDims[a] = int((std::int64_t(hi[a]) - lo[a]) / kBrick + 1);
         mBlockDims[a] = (mDims[a] + kBlock - 1) / kBlock;
-        count *= std::uint64_t(mDims[a]);
+        count = saturatingMul(count, std::uint64_t(mDims[a]));
         mOrigin[a] = lo[a];
     }
-    if (count > kMaxBoxBricks || bytesFor(count, bricks.size()) > maxBytes) return;
+    if (count > kMaxBoxBricks) return;
+    const std::uint64_t blocks = std::uint64_t(mBlockDims[0]) * mBlockDims[1] * mBlockDims[2];
+    if (bytesFor(count, blocks, bricks.size()) > maxBytes) return;
     mBits.assign((count + 63) / 64, 0);
-    mBlocks.assign(std::size_t(mBlockDims[0]) * mBlockDims[1] * mBlockDims[2], 0);
-    auto index = [&](const Brick& o) {
-        return bitIndex((o[0] - lo[0]) / kBrick, (o[1] - lo[1]) / kBrick, (o[2] - lo[2]) / kBrick);
-    };
+    mBlocks.assign(blocks, 0);
+    auto cell = [&](const Brick& o, int a) { return int((std::int64_t(o[a]) - lo[a]) / kBrick); };
+    auto index = [&](const Brick& o) { return bitIndex(cell(o, 0), cell(o, 1), cell(o, 2)); };
     for (const Occupied& b : bricks) {
         const std::uint64_t n = index(b.origin);
         mBits[n >> 6] |= std::uint64_t(1) << (n & 63);
-        const int i = (b.origin[0] - lo[0]) / kBrick, j = (b.origin[1] - lo[1]) / kBrick, k = (b.origin[2] - lo[2]) / kBrick;
+        const int i = cell(b.origin, 0), j = cell(b.origin, 1), k = cell(b.origin, 2);
         mBlocks[(std::size_t(i / kBlock) * mBlockDims[1] + j / kBlock) * mBlockDims[2] + k / kBlock] = 1;
     }
     mBefore.resize(mBits.size());
@@ -73,8 +76,10 @@ std::vector<BrickMap::Brick> BrickMap::origins() const {
             const std::uint64_t n = w * 64 + popcount64((bits & (~bits + 1)) - 1);  // the lowest set bit
             const std::uint64_t k = n % std::uint64_t(mDims[2]), ij = n / std::uint64_t(mDims[2]);
             const std::uint64_t j = ij % std::uint64_t(mDims[1]), i = ij / std::uint64_t(mDims[1]);
-            out.push_back({{int(mOrigin[0]) + int(i) * kBrick, int(mOrigin[1]) + int(j) * kBrick,
-                            int(mOrigin[2]) + int(k) * kBrick}});
+            const std::int64_t c[3] = {std::int64_t(i), std::int64_t(j), std::int64_t(k)};
+            Brick o;
+            for (int a = 0; a < 3; ++a) o[a] = int(std::int64_t(mOrigin[a]) + c[a] * kBrick);
+            out.push_back(o);
         }
     return out;
 }

@@ -39,12 +39,13 @@ public:
     explicit BrickMap(const std::vector<Brick>& bricks);
 
     bool empty() const { return mBits.empty(); }
-    std::uint64_t bytes() const { return bytesFor(mBits.size() * 64, mBoxes.size()); }
-    /// @brief What a map over a box of `boxBricks` bricks, `occupied` of them, takes: a bit
-    /// and a share of the prefix counts and block bytes per brick of the box, a box each.
-    static std::uint64_t bytesFor(std::uint64_t boxBricks, std::uint64_t occupied) {
+    std::uint64_t bytes() const { return bytesFor(mBits.size() * 64, mBlocks.size(), mBoxes.size()); }
+    /// @brief What a map over a box of `boxBricks` bricks in `blocks` blocks, `occupied`
+    /// of them, takes: a bit and a share of the prefix counts per brick of the box, a byte
+    /// per block, a box per occupied brick.
+    static std::uint64_t bytesFor(std::uint64_t boxBricks, std::uint64_t blocks, std::uint64_t occupied) {
         const std::uint64_t words = (boxBricks + 63) / 64;
-        return words * (sizeof(std::uint64_t) + sizeof(std::uint32_t)) + boxBricks / 512 + 1 + occupied * sizeof(Box);
+        return words * (sizeof(std::uint64_t) + sizeof(std::uint32_t)) + blocks + occupied * sizeof(Box);
     }
 
     /// @brief Replaces `out` with the merged spans of the occupied bricks within [t0, t1],
