@@ -47,9 +47,10 @@ file(GLOB_RECURSE VDBMARCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/v
 add_library(vdbmarch_lib STATIC ${VDBMARCH_SOURCES})
 target_include_directories(vdbmarch_lib PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(vdbmarch_lib PRIVATE ${VDBMARCH_WARNINGS})
-target_compile_definitions(vdbmarch_lib PUBLIC
-  VDBMARCH_VERSION="${PROJECT_VERSION}"
-  VDBMARCH_DEFAULT_OCIO_CONFIG="${PROJECT_SOURCE_DIR}/data/ocio/config.ocio")
+target_compile_definitions(vdbmarch_lib PUBLIC VDBMARCH_VERSION="${PROJECT_VERSION}")
+# The bundled OCIO config is found relative to the executable (Preview.h), never by a
+# compiled-in path: here in the build tree, and under any prefix once installed.
+configure_file(data/ocio/config.ocio ${CMAKE_BINARY_DIR}/share/vdbmarch/ocio/config.ocio COPYONLY)
 # OpenVDB headers warn under -Wextra; mark them as system headers.
 get_target_property(_ovdb_inc OpenVDB::openvdb INTERFACE_INCLUDE_DIRECTORIES)
 if(_ovdb_inc)
@@ -67,6 +68,24 @@ add_executable(vdbmarch_make_sample tools/make_sample/main.cpp)
 target_compile_options(vdbmarch_make_sample PRIVATE ${VDBMARCH_WARNINGS})
 target_include_directories(vdbmarch_make_sample SYSTEM PRIVATE ${_ovdb_inc})
 target_link_libraries(vdbmarch_make_sample PRIVATE OpenVDB::openvdb TBB::tbb)
+
+include(GNUInstallDirs)
+install(TARGETS vdbmarch RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES data/ocio/config.ocio DESTINATION ${CMAKE_INSTALL_DATADIR}/vdbmarch/ocio)
+install(FILES README.md docs/cli.md docs/scene.md docs/model.md docs/pipeline.md
+        DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
+# `cpack -G DEB` in the build folder: a package a farm node installs with
+# `apt install ./vdbmarch_*.deb`; dpkg-shlibdeps names the library packages it needs.
+set(CPACK_PACKAGE_NAME vdbmarch)
+set(CPACK_PACKAGE_VENDOR "vdbmarch")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "physically based single-scattering renderer for OpenVDB fog volumes")
+set(CPACK_PACKAGE_CONTACT "vdbmarch developers <vdbmarch@localhost>")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+include(CPack)
 
 if(VDBMARCH_TESTS)
   enable_testing()

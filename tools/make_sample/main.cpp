@@ -99,15 +99,18 @@ std::vector<Puff> makePuffs(std::uint32_t seed) {
     return puffs;
 }
 
-float cloudDensity(const std::vector<Puff>& puffs, std::uint32_t seed, const openvdb::Vec3f& p) {
+// `time` animates the cloud for sequences (--frame): wind carries the detail noise along
+// +x and the puffs swell and settle; time 0 is the still sample.
+float cloudDensity(const std::vector<Puff>& puffs, std::uint32_t seed, const openvdb::Vec3f& p, float time) {
     // Smooth union: summed compact bumps blend where puffs overlap instead of creasing.
     float field = 0;
     for (const Puff& puff : puffs) {
-        const float q = (p - puff.centre).lengthSqr() / (puff.radius * puff.radius);
+        const float r = puff.radius * (1.0f + 0.06f * std::sin(0.8f * time + puff.centre.x()));
+        const float q = (p - puff.centre).lengthSqr() / (r * r);
         if (q < 1) field += (1 - q) * (1 - q);
     }
     if (field <= 0) return 0;  // far from every puff, noise can't reach: stay empty
-    const float detail = fbm(seed, p.x() * 1.6f, p.y() * 1.6f, p.z() * 1.6f);
+    const float detail = fbm(seed, (p.x() - 0.6f * time) * 1.6f, (p.y() - 0.1f * time) * 1.6f, p.z() * 1.6f);
     // Erode the edges with noise, then flatten the underside (condensation level).
     float f = field + 0.5f * (detail - 0.5f) - 0.15f;
     f *= smoothstep(-2.05f, -1.6f, p.y());
@@ -115,7 +118,7 @@ float cloudDensity(const std::vector<Puff>& puffs, std::uint32_t seed, const ope
 }
 
 int usage(const char* message) {
-    std::fprintf(stderr, "vdbmarch_make_sample: %s\nusage: vdbmarch_make_sample OUT.vdb [--seed N] [--dense N | --scatter N]\n",
+    std::fprintf(stderr, "vdbmarch_make_sample: %s\nusage: vdbmarch_make_sample OUT.vdb [--seed N] [--frame F] [--dense N | --scatter N]\n",
                  message);
     return 2;
 }
@@ -126,12 +129,14 @@ int main(int argc, char** argv) {
     std::string out;
     std::uint32_t seed = 1;
     int dense = 0, scatter = 0;
+    float time = 0;
     for (int a = 1; a < argc; ++a) {
         const std::string arg = argv[a];
         if (arg == "-h" || arg == "--help") {
-            std::printf("usage: vdbmarch_make_sample OUT.vdb [--seed N] [--dense N | --scatter N]\n"
+            std::printf("usage: vdbmarch_make_sample OUT.vdb [--seed N] [--frame F] [--dense N | --scatter N]\n"
                         "Writes a deterministic cloud-like fog volume grid 'density' "
                         "(voxel size %g, seed default 1).\n"
+                        "--frame F animates the cloud: frame F of a 24 fps sequence (wind, billowing)\n"
                         "--dense N writes instead a fully active N^3 block of noisy density\n"
                         "(the dense benchmark case; 1 world unit across).\n"
                         "--scatter N writes instead N small puffs strewn through a 16-unit cube\n"
@@ -150,6 +155,12 @@ int main(int argc, char** argv) {
             const long v = std::strtol(argv[++a], &end, 10);
             if (*end || end == argv[a] || v < 1 || v > 10000) return usage("--scatter must be an integer in [1, 10000]");
             scatter = int(v);
+        } else if (arg == "--frame") {
+            if (a + 1 >= argc) return usage("--frame needs a value");
+            char* end = nullptr;
+            const long v = std::strtol(argv[++a], &end, 10);
+            if (*end || end == argv[a] || v < 0 || v > 100000) return usage("--frame must be an integer in [0, 100000]");
+            time = float(v) / 24.0f;
         } else if (arg == "--seed") {
             if (a + 1 >= argc) return usage("--seed needs a value");
             char* end = nullptr;
@@ -219,7 +230,7 @@ int main(int argc, char** argv) {
             for (ijk.y() = kDomainMin.y(); ijk.y() <= kDomainMax.y(); ++ijk.y()) {
                 for (ijk.z() = kDomainMin.z(); ijk.z() <= kDomainMax.z(); ++ijk.z()) {
                     const openvdb::Vec3f p(xform->indexToWorld(ijk));
-                    const float d = cloudDensity(puffs, seed, p);
+                    const float d = cloudDensity(puffs, seed, p, time);
                     if (d > 0) acc.setValue(ijk, d);  // only cloud voxels are active
                 }
             }

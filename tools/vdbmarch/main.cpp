@@ -5,14 +5,23 @@
 
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <optional>
 
+#include "vdbmarch/app/EventLog.h"
 #include "vdbmarch/app/Progress.h"
+#include "vdbmarch/app/SequenceCommand.h"
+#include "vdbmarch/output/ExrMerge.h"
 #include "vdbmarch/app/RenderCommand.h"
 #include "vdbmarch/app/Versions.h"
+#include "vdbmarch/cluster/SlurmSubmit.h"
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/output/PendingFile.h"
 #include "vdbmarch/output/Preview.h"
@@ -28,20 +37,28 @@ const char* kExitCodes =
     "Exit codes: 0 success, 1 other error, 2 usage error (bad flag, value or scene file),\n"
     "            3 input error (missing, unreadable, corrupt or unsuitable .vdb), 4 output error.";
 
-/// The progress line(s) of `render`, when shown (stderr is a terminal, or -v).
-std::optional<ProgressText> gProgress;
-
-/// Ends an open progress line on a terminal before other text goes to stderr.
-void closeProgressLine() {
-    if (!gProgress) return;
-    const std::string t = gProgress->close();
-    std::fputs(t.c_str(), stderr);
-}
+/// The log of `render` once its flags are read; errors before that are plain text.
+std::unique_ptr<EventLog> gLog;
+std::FILE* gLogFile = nullptr;
 
 int fail(const std::string& message, int code) {
-    closeProgressLine();
-    std::fprintf(stderr, "vdbmarch: error: %s\n", singleLine(message, 4000).c_str());
+    if (gLog) {
+        gLog->error(message, code);
+        gLog->summary(nullptr, code, 0);
+    } else {
+        std::fprintf(stderr, "vdbmarch: error: %s\n", singleLine(message, 4000).c_str());
+    }
     return code;
+}
+
+/// `--log-format json` seen in argv, for errors CLI11 finds before the log exists.
+bool asksJsonLog(int argc, char** argv) {
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--log-format=json" || (a == "--log-format" && i + 1 < argc && std::string(argv[i + 1]) == "json"))
+            return true;
+    }
+    return false;
 }
 
 /// Scene flags are taken as text and parsed by the library, so their errors are ours.
@@ -88,6 +105,35 @@ struct SceneFlags {
     }
 };
 
+int runSubmit(SubmitRequest request, const std::string& chunk, const std::string& tiles, bool dryRun) {
+    request.chunk = int(parseIntegerFlag("--chunk", chunk, 1, 1000000));
+    request.tiles = int(parseIntegerFlag("--tiles", tiles, 0, 65536));
+    std::error_code ec;
+    request.executable = std::filesystem::canonical("/proc/self/exe", ec).string();
+    if (request.jobDir.empty()) {
+        const std::time_t now = std::time(nullptr);
+        char stamp[32];
+        std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+        request.jobDir = fmt::format("vdbmarch-jobs/{}-{}-{}", request.jobName, stamp, ::getpid());
+    }
+    const SubmitPlan plan = writeSubmitPlan(request);
+    if (dryRun) {
+        std::cout << plan.render.script << "\n";
+        if (plan.merge.tasks > 0) std::cout << plan.merge.script << "\n";
+        return 0;
+    }
+    const std::vector<std::string> ids = submitPlan(plan, request);
+    std::cout << "render " << ids[0] << "\n";
+    if (ids.size() > 1) std::cout << "merge " << ids[1] << "\n";
+    std::fprintf(stderr, "vdbmarch: submitted render job %s (%d tasks)%s; scripts and logs in %s\n", ids[0].c_str(),
+                 plan.render.tasks,
+                 ids.size() > 1 ? fmt::format(" and merge job {} ({} tasks, after {})", ids[1], plan.merge.tasks,
+                                              ids[0]).c_str()
+                                : "",
+                 std::filesystem::absolute(request.jobDir).lexically_normal().c_str());
+    return 0;
+}
+
 int runInfo(const std::string& path, bool json) {
     const auto grids = inspectFile(path);
     std::cout << (json ? infoJson(path, grids) : infoText(path, grids));
@@ -121,6 +167,35 @@ int main(int argc, char** argv) {
                      "log load time, memory, traversal choice, rays/s and samples/s, and progress of a long render "
                      "(percent, elapsed, ETA) every $VDBMARCH_PROGRESS_INTERVAL seconds (default 10), which is shown "
                      "without -v too when stderr is a terminal");
+    std::string frames, framing = "first", crop, tile, logFormat = "text", logFile, progressStyle = "auto";
+    bool skipExisting = false, failFast = false;
+    render->add_option("--frames", frames, "frames of a sequence: 1001-1240, 1001-1240x4 or lists like 1,5,9-12 "
+                                           "(default: the scene's \"frames\", else the input's files on disk); the "
+                                           "input, -o and --preview take a frame field: ####, %04d, $F or $F4");
+    render->add_flag("--skip-existing", skipExisting, "leave frames whose EXR (and preview) are complete alone, so a "
+                                                      "killed job resumes");
+    render->add_flag("--fail-fast", failFast, "stop at the first failed frame (default: report it and go on)");
+    render->add_option("--framing", framing, "default camera of a sequence: first (frame the first rendered frame's "
+                                             "medium and keep it), each (reframe every frame) or a frame number (frame "
+                                             "that frame's medium, as farm tasks of one sequence do) (default: first)");
+    auto* cropOpt = render->add_option("--crop", crop, "render only pixels X0,Y0,X1,Y1 (inclusive-exclusive): the "
+                                                      "EXR keeps the full display window and holds the crop as its "
+                                                      "data window, pixels equal to the full render's");
+    render->add_option("--tile", tile, "render tile I/N (0 <= I < N): rows [floor(I*H/N), floor((I+1)*H/N)); join "
+                                       "tiles with 'vdbmarch merge'")
+        ->excludes(cropOpt);
+    bool listDisplaysFlag = false;
+    render->add_option("--ocio", request.display.config, "OCIO config for --preview (default: $OCIO, else the one "
+                                                         "installed with vdbmarch)");
+    render->add_option("--display", request.display.display, "OCIO display for --preview (default: the config's)");
+    render->add_option("--view", request.display.view, "OCIO view for --preview (default: the display's)");
+    render->add_flag("--list-displays", listDisplaysFlag, "print the displays and views of the OCIO config and exit");
+    render->add_option("--progress", progressStyle, "auto (a line on a terminal or with -v), line, alfred "
+                                                    "(ALF_PROGRESS n% lines on stdout, for Tractor, OpenCue, "
+                                                    "Deadline) or none (default: auto)");
+    render->add_option("--log-format", logFormat, "text or json (one JSON object per event per line, schema in "
+                                                  "docs/pipeline.md) (default: text)");
+    render->add_option("--log-file", logFile, "append the log to PATH instead of stderr");
     SceneFlags flags;
     flags.add(*render, "--grid", "grid name, or name[N] for repeated names (default: 'density', else the first "
                                  "non-empty fog grid)");
@@ -161,6 +236,31 @@ int main(int argc, char** argv) {
     info->add_option("input", infoInput, "the .vdb file")->required();
     info->add_flag("--json", json, "machine-readable JSON");
 
+    CLI::App* merge = app.add_subcommand("merge", "join the tiles or crops of one frame into its full EXR");
+    merge->footer(footer);
+    std::vector<std::string> mergeInputs;
+    std::string mergeOutput;
+    merge->add_option("tiles", mergeInputs, "the tile EXRs (from --tile or --crop of the same scene)")->required();
+    merge->add_option("-o,--output", mergeOutput, "the full frame's EXR")->required();
+
+    CLI::App* submit = app.add_subcommand(
+        "submit", "run a render's frames and/or tiles as Slurm job arrays: vdbmarch submit [options] -- render ...");
+    submit->footer(footer);
+    SubmitRequest submitRequest;
+    std::string chunkText = "1", tilesText = "0";
+    bool dryRun = false;
+    submit->add_option("--frames", submitRequest.frames, "frames (default: the render's --frames; none: a still)");
+    submit->add_option("--chunk", chunkText, "frames per task (default: 1)");
+    submit->add_option("--tiles", tilesText, "split each frame into N row tiles, joined by a dependent merge job");
+    submit->add_option("--job-name", submitRequest.jobName, "Slurm job name prefix (default: vdbmarch)");
+    submit->add_option("--job-dir", submitRequest.jobDir, "folder for the scripts, tiles and logs, on storage every "
+                                                          "node sees (default: ./vdbmarch-jobs/NAME-TIME)");
+    submit->add_option("--sbatch-arg", submitRequest.sbatchArgs, "an sbatch option for both jobs, repeatable, e.g. "
+                                                                 "--sbatch-arg=--partition=farm")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+    submit->add_flag("--dry-run", dryRun, "write the scripts and print their paths; submit nothing");
+    submit->add_option("command", submitRequest.renderArgs, "the render command after --")->required();
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -171,8 +271,13 @@ int main(int argc, char** argv) {
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
         // CLI11's own wording, in our one-line format, pointing to the help that applies.
-        const char* help = render->parsed() ? "vdbmarch render --help" : info->parsed() ? "vdbmarch info --help"
-                                                                                      : "vdbmarch --help";
+        const char* help = render->parsed() ? "vdbmarch render --help"
+                           : info->parsed() ? "vdbmarch info --help"
+                           : merge->parsed() ? "vdbmarch merge --help"
+                           : submit->parsed() ? "vdbmarch submit --help"
+                                             : "vdbmarch --help";
+        if (asksJsonLog(argc, argv))
+            gLog = std::make_unique<EventLog>(LogFormat::Json, stderr, stdout, ProgressStyle::None, false, false);
         return fail(fmt::format("{} (see {})", singleLine(e.what(), 300), help), 2);
     }
 
@@ -180,35 +285,64 @@ int main(int argc, char** argv) {
         if (info->parsed()) return runInfo(infoInput, json);
 
         installSignalCleanup();
+        if (merge->parsed()) {
+            mergeTiles(mergeInputs, mergeOutput);
+            return 0;
+        }
+        if (submit->parsed()) return runSubmit(submitRequest, chunkText, tilesText, dryRun);
+        if (listDisplaysFlag) {
+            std::cout << listDisplays(request.display);
+            return 0;
+        }
+        const bool terminal = ::isatty(STDERR_FILENO) != 0;
+        const LogFormat format = parseLogFormat(logFormat, "--log-format");
+        const ProgressStyle style = parseProgressStyle(progressStyle, "--progress");
+        if (!logFile.empty()) {
+            gLogFile = std::fopen(logFile.c_str(), "a");
+            if (!gLogFile)
+                throw outputError(fmt::format("--log-file {}: cannot open: {}", logFile, std::strerror(errno)));
+        }
+        gLog = std::make_unique<EventLog>(format, gLogFile ? gLogFile : stderr, stdout, style,
+                                          gLogFile ? false : terminal, verbose);
+
+        SequenceRequest seq;
         if (!scenePath.empty()) request.scene = loadSceneFile(scenePath);
         flags.apply(*render, request.scene);
         if (!input.empty()) request.scene.vdb = input;
         request.preview = preview;
         request.exr.compression = compression;
         request.options.threads = int(parseIntegerFlag("--threads", threadsText, 0, 4096));
+        if (!crop.empty()) request.options.window = parseCrop(crop, "--crop");
+        if (!tile.empty()) request.options.window = parseTile(tile, "--tile");
         // Read for every render, so a bad value fails alike on a terminal and in a batch job.
         const double progressInterval = progressIntervalSeconds();
-        if (verbose || ::isatty(STDERR_FILENO)) {
-            gProgress.emplace(::isatty(STDERR_FILENO) != 0);
-            request.options.progressInterval = progressInterval;
-            request.options.progress = [](const RenderProgress& p) {
-                const std::string t = gProgress->update(p);
-                std::fputs(t.c_str(), stderr);
-                std::fflush(stderr);
-            };
+        if (gLog->showsProgress()) {
+            // Alfred's percent is wanted often; the interval still bounds it.
+            request.options.progressInterval =
+                style == ProgressStyle::Alfred ? std::min(progressInterval, 1.0) : progressInterval;
+            request.options.progress = [](const RenderProgress& p) { gLog->progress(p); };
         }
-        RenderLog log;
-        log.warning = [](const std::string& m) {
-            closeProgressLine();
-            std::fprintf(stderr, "vdbmarch: warning: %s\n", singleLine(m).c_str());
-        };
-        if (verbose)
-            log.verbose = [](const std::string& m) {
-                closeProgressLine();
-                std::fprintf(stderr, "vdbmarch: %s\n", m.c_str());
-            };
-        runRender(std::move(request), log);
-        return 0;
+        seq.render = std::move(request);
+        seq.frames = frames;
+        seq.skipExisting = skipExisting;
+        seq.failFast = failFast;
+        seq.framing = parseFraming(framing, "--framing");
+        const SequenceLog log = gLog->sequenceLog();
+        if (!isSequence(seq)) {
+            gLog->start("render");
+            if (seq.skipExisting && outputsComplete(seq.render)) {
+                gLog->info(fmt::format("{} is complete; skipped (--skip-existing)", seq.render.output));
+                gLog->summary(nullptr, 0, 0);
+                return 0;
+            }
+            const RenderSummary done = runRender(std::move(seq.render), log.render);
+            gLog->summary(nullptr, 0, done.seconds);
+            return 0;
+        }
+        gLog->start("render");
+        const SequenceResult result = runSequence(std::move(seq), log);
+        gLog->summary(&result, result.exitCode(), result.seconds);
+        return result.exitCode();
     } catch (const Error& e) {
         return fail(e.what(), e.exitCode());
     } catch (const std::bad_alloc&) {

@@ -47,7 +47,7 @@ std::string describeProgress(const RenderProgress& p) {
 }
 
 std::string ProgressText::update(const RenderProgress& p) {
-    const std::string line = "vdbmarch: " + describeProgress(p);
+    const std::string line = "vdbmarch: " + mContext + describeProgress(p);
     if (!mTerminal) return line + "\n";
     std::string out = "\r" + line;
     if (mOpenWidth > line.size()) out += std::string(mOpenWidth - line.size(), ' ');

@@ -39,12 +39,16 @@ public:
     /// @brief What to write for report `p`.
     std::string update(const RenderProgress& p);
 
+    /// @brief Text put before each report, e.g. "frame 3/8 (1003): "; empty for a still.
+    void setContext(std::string context) { mContext = std::move(context); }
+
     /// @brief "\n" when a terminal line is still open (before any other output, e.g. an
     /// error after an interrupted phase), else "".
     std::string close();
 
 private:
     bool mTerminal;
+    std::string mContext;
     std::size_t mOpenWidth = 0;  ///< characters of the open terminal line, 0 when none
 };
 

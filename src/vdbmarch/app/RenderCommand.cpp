@@ -12,6 +12,7 @@
 #include "vdbmarch/medium/SparseMedium.h"
 #include "vdbmarch/output/PendingFile.h"
 #include "vdbmarch/output/Preview.h"
+#include "vdbmarch/render/Camera.h"
 #include "vdbmarch/scene/SceneJson.h"
 #include "vdbmarch/volume/VolumeLoader.h"
 
@@ -35,9 +36,8 @@ void checkOutputPaths(const RenderRequest& request) {
 
 }  // namespace
 
-void runRender(RenderRequest request, const RenderLog& log) {
-    const auto start = std::chrono::steady_clock::now();
-    Scene& scene = request.scene;
+std::optional<DisplayConfig> checkRenderRequest(const RenderRequest& request) {
+    const Scene& scene = request.scene;
     if (scene.vdb.empty()) throw usageError("no input .vdb: give IN.vdb or a scene file with a \"vdb\" field");
     if (request.output.empty()) throw usageError("no output: give -o OUT.exr");
     validateScene(scene);
@@ -53,11 +53,28 @@ void runRender(RenderRequest request, const RenderLog& log) {
     checkFrameLimits(scene, request.exr, !request.preview.empty());
     // Fail on unwritable outputs and a broken colour config before a long render.
     checkWritableDirectory(request.output);
-    std::optional<DisplayConfig> display;
-    if (!request.preview.empty()) {
-        checkWritableDirectory(request.preview);
-        display = resolveDisplayConfig();
+    const DisplayChoice& d = request.display;
+    if (request.preview.empty()) {
+        // Named without a preview: still checked, so a typo is not silently ignored.
+        if (!d.config.empty() || !d.display.empty() || !d.view.empty()) resolveDisplayConfig(d);
+        return std::nullopt;
     }
+    checkWritableDirectory(request.preview);
+    return resolveDisplayConfig(d);
+}
+
+CameraSpec defaultCameraOf(const RenderRequest& request) {
+    Scene scene = request.scene;
+    validateScene(scene);
+    const LoadedVolume volume = loadVolume(scene.vdb, scene.grid, scene.render.interpolation);
+    Camera::resolve(scene.camera, volume.medium->geometry());
+    return scene.camera;
+}
+
+RenderSummary runRender(RenderRequest request, const RenderLog& log) {
+    const auto start = std::chrono::steady_clock::now();
+    Scene& scene = request.scene;
+    const std::optional<DisplayConfig> display = checkRenderRequest(request);
     const int requestedThreads = request.options.threads;
     request.options.threads = effectiveThreads(requestedThreads);
     if (log.verbose && request.options.threads != requestedThreads && requestedThreads > 0)
@@ -122,6 +139,11 @@ void runRender(RenderRequest request, const RenderLog& log) {
         commitTogether({&exr});
     }
     if (log.verbose) log.verbose(fmt::format("wrote {}{}", request.output, preview ? " and " + request.preview : ""));
+    RenderSummary summary;
+    summary.scene = std::move(scene);
+    summary.stats = st;
+    summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return summary;
 }
 
 }  // namespace vdbmarch

@@ -78,6 +78,13 @@ void writeExr(const std::string& path, const Image& image, const ExrOptions& opt
 
     OIIO::ImageSpec spec(image.width, image.height, 4,
                          options.half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
+    // A crop or tile: the frame as display window, the pixels held as data window.
+    spec.x = image.x;
+    spec.y = image.y;
+    spec.full_x = 0;
+    spec.full_y = 0;
+    spec.full_width = image.fullWidth > 0 ? image.fullWidth : image.width;
+    spec.full_height = image.fullHeight > 0 ? image.fullHeight : image.height;
     spec.channelnames = {"R", "G", "B", "A"};
     spec.alpha_channel = 3;
     spec.attribute("compression", options.compression);

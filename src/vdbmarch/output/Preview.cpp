@@ -12,6 +12,8 @@
 #include <cstdint>
 #include <cstdlib>
 #include <memory>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 namespace OCIO = OCIO_NAMESPACE;
@@ -35,19 +37,48 @@ void silenceOcio() {
     (void)once;
 }
 
-std::string configSource() {
+/// The config file to use and the kind of error its failure is: a bad --ocio is the
+/// user's flag (usage); $OCIO and the bundled config are the environment's (other).
+std::pair<std::string, ErrorKind> configSource(const DisplayChoice& choice) {
+    if (!choice.config.empty()) return {choice.config, ErrorKind::Usage};
     const char* env = std::getenv("OCIO");
-    return (env && *env) ? std::string(env) : std::string(VDBMARCH_DEFAULT_OCIO_CONFIG);
+    if (env && *env) return {env, ErrorKind::Other};
+    const std::string bundled = bundledConfigPath();
+    if (bundled.empty())
+        throw Error(ErrorKind::Other, std::string("vdbmarch's OCIO config is not beside the executable (") +
+                                          kBundledConfig + " next to or above its folder); set $OCIO or --ocio");
+    return {bundled, ErrorKind::Other};
 }
 
-OCIO::ConstConfigRcPtr loadConfig(const std::string& path) {
+OCIO::ConstConfigRcPtr loadConfig(const std::string& path, ErrorKind kind = ErrorKind::Other) {
     silenceOcio();
     try {
         return OCIO::Config::CreateFromFile(path.c_str());
     } catch (const OCIO::Exception& e) {
-        throw Error(ErrorKind::Other,
-                    "cannot load OCIO config '" + path + "': " + oneLine(e.what()));
+        throw Error(kind, "cannot load OCIO config '" + path + "': " + oneLine(e.what()));
     }
+}
+
+std::string joined(const std::vector<std::string>& names) {
+    std::string out;
+    for (const auto& n : names) out += (out.empty() ? "'" : ", '") + n + "'";
+    return out;
+}
+
+std::vector<std::string> displaysOf(const OCIO::ConstConfigRcPtr& config) {
+    std::vector<std::string> out;
+    for (int i = 0; i < config->getNumDisplays(); ++i) out.emplace_back(config->getDisplay(i));
+    return out;
+}
+
+std::vector<std::string> viewsOf(const OCIO::ConstConfigRcPtr& config, const std::string& display) {
+    std::vector<std::string> out;
+    for (int i = 0; i < config->getNumViews(display.c_str()); ++i) out.emplace_back(config->getView(display.c_str(), i));
+    return out;
+}
+
+bool has(const std::vector<std::string>& names, const std::string& n) {
+    return std::find(names.begin(), names.end(), n) != names.end();
 }
 
 std::uint8_t quantise(float v) {
@@ -93,20 +124,53 @@ std::uint64_t previewBytes(int width, int height) {
            (3 * sizeof(float) + 3 * sizeof(std::uint8_t));
 }
 
-DisplayConfig resolveDisplayConfig() {
-    DisplayConfig result;
-    result.configPath = configSource();
-    OCIO::ConstConfigRcPtr config = loadConfig(result.configPath);
-    result.display = config->getDefaultDisplay();
-    if (result.display.empty()) {
-        throw Error(ErrorKind::Other, "OCIO config '" + result.configPath + "' has no display");
+std::string bundledConfigPath() {
+    std::error_code ec;
+    const std::filesystem::path exe = std::filesystem::canonical("/proc/self/exe", ec);
+    if (ec) return "";
+    for (const auto& root : {exe.parent_path().parent_path(), exe.parent_path()}) {
+        const std::filesystem::path p = root / kBundledConfig;
+        if (std::filesystem::is_regular_file(p, ec)) return p.string();
     }
-    result.view = config->getDefaultView(result.display.c_str());
+    return "";
+}
+
+DisplayConfig resolveDisplayConfig(const DisplayChoice& choice) {
+    DisplayConfig result;
+    ErrorKind kind;
+    std::tie(result.configPath, kind) = configSource(choice);
+    OCIO::ConstConfigRcPtr config = loadConfig(result.configPath, kind);
+    const std::vector<std::string> displays = displaysOf(config);
+    if (!choice.display.empty() && !has(displays, choice.display))
+        throw usageError("--display '" + choice.display + "': OCIO config '" + result.configPath +
+                         "' has no such display; it has " + joined(displays));
+    result.display = choice.display.empty() ? config->getDefaultDisplay() : choice.display;
+    if (result.display.empty()) {
+        throw Error(kind, "OCIO config '" + result.configPath + "' has no display");
+    }
+    const std::vector<std::string> views = viewsOf(config, result.display);
+    if (!choice.view.empty() && !has(views, choice.view))
+        throw usageError("--view '" + choice.view + "': display '" + result.display + "' of OCIO config '" +
+                         result.configPath + "' has no such view; it has " + joined(views));
+    result.view = choice.view.empty() ? config->getDefaultView(result.display.c_str()) : choice.view;
     if (result.view.empty()) {
-        throw Error(ErrorKind::Other, "OCIO config '" + result.configPath + "' display '" +
-                                          result.display + "' has no view");
+        throw Error(kind, "OCIO config '" + result.configPath + "' display '" + result.display + "' has no view");
     }
     return result;
+}
+
+std::string listDisplays(const DisplayChoice& choice) {
+    const auto [path, kind] = configSource(choice);
+    OCIO::ConstConfigRcPtr config = loadConfig(path, kind);
+    std::string out = "OCIO config " + path + "\n";
+    const std::string defaultDisplay = config->getDefaultDisplay();
+    for (const std::string& d : displaysOf(config)) {
+        out += "display '" + d + "'" + (d == defaultDisplay ? " (default)" : "") + "\n";
+        const std::string defaultView = config->getDefaultView(d.c_str());
+        for (const std::string& v : viewsOf(config, d))
+            out += "  view '" + v + "'" + (v == defaultView ? " (default)" : "") + "\n";
+    }
+    return out;
 }
 
 void writePreview(const std::string& path, const Image& image, const DisplayConfig& dc,
@@ -157,7 +221,7 @@ std::string describeDisplayConfig() {
         const DisplayConfig dc = resolveDisplayConfig();
         return prefix + dc.configPath + " display '" + dc.display + "' view '" + dc.view + "'";
     } catch (const std::exception& e) {
-        return prefix + configSource() + " unusable: " + e.what();
+        return prefix + "unusable: " + e.what();
     }
 }
 

@@ -15,9 +15,30 @@ struct DisplayConfig {
     std::string view;        ///< e.g. "Standard"
 };
 
-/// @brief $OCIO when set and non-empty, else vdbmarch's bundled config, with that
-/// config's default display and view; throws Error (Other) if it cannot be loaded.
-DisplayConfig resolveDisplayConfig();
+/// What the user asked for; empty fields take the defaults.
+struct DisplayChoice {
+    std::string config;   ///< --ocio: a config file (else $OCIO, else the bundled config)
+    std::string display;  ///< --display (else the config's default display)
+    std::string view;     ///< --view (else the display's default view)
+};
+
+/// Where the bundled config lies relative to the executable: `<bin>/../share/vdbmarch`
+/// (an install under any prefix) or `<bin>/share/vdbmarch` (the build tree).
+inline constexpr const char* kBundledConfig = "share/vdbmarch/ocio/config.ocio";
+
+/// @brief vdbmarch's own config, found beside the running executable (never a path
+/// compiled in, so an install can move); "" when neither place holds it.
+std::string bundledConfigPath();
+
+/// @brief The config (--ocio, else $OCIO when set and non-empty, else the bundled one)
+/// with the chosen or default display and view. A --ocio that does not load, and a
+/// display or view the config lacks, are usageErrors listing what it offers; a broken
+/// $OCIO or a missing bundled config is Error (Other).
+DisplayConfig resolveDisplayConfig(const DisplayChoice& choice = {});
+
+/// @brief The displays of that config and the views of each, defaults marked, one per
+/// line: what --list-displays prints.
+std::string listDisplays(const DisplayChoice& choice = {});
 
 /// @brief The preview extensions vdbmarch accepts (".png", ".jpg", ".jpeg", ".tif",
 /// ".tiff") for which this OpenImageIO build has a writer.

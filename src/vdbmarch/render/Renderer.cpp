@@ -114,8 +114,10 @@ private:
 template <class MediumT>
 void renderTiles(const MediumT& medium, const MarchParams& params, const Camera& camera, int spp,
                  const RenderOptions& options, Image& image, RenderStats& stats) {
-    const int w = camera.width(), h = camera.height();
-    const int tilesX = (w + kTile - 1) / kTile, tilesY = (h + kTile - 1) / kTile;
+    // Tiles of the window; a pixel's samples depend on its place in the frame only.
+    const int w = camera.width();
+    const int wx = image.x, wy = image.y, ww = image.width, wh = image.height;
+    const int tilesX = (ww + kTile - 1) / kTile, tilesY = (wh + kTile - 1) / kTile;
     int rows, cols;
     strata(spp, rows, cols);
     const bool opaque = maxComponent(params.background) > 0;
@@ -126,9 +128,9 @@ void renderTiles(const MediumT& medium, const MarchParams& params, const Camera&
         // Thread-local state per task: an accessor and span buffers, never shared.
         RayMarcher<MediumT> marcher(medium, params);
         for (int tile = range.begin(); tile != range.end(); ++tile) {
-            const int x0 = (tile % tilesX) * kTile, y0 = (tile / tilesX) * kTile;
-            for (int j = y0; j < std::min(y0 + kTile, h); ++j)
-                for (int i = x0; i < std::min(x0 + kTile, w); ++i) {
+            const int x0 = wx + (tile % tilesX) * kTile, y0 = wy + (tile / tilesX) * kTile;
+            for (int j = y0; j < std::min(y0 + kTile, wy + wh); ++j)
+                for (int i = x0; i < std::min(x0 + kTile, wx + ww); ++i) {
                     double sum[4] = {0, 0, 0, 0};
                     const std::uint64_t pixel = std::uint64_t(j) * w + i;
                     for (int s = 0; s < spp; ++s) {
@@ -138,7 +140,7 @@ void renderTiles(const MediumT& medium, const MarchParams& params, const Camera&
                         for (int c = 0; c < 3; ++c) sum[c] += r.L[c] + r.T[c] * params.background[c];
                         sum[3] += opaque ? 1.0 : 1.0 - (r.T[0] + r.T[1] + r.T[2]) / 3.0;
                     }
-                    float* out = image.pixel(i, j);
+                    float* out = image.pixel(i - wx, j - wy);
                     for (int c = 0; c < 4; ++c) out[c] = static_cast<float>(sum[c] / spp);
                 }
             meter.add(1);
@@ -151,7 +153,7 @@ void renderTiles(const MediumT& medium, const MarchParams& params, const Camera&
     meter.finish();
     stats.samples = samples;
     stats.shadowSamples = shadowSamples;
-    stats.cameraRays = std::uint64_t(w) * h * spp;
+    stats.cameraRays = std::uint64_t(ww) * wh * spp;
 }
 
 /// The light cache's near field over `medium` (trilinear only: with nearest
@@ -263,7 +265,8 @@ RenderOutput renderScene(Scene& scene, const SparseMedium& medium, const RenderO
     const Camera camera = Camera::resolve(scene.camera, medium.geometry());
     out.worldToCamera = camera.worldToCamera();
     out.worldToNDC = camera.worldToNDC();
-    out.image = Image(camera.width(), camera.height());
+    const PixelWindow window = options.window.resolve(camera.width(), camera.height());
+    out.image = Image(window.x0, window.y0, window.width(), window.height(), camera.width(), camera.height());
     MarchParams params = MarchParams::fromScene(scene, medium.geometry());
 
     // Index boxes near the int32 limits: the samplers read two lattice points past [a, b].

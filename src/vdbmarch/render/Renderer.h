@@ -6,6 +6,7 @@
 #include <functional>
 
 #include "vdbmarch/film/Image.h"
+#include "vdbmarch/film/PixelWindow.h"
 #include "vdbmarch/medium/Densify.h"
 #include "vdbmarch/render/SparseLightCache.h"
 #include "vdbmarch/scene/Scene.h"
@@ -34,6 +35,7 @@ struct RenderOptions {
     /// during the phase. Null: no reports. It must not throw; reporting never changes a pixel.
     std::function<void(const RenderProgress&)> progress;
     double progressInterval = 10;  ///< seconds, > 0
+    WindowRequest window;  ///< the part of the frame to render (default: all of it)
 };
 
 struct RenderStats {
@@ -54,7 +56,8 @@ struct RenderOutput {
     std::array<float, 16> worldToNDC{};
 };
 
-/// @brief Renders `scene` (its camera defaults are filled in place) over `medium`.
+/// @brief Renders `scene` (its camera defaults are filled in place) over `medium`: the
+/// window options.window of the frame, whose pixels are the full frame's there.
 RenderOutput renderScene(Scene& scene, const SparseMedium& medium, const RenderOptions& options);
 
 /// @brief The stratum grid of model.md §4: rows a (largest divisor ≤ √N), columns N / a.

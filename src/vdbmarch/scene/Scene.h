@@ -80,7 +80,10 @@ struct RenderSpec {
 };
 
 struct Scene {
-    std::string vdb;   ///< path of the .vdb; absolute once resolved
+    std::string vdb;   ///< path of the .vdb, or a frame pattern (FramePattern); absolute once resolved
+    /// The frames of a sequence (FrameList syntax), empty for a still; a frame's own
+    /// resolved scene has none: its `vdb` names that frame's file.
+    std::string frames;
     std::string grid;  ///< empty = the default choice of scene.md
     CameraSpec camera;
     MediumSpec medium;

@@ -22,6 +22,7 @@
 
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/scene/SceneCheck.h"
+#include "vdbmarch/sequence/FrameList.h"
 
 namespace vdbmarch {
 namespace {
@@ -316,13 +317,17 @@ Scene sceneFromJson(const std::string& text, const std::string& sceneDir, const 
     if (!j.is_object())
         throw usageError(fmt::format("{}a scene must be a JSON object, not {}", prefix, brief(j)));
     const Reader r(prefix);
-    r.object(j, "", {"vdb", "grid", "camera", "medium", "lights", "background", "render"});
+    r.object(j, "", {"vdb", "frames", "grid", "camera", "medium", "lights", "background", "render"});
 
     Scene s;
     if (auto v = field(j, "vdb")) {
         s.vdb = r.string(*v, "vdb");
         if (s.vdb.empty()) r.fail("vdb", *v, "must be a path");
         s.vdb = resolveAgainst(s.vdb, sceneDir);
+    }
+    if (auto v = field(j, "frames")) {
+        s.frames = r.string(*v, "frames");
+        parseFrameList(s.frames, prefix + "frames");  // checked here, so the error names the file
     }
     if (auto v = field(j, "grid")) s.grid = r.string(*v, "grid");
     if (auto v = field(j, "camera")) readCamera(r, *v, s.camera);
@@ -393,6 +398,7 @@ Scene loadSceneFile(const std::string& path) {
 std::string sceneToJson(const Scene& s) {
     ojson j = ojson::object();
     if (!s.vdb.empty()) j["vdb"] = s.vdb;
+    if (!s.frames.empty()) j["frames"] = s.frames;
     if (!s.grid.empty()) j["grid"] = s.grid;
     // Built apart and then moved in: ordered_json's storage is a vector, so references
     // into `j` would dangle on the next insertion.
