@@ -132,6 +132,18 @@ inline ::testing::AssertionResult leftNothingIn(const std::string& dir) {
     return r;
 }
 
+/// @brief Runs `cmd` through /bin/sh; returns its exit status, its stdout and stderr
+/// together into `out` if given.
+inline int shell(const std::string& cmd, std::string* out = nullptr) {
+    static int n = 0;
+    const std::string log = tempDir() + "/shell-" + std::to_string(::getpid()) + "-" + std::to_string(n++);
+    const int status = std::system((cmd + " >" + q(log) + " 2>&1").c_str());
+    if (out) *out = readFile(log);
+    std::error_code ec;
+    std::filesystem::remove(log, ec);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
 /// @brief Whether `s` contains `needle`.
 inline bool contains(const std::string& s, const std::string& needle) { return s.find(needle) != std::string::npos; }
 

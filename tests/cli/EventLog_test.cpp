@@ -81,6 +81,8 @@ void checkSchema(const json& e) {
     }
 }
 
+int lineCountOf(const std::string& s) { return int(std::count(s.begin(), s.end(), '\n')); }
+
 std::vector<std::string> names(const std::vector<json>& events) {
     std::vector<std::string> n;
     for (const auto& e : events) n.push_back(e["event"]);
@@ -147,22 +149,28 @@ TEST(EventLog, ProgressEventsAreInTheJsonLog) {
 }
 
 TEST(EventLog, AlfredProgressLinesRiseTo100OnStdout) {
-    SlowFrame f;
-    const test::CliRun r = test::runGuarded(f.args + " --progress alfred", 120, 8388608, kFast);
-    ASSERT_EQ(r.code, 0) << r.err;
-    EXPECT_TRUE(r.err.empty()) << r.err;
-    std::istringstream in(r.out);
-    int last = -1, lines = 0;
-    for (std::string line; std::getline(in, line); ++lines) {
-        int percent = -1;
-        char tail = 0;
-        ASSERT_EQ(std::sscanf(line.c_str(), "ALF_PROGRESS %d%c", &percent, &tail), 2) << line;
-        EXPECT_EQ(tail, '%') << line;
-        EXPECT_GT(percent, last) << "ALF_PROGRESS must rise: " << r.out;
-        last = percent;
+    // With a light cache the build's own 0-100 % must not reach 100 before the image does.
+    for (const char* extra : {" --light-cache off", " --light-cache on"}) {
+        SlowFrame f;
+        const test::CliRun r = test::runGuarded(f.args + extra + " --progress alfred", 120, 8388608, kFast);
+        ASSERT_EQ(r.code, 0) << r.err;
+        EXPECT_TRUE(r.err.empty()) << r.err;
+        std::istringstream in(r.out);
+        int last = -1, lines = 0;
+        for (std::string line; std::getline(in, line); ++lines) {
+            int percent = -1;
+            char tail = 0;
+            ASSERT_EQ(std::sscanf(line.c_str(), "ALF_PROGRESS %d%c", &percent, &tail), 2) << line;
+            EXPECT_EQ(tail, '%') << line;
+            EXPECT_GT(percent, last) << "ALF_PROGRESS must rise: " << r.out;
+            if (percent == 100) {
+                EXPECT_EQ(lines + 1, lineCountOf(r.out)) << "100% only at the end: " << r.out;
+            }
+            last = percent;
+        }
+        EXPECT_GE(lines, 3) << extra << r.out;
+        EXPECT_EQ(last, 100) << extra;
     }
-    EXPECT_GE(lines, 3) << r.out;
-    EXPECT_EQ(last, 100);
 }
 
 TEST(EventLog, AlfredProgressCoversTheWholeSequence) {

@@ -9,20 +9,12 @@ namespace {
 
 using test::contains;
 using test::q;
-
-/// Runs a shell command, returns its exit status and output (stdout and stderr).
-int sh(const std::string& cmd, std::string* out = nullptr) {
-    const std::string log = test::tempDir() + "/sh-" + std::to_string(::getpid()) + ".log";
-    const int status = std::system((cmd + " >" + q(log) + " 2>&1").c_str());
-    if (out) *out = test::readFile(log);
-    std::remove(log.c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using test::shell;
 
 TEST(Install, AMovedPrefixRendersWithItsOwnColourConfig) {
     test::CliScratch dir;
     std::string log;
-    ASSERT_EQ(sh("cmake --install " + q(VDBMARCH_BUILD_DIR) + " --prefix " + q(dir.file("prefix")), &log), 0) << log;
+    ASSERT_EQ(shell("cmake --install " + q(VDBMARCH_BUILD_DIR) + " --prefix " + q(dir.file("prefix")), &log), 0) << log;
     ASSERT_EQ(std::rename(dir.file("prefix").c_str(), dir.file("moved").c_str()), 0);
     const std::string bin = dir.file("moved/bin/vdbmarch");
     ASSERT_TRUE(std::filesystem::exists(dir.file("moved/share/vdbmarch/ocio/config.ocio")));
@@ -33,20 +25,20 @@ TEST(Install, AMovedPrefixRendersWithItsOwnColourConfig) {
     test::writeMovingBlob(dir.file("b.vdb"), 1);
     // From another folder, with $OCIO unset: the config is found beside the executable.
     const std::string run = "cd / && env -u OCIO " + q(bin) + " ";
-    ASSERT_EQ(sh(run + "render " + q(dir.file("b.vdb")) + " -o " + q(dir.file("o.exr")) + " --preview " +
+    ASSERT_EQ(shell(run + "render " + q(dir.file("b.vdb")) + " -o " + q(dir.file("o.exr")) + " --preview " +
                      q(dir.file("o.png")) + " --res 48x27 -v",
                  &log),
               0)
         << log;
     EXPECT_TRUE(std::filesystem::exists(dir.file("o.png")));
-    ASSERT_EQ(sh(run + "render --list-displays", &log), 0) << log;
+    ASSERT_EQ(shell(run + "render --list-displays", &log), 0) << log;
     EXPECT_TRUE(contains(log, "OCIO config " + dir.file("moved/share/vdbmarch/ocio/config.ocio"))) << log;
     EXPECT_TRUE(contains(log, "display 'sRGB' (default)")) << log;
     EXPECT_TRUE(contains(log, "  view 'Standard' (default)")) << log;
 
     // With the config gone, a preview fails with one line that says what to do.
     std::filesystem::remove(dir.file("moved/share/vdbmarch/ocio/config.ocio"));
-    EXPECT_EQ(sh(run + "render " + q(dir.file("b.vdb")) + " -o " + q(dir.file("p.exr")) + " --preview " +
+    EXPECT_EQ(shell(run + "render " + q(dir.file("b.vdb")) + " -o " + q(dir.file("p.exr")) + " --preview " +
                      q(dir.file("p.png")),
                  &log),
               1);

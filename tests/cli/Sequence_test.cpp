@@ -42,6 +42,9 @@ TEST(Sequence, RendersTheFramesOnDiskAndReportsTheGaps) {
     ASSERT_EQ(test::runCli("render " + s.pattern() + " -o " + s.outPattern() + " --res 48x27", &out, &err), 0) << err;
     EXPECT_TRUE(contains(err, "frames 1-2, 4, 7 found, 3, 5-6 missing")) << err;
     EXPECT_TRUE(contains(err, "4 frames: 4 rendered")) << err;
+    EXPECT_TRUE(contains(err, "frame 2 [2/4]: rendered ")) << err;
+    EXPECT_TRUE(contains(err, "; sequence 50%, ")) << err;
+    EXPECT_TRUE(contains(err, "[4/4]: rendered ")) << err;
     for (int f : {1, 2, 4, 7}) {
         const nlohmann::json scene = headerScene(s.exr(f));
         EXPECT_EQ(scene["vdb"], s.vdb(f)) << "each header names its own frame's file";

@@ -17,16 +17,6 @@
 
 namespace vdbmarch::test {
 
-/// Runs `cmd` through /bin/sh, returns its stdout (stderr into `err` if given) and status.
-inline int shell(const std::string& cmd, std::string* out = nullptr) {
-    static int n = 0;
-    const std::string log = tempDir() + "/shell-" + std::to_string(::getpid()) + "-" + std::to_string(n++);
-    const int status = std::system((cmd + " >" + q(log) + " 2>&1").c_str());
-    if (out) *out = readFile(log);
-    std::filesystem::remove(log);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
 class SlurmTestCluster {
 public:
     /// Why this machine cannot run one (not root, Slurm or munge missing); "" when it can.

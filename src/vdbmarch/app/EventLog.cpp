@@ -107,7 +107,16 @@ void EventLog::error(const std::string& message, int exitCode) {
 }
 
 void EventLog::progress(const RenderProgress& p) {
+    // One rising fraction for the frame: a light-cache phase, when there is one, counts
+    // as its first kCacheShare (the 8K sphere spends 34 % of its time there).
+    constexpr double kCacheShare = 0.3;
     double fraction = p.fraction();
+    if (p.phase == RenderProgress::Phase::LightCache) {
+        mCacheSeen = true;
+        fraction *= kCacheShare;
+    } else if (mCacheSeen) {
+        fraction = kCacheShare + (1.0 - kCacheShare) * fraction;
+    }
     if (mIndex && mCount > 0) fraction = (double(*mIndex) + fraction) / double(mCount);
     if (mStyle == ProgressStyle::Alfred) alfred(fraction);
     if (mStyle != ProgressStyle::Line) return;
@@ -135,6 +144,7 @@ void EventLog::alfred(double fraction) {
 void EventLog::frameStart(std::size_t index, std::size_t count, const FrameOutcome& frame) {
     mIndex = index;
     mCount = count;
+    mCacheSeen = false;
     mFrame = frame.frame;
     mText.setContext(fmt::format("frame {} [{}/{}]: ", frame.frame, index + 1, count));
     if (mFormat == LogFormat::Json)
@@ -164,11 +174,16 @@ void EventLog::frameEnd(std::size_t index, std::size_t count, const FrameOutcome
         emit(fmt::format("vdbmarch: error: frame {} [{}/{}]: {}", frame.frame, index + 1, count,
                          singleLine(frame.error, 4000)));
     } else {
-        emit(fmt::format("vdbmarch: frame {} [{}/{}]: {} {}{}", frame.frame, index + 1, count,
+        // The sequence so far: its share done, elapsed time and an ETA from the mean frame.
+        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - mStart).count();
+        const double eta = elapsed / double(index + 1) * double(count - index - 1);
+        emit(fmt::format("vdbmarch: frame {} [{}/{}]: {} {}{}; sequence {}%, {} elapsed, ETA {}", frame.frame,
+                         index + 1, count,
                          frame.status == FrameOutcome::Status::Skipped ? "skipped, complete:" : "rendered", frame.output,
                          frame.status == FrameOutcome::Status::Skipped
                              ? std::string()
-                             : fmt::format(" in {}", describeDuration(frame.summary.seconds))));
+                             : fmt::format(" in {}", describeDuration(frame.summary.seconds)),
+                         (index + 1) * 100 / count, describeDuration(elapsed), describeDuration(eta)));
     }
     if (mStyle == ProgressStyle::Alfred) alfred(double(index + 1) / double(count));
     mIndex.reset();

@@ -6,6 +6,7 @@
 /// OpenCue and Deadline parse. The CLI owns the streams; this class only formats.
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <cstdio>
 #include <optional>
 #include <string>
@@ -65,6 +66,8 @@ private:
     std::size_t mCount = 0;
     int mFrame = 0;
     int mLastPercent = -1;  ///< ALF_PROGRESS printed last
+    bool mCacheSeen = false;  ///< the frame has a light-cache phase
+    std::chrono::steady_clock::time_point mStart = std::chrono::steady_clock::now();
 };
 
 }  // namespace vdbmarch

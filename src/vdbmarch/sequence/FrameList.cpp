@@ -21,6 +21,19 @@ bool readFrame(const std::string& s, std::size_t& i, int& frame) {
     return true;
 }
 
+/// Runs of +1 in `frames` (in their order) as "a-b", single frames as "f", joined by `sep`.
+std::string runsText(const std::vector<int>& frames, const char* sep) {
+    std::string out;
+    for (std::size_t i = 0; i < frames.size();) {
+        std::size_t j = i;
+        while (j + 1 < frames.size() && frames[j + 1] == frames[j] + 1) ++j;
+        out += (out.empty() ? "" : sep) +
+               (j == i ? fmt::format("{}", frames[i]) : fmt::format("{}-{}", frames[i], frames[j]));
+        i = j + 1;
+    }
+    return out;
+}
+
 }  // namespace
 
 std::vector<int> parseFrameList(const std::string& text, const std::string& what) {
@@ -59,29 +72,11 @@ std::vector<int> parseFrameList(const std::string& text, const std::string& what
     return frames;
 }
 
-std::string frameListText(const std::vector<int>& frames) {
-    std::string out;
-    for (std::size_t i = 0; i < frames.size();) {
-        std::size_t j = i;
-        while (j + 1 < frames.size() && frames[j + 1] == frames[j] + 1) ++j;
-        out += (out.empty() ? "" : ",") +
-               (j == i ? fmt::format("{}", frames[i]) : fmt::format("{}-{}", frames[i], frames[j]));
-        i = j + 1;
-    }
-    return out;
-}
+std::string frameListText(const std::vector<int>& frames) { return runsText(frames, ","); }
 
 std::string describeFrames(std::vector<int> frames) {
     std::sort(frames.begin(), frames.end());
-    std::string out;
-    for (std::size_t i = 0; i < frames.size();) {
-        std::size_t j = i;
-        while (j + 1 < frames.size() && frames[j + 1] == frames[j] + 1) ++j;
-        out += (out.empty() ? "" : ", ") +
-               (j == i ? fmt::format("{}", frames[i]) : fmt::format("{}-{}", frames[i], frames[j]));
-        i = j + 1;
-    }
-    return out;
+    return runsText(frames, ", ");
 }
 
 std::string describeGaps(const std::vector<int>& present) {
