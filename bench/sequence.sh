@@ -19,7 +19,7 @@ for f in $(seq 1 24); do
 done
 made=$(date +%s.%N)
 "$build/vdbmarch" render "$out/cloud.####.vdb" -o "$out/cloud.####.exr" --preview "$out/cloud.####.png" \
-  --res "$res" --log-format json --log-file "$out/log.jsonl"
+  --res "$res" --eye 0,0.4,12.5 --lookat 0,0,0 --log-format json --log-file "$out/log.jsonl"
 done_=$(date +%s.%N)
 
 python3 - "$out/log.jsonl" "$res" "$start" "$made" "$done_" <<'PY'

@@ -105,12 +105,12 @@ float cloudDensity(const std::vector<Puff>& puffs, std::uint32_t seed, const ope
     // Smooth union: summed compact bumps blend where puffs overlap instead of creasing.
     float field = 0;
     for (const Puff& puff : puffs) {
-        const float r = puff.radius * (1.0f + 0.06f * std::sin(0.8f * time + puff.centre.x()));
+        const float r = puff.radius * (1.0f + 0.06f * (std::sin(2.0f * time + puff.centre.x()) - std::sin(puff.centre.x())));
         const float q = (p - puff.centre).lengthSqr() / (r * r);
         if (q < 1) field += (1 - q) * (1 - q);
     }
     if (field <= 0) return 0;  // far from every puff, noise can't reach: stay empty
-    const float detail = fbm(seed, (p.x() - 0.6f * time) * 1.6f, (p.y() - 0.1f * time) * 1.6f, p.z() * 1.6f);
+    const float detail = fbm(seed, (p.x() - 1.5f * time) * 1.6f, (p.y() - 0.25f * time) * 1.6f, p.z() * 1.6f);
     // Erode the edges with noise, then flatten the underside (condensation level).
     float f = field + 0.5f * (detail - 0.5f) - 0.15f;
     f *= smoothstep(-2.05f, -1.6f, p.y());
