@@ -164,4 +164,25 @@ TEST(CliProgress, OnATerminalOneLineIsRewrittenWithoutVerbose) {
     EXPECT_FALSE(contains(out, "traversal:")) << "-v lines without -v";
 }
 
+TEST(CliProgress, OnATerminalASequenceLineNamesItsFrame) {
+    if (std::system("command -v script >/dev/null 2>&1") != 0) GTEST_SKIP() << "script(1) (util-linux) not found";
+    test::CliScratch dir;
+    openvdb::initialize();
+    for (const char* name : {"box.1.vdb", "box.2.vdb"}) {
+        openvdb::io::File f(dir.file(name));
+        f.write({test::makeBox(openvdb::Coord(0), openvdb::Coord(47), 1.0f)});
+        f.close();
+    }
+    const std::string inner = std::string("env ") + kFast + " " + q(VDBMARCH_BINARY) + " render " +
+                              q(dir.file("box.%d.vdb")) + " -o " + q(dir.file("o.%d.exr")) +  // no $: the outer shell would expand it
+                              " --res 640x360 --spp 2 --threads 2 --light-cache off";
+    const std::string log = dir.file("tty.log");
+    const std::string cmd = "timeout -k 5 300 script -qec " + q(inner) + " /dev/null </dev/null >" + q(log) + " 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    const std::string out = test::readFile(log, 65536);
+    EXPECT_TRUE(contains(out, "\rvdbmarch: frame 1 [1/2]: render ")) << out;
+    EXPECT_TRUE(contains(out, "\rvdbmarch: frame 2 [2/2]: render 100% ")) << out;
+    EXPECT_TRUE(contains(out, "vdbmarch: frame 2 [2/2]: rendered ")) << out;
+}
+
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
@@ -315,7 +316,11 @@ int main(int argc, char** argv) {
         if (!crop.empty()) request.options.window = parseCrop(crop, "--crop");
         if (!tile.empty()) request.options.window = parseTile(tile, "--tile");
         // Read for every render, so a bad value fails alike on a terminal and in a batch job.
-        const double progressInterval = progressIntervalSeconds();
+        double progressInterval = progressIntervalSeconds();
+        // A person watching a terminal wants the line to move; a log wants few lines.
+        const char* intervalEnv = std::getenv(kProgressIntervalEnv);
+        if (terminal && !gLogFile && format == LogFormat::Text && !(intervalEnv && *intervalEnv))
+            progressInterval = kTerminalProgressInterval;
         if (gLog->showsProgress()) {
             // Alfred's percent is wanted often; the interval still bounds it.
             request.options.progressInterval =

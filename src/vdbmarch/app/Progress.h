@@ -12,6 +12,7 @@ namespace vdbmarch {
 
 inline constexpr const char* kProgressIntervalEnv = "VDBMARCH_PROGRESS_INTERVAL";
 inline constexpr double kDefaultProgressInterval = 10.0;       ///< seconds
+inline constexpr double kTerminalProgressInterval = 1.0;     ///< seconds, on a terminal when unset
 inline constexpr double kMinProgressInterval = 0.001;           ///< seconds
 inline constexpr double kMaxProgressInterval = 86400.0;         ///< seconds
 
