@@ -219,6 +219,13 @@ TEST(EventLog, UsageErrorsAreJsonTooWhenAsked) {
     ASSERT_EQ(events.size(), 2u) << err;
     EXPECT_EQ(events[0]["event"], "error");
     EXPECT_EQ(events[1]["event"], "summary");
+    for (const char* late : {" --progress bogus", " --log-file /no/such/dir/log.jsonl"}) {
+        const int code = test::runCli(std::string("render x.vdb -o o.exr --log-format json") + late, nullptr, &err);
+        EXPECT_EQ(code, std::string(late).find("bogus") != std::string::npos ? 2 : 4) << late;
+        const std::vector<json> lines = jsonLines(err);
+        ASSERT_EQ(lines.size(), 2u) << late << ": " << err;
+        EXPECT_EQ(lines[0]["event"], "error") << late;
+    }
     EXPECT_EQ(test::runCli("render --log-format yaml", nullptr, &err), 2);
     EXPECT_TRUE(test::isOneErrorLine(err)) << err;
     EXPECT_TRUE(contains(err, "text or json")) << err;

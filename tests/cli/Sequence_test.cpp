@@ -151,6 +151,33 @@ TEST(Sequence, PatternMistakesAreUsageErrorsBeforeAnyFrame) {
     EXPECT_TRUE(test::leftNothingIn(s.dir.path()));
 }
 
+TEST(Sequence, AFileNamedWithFieldCharactersIsStillAStill) {
+    test::CliScratch dir;
+    std::filesystem::create_directories(dir.file("take#2"));
+    test::writeMovingBlob(dir.file("take#2/smoke#1.vdb"), 1);
+    std::string err;
+    ASSERT_EQ(test::runCli("render " + q(dir.file("take#2/smoke#1.vdb")) + " -o " + q(dir.file("take#2/o.exr")) +
+                               " --res 32x18",
+                           nullptr, &err),
+              0)
+        << err;
+    EXPECT_TRUE(err.empty()) << "a still says nothing: " << err;
+    EXPECT_TRUE(std::filesystem::exists(dir.file("take#2/o.exr")));
+}
+
+TEST(Sequence, SkipExistingDoesNotTakeACropForTheFrame) {
+    Sequence s({1});
+    const std::string args = "render " + q(s.vdb(1)) + " -o " + q(s.exr(1)) + " --res 48x27";
+    ASSERT_EQ(test::runCli(args + " --crop 0,0,8,8"), 0);
+    std::string err;
+    ASSERT_EQ(test::runCli(args + " --skip-existing -v", nullptr, &err), 0) << err;
+    EXPECT_FALSE(contains(err, "skipped")) << err;
+    EXPECT_EQ(test::readRawExr(s.exr(1)).width, 48) << "the crop was taken for the whole frame";
+    ASSERT_EQ(test::runCli(args + " --skip-existing -v", nullptr, &err), 0) << err;
+    EXPECT_TRUE(contains(err, "skipped (--skip-existing)")) << err;
+    EXPECT_EQ(test::runCli(args + " --skip-existing --g 2", nullptr, &err), 2) << "flags are checked first";
+}
+
 TEST(Sequence, TheSceneFileNamesThePatternAndTheFrames) {
     Sequence s({1, 2, 3});
     test::writeFile(s.dir.file("shot.json"),

@@ -78,7 +78,7 @@ void fourTileFrame(const test::SlurmTestCluster& cluster) {
     EXPECT_EQ(farm.pixels, local.pixels);
     EXPECT_EQ(farm.scene, local.scene);
     EXPECT_EQ(farm.width, 160);
-    EXPECT_TRUE(std::filesystem::exists(dir.file("job/tiles/farm.tile3of4.exr")));
+    EXPECT_TRUE(std::filesystem::exists(dir.file("job/tiles/tile3of4.exr")));
     std::printf("[ slurm    ] 4 tiles + merge: submit to done %.1f s\n", seconds);
 }
 
@@ -134,6 +134,8 @@ TEST(SlurmSubmitPlan, RefusesWhatEachTaskSetsItself) {
         {" --tiles 2" + job + "render x.vdb -o o.exr --preview p.png", "tiles have no preview"},
         {" --chunk 0" + job + "render x.vdb -o o.exr", "--chunk"},
         {job + "render x.vdb -o 'o.####.exr' --frames 3-1", "--frames '3-1'"},
+        {" --job-name 'a b'" + job + "render x.vdb -o o.exr", "--job-name 'a b'"},
+        {" --frames 1-100000 --tiles 4" + job + "render x.vdb -o 'o.####.exr'", "400000 tasks"},
     };
     for (const Case& c : cases) {
         std::string err;
@@ -153,14 +155,23 @@ TEST(SlurmSubmitPlan, ScriptsHaveOneCasePerTask) {
         << err;
     const std::string render = test::readFile(dir.file("job/render.sbatch"));
     const std::string merge = test::readFile(dir.file("job/merge.sbatch"));
-    EXPECT_TRUE(contains(render, "#SBATCH --array=0-19")) << render;  // 10 frames x 2 tiles (chunks are per frame)
+    EXPECT_TRUE(contains(render, "\n19) exec ")) << render;  // 10 frames x 2 tiles (chunks are per frame)
+    EXPECT_FALSE(contains(render, "\n20) ")) << render;
     EXPECT_TRUE(contains(render, "--tile 1/2 --frames 10 --skip-existing")) << render;
     EXPECT_TRUE(contains(render, "'--spp' '4' --framing 1 -o")) << "every task frames on the first frame: " << render;
     EXPECT_TRUE(contains(render, "'in.$F4.vdb'")) << "quoted, so the shell leaves $F4 to vdbmarch: " << render;
-    EXPECT_TRUE(contains(merge, "#SBATCH --array=0-9")) << merge;
-    EXPECT_TRUE(contains(merge, "o.0010.tile0of2.exr")) << merge;
+    EXPECT_TRUE(contains(merge, "\n9) exec ")) << merge;
+    EXPECT_FALSE(contains(merge, "\n10) ")) << merge;
+    EXPECT_TRUE(contains(merge, "/tiles/f10.tile0of2.exr'")) << merge;
     EXPECT_TRUE(contains(merge, "-o 'out/o.0010.exr'")) << merge;
     EXPECT_TRUE(contains(out, "render.sbatch") && contains(out, "merge.sbatch")) << out;
+    // The field in a folder of -o: each frame's tiles are still its own.
+    ASSERT_EQ(test::runCli("submit --frames 1-2 --tiles 2 --job-dir " + q(dir.file("job2")) +
+                           " --dry-run -- render 'in.$F4.vdb' -o 'shots/$F4/beauty.exr'"),
+              0);
+    const std::string merge2 = test::readFile(dir.file("job2/merge.sbatch"));
+    EXPECT_TRUE(contains(merge2, "f1.tile1of2.exr' -o 'shots/0001/beauty.exr'")) << merge2;
+    EXPECT_TRUE(contains(merge2, "f2.tile1of2.exr' -o 'shots/0002/beauty.exr'")) << merge2;
 }
 
 }  // namespace

@@ -38,13 +38,19 @@ TEST(FramePattern, TextThatIsNotAFieldStaysLiteral) {
     }
 }
 
+TEST(FramePattern, HashesInAFolderNameAreLiteral) {
+    EXPECT_FALSE(FramePattern::parse("renders/take#2/out.exr", "x").hasField());
+    EXPECT_EQ(FramePattern::parse("take#2/out.####.exr", "x").at(7), "take#2/out.0007.exr");
+    EXPECT_EQ(FramePattern::parse("shots/$F4/out.exr", "x").at(7), "shots/0007/out.exr");  // $F works anywhere
+}
+
 TEST(FramePattern, TwoFieldsAreAUsageErrorNamingBoth) {
     try {
-        FramePattern::parse("shot.####/pyro.$F4.vdb", "input");
+        FramePattern::parse("shot.$F4/pyro.####.vdb", "input");
         FAIL() << "accepted two fields";
     } catch (const Error& e) {
         EXPECT_EQ(e.kind(), ErrorKind::Usage);
-        EXPECT_NE(std::string(e.what()).find("'####' and '$F4'"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("'$F4' and '####'"), std::string::npos) << e.what();
         EXPECT_EQ(std::string(e.what()).rfind("input ", 0), 0u) << e.what();
     }
 }

@@ -297,6 +297,9 @@ int main(int argc, char** argv) {
         }
         const bool terminal = ::isatty(STDERR_FILENO) != 0;
         const LogFormat format = parseLogFormat(logFormat, "--log-format");
+        // Until the log is open, a JSON log's errors are JSON lines on stderr.
+        if (format == LogFormat::Json)
+            gLog = std::make_unique<EventLog>(format, stderr, stdout, ProgressStyle::None, false, false);
         const ProgressStyle style = parseProgressStyle(progressStyle, "--progress");
         if (!logFile.empty()) {
             gLogFile = std::fopen(logFile.c_str(), "a");
@@ -335,6 +338,7 @@ int main(int argc, char** argv) {
         const SequenceLog log = gLog->sequenceLog();
         if (!isSequence(seq)) {
             gLog->start("render");
+            if (seq.skipExisting) checkRenderRequest(seq.render);  // bad flags fail even when nothing is left to do
             if (seq.skipExisting && outputsComplete(seq.render)) {
                 gLog->info(fmt::format("{} is complete; skipped (--skip-existing)", seq.render.output));
                 gLog->summary(nullptr, 0, 0);

@@ -51,6 +51,7 @@ std::optional<DisplayConfig> checkRenderRequest(const RenderRequest& request) {
         std::filesystem::absolute(request.preview) == std::filesystem::absolute(request.output))
         throw usageError(fmt::format("--preview {} is the same file as -o", request.preview));
     checkFrameLimits(scene, request.exr, !request.preview.empty());
+    request.options.window.resolve(scene.camera.width, scene.camera.height);  // a crop or tile that fits
     // Fail on unwritable outputs and a broken colour config before a long render.
     checkWritableDirectory(request.output);
     const DisplayChoice& d = request.display;

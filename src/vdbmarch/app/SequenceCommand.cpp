@@ -52,7 +52,9 @@ std::optional<CameraSpec> headerCamera(const std::string& exr) {
 
 bool outputsComplete(const RenderRequest& r) {
     std::error_code ec;
-    return isCompleteExr(r.output) && (r.preview.empty() || std::filesystem::is_regular_file(r.preview, ec));
+    const PixelWindow w = r.options.window.resolve(r.scene.camera.width, r.scene.camera.height);
+    return isCompleteExr(r.output, {w.x0, w.y0, w.width(), w.height(), r.scene.camera.width, r.scene.camera.height}) &&
+           (r.preview.empty() || std::filesystem::is_regular_file(r.preview, ec));
 }
 
 Framing parseFraming(const std::string& text, const std::string& what) {
@@ -64,9 +66,12 @@ Framing parseFraming(const std::string& text, const std::string& what) {
 }
 
 bool isSequence(const SequenceRequest& request) {
+    if (!request.frames.empty() || !request.render.scene.frames.empty()) return true;
     const Patterns p = patternsOf(request);
-    return p.input.hasField() || p.output.hasField() || !request.frames.empty() ||
-           !request.render.scene.frames.empty();
+    // A file that exists under the very name is a still, whatever characters it holds.
+    std::error_code ec;
+    const bool literalInput = std::filesystem::is_regular_file(request.render.scene.vdb, ec);
+    return (p.input.hasField() && !literalInput) || p.output.hasField();
 }
 
 std::vector<int> planFrames(const SequenceRequest& request, const SequenceLog& log) {
@@ -162,6 +167,10 @@ SequenceResult runSequence(SequenceRequest request, const SequenceLog& log) {
                 o.status = FrameOutcome::Status::Failed;
                 o.exitCode = int(ErrorKind::Other);
                 o.error = "out of memory (std::bad_alloc)";
+            } catch (const std::exception& e) {
+                o.status = FrameOutcome::Status::Failed;
+                o.exitCode = int(ErrorKind::Other);
+                o.error = e.what();
             }
         }
         if (defaultCamera && !framed && request.framing.kind == Framing::Kind::First) {

@@ -73,12 +73,11 @@ RenderArgs splitRenderArgs(const SubmitRequest& r) {
     return out;
 }
 
-/// "foo.####.exr" -> "foo.####.tile2of4.exr".
-std::string tileName(const std::string& output, int tile, int tiles) {
-    std::string name = fs::path(output).filename().string();
-    const std::size_t dot = name.rfind('.');
-    if (dot != std::string::npos) name = name.substr(0, dot);
-    return fmt::format("{}.tile{}of{}.exr", name, tile, tiles);
+/// Frame 12, tile 2 of 4 -> "f12.tile2of4.exr" (a still: "tile2of4.exr"): the frame is
+/// written out, never a field, so every frame's tiles are files of their own wherever
+/// -o holds its field, and the name cannot be read as a pattern.
+std::string tileName(int frame, int tile, int tiles) {
+    return frame >= 0 ? fmt::format("f{}.tile{}of{}.exr", frame, tile, tiles) : fmt::format("tile{}of{}.exr", tile, tiles);
 }
 
 std::string quoted(const std::vector<std::string>& args) {
@@ -88,6 +87,7 @@ std::string quoted(const std::vector<std::string>& args) {
 }
 
 void writeScript(const std::string& path, const std::string& header, const std::vector<std::string>& tasks) {
+    // (the header holds no user text but quoted paths)
     std::ofstream f(path);
     f << header << "case \"$SLURM_ARRAY_TASK_ID\" in\n";
     for (std::size_t i = 0; i < tasks.size(); ++i) f << i << ") " << tasks[i] << " ;;\n";
@@ -98,14 +98,23 @@ void writeScript(const std::string& path, const std::string& header, const std::
                               fs::perms::others_exec);
 }
 
-std::string scriptHeader(const SubmitRequest& r, const std::string& role, int tasks, const std::string& logs) {
+std::string scriptHeader(const SubmitRequest& r, const std::string& role) {
     return fmt::format(
         "#!/bin/sh\n"
-        "# Written by vdbmarch submit: the {} array of job '{}', one task a case below.\n"
-        "#SBATCH --job-name={}-{}\n#SBATCH --array=0-{}\n#SBATCH --chdir={}\n#SBATCH --output={}/{}-%a.out\n"
-        "#SBATCH --requeue\nset -eu\nV={}\n",
-        role, r.jobName, r.jobName, role, tasks - 1, fs::current_path().string(), logs, role,
-        shellQuote(r.executable));
+        "# Written by vdbmarch submit: the {} array of job {}, one task a case below; submitted with\n"
+        "# sbatch --array and --output on its command line. By hand: SLURM_ARRAY_TASK_ID=0 sh THIS\n"
+        "set -eu\ncd {}\nV={}\n",
+        role, r.jobName, shellQuote(fs::current_path().string()), shellQuote(r.executable));
+}
+
+ArrayJob arrayJob(const SubmitRequest& r, const fs::path& dir, const std::string& role, std::size_t tasks) {
+    ArrayJob job;
+    job.name = role;
+    job.script = (dir / (role + ".sbatch")).string();
+    job.tasks = int(tasks);
+    job.options = {"--job-name=" + r.jobName + "-" + role, fmt::format("--array=0-{}", tasks - 1),
+                   "--output=" + (dir / "logs" / (role + "-%a.out")).string(), "--requeue"};
+    return job;
 }
 
 }  // namespace
@@ -128,7 +137,19 @@ SubmitPlan writeSubmitPlan(const SubmitRequest& r) {
     std::vector<int> frames;
     if (!frameText.empty()) frames = parseFrameList(frameText, "--frames");
     else if (output.hasField()) throw usageError("submit: -o has a frame field; give --frames");
-    if (r.jobDir.empty() || r.executable.empty()) throw usageError("submit: no job folder or executable");
+    if (r.jobName.empty() || r.jobName.size() > 64 ||
+        r.jobName.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._-") !=
+            std::string::npos)
+        throw usageError(fmt::format("submit --job-name '{}': use 1 to 64 letters, digits, '.', '_' or '-'",
+                                     singleLine(r.jobName, 80)));
+    const std::size_t tasks = tiled ? std::max<std::size_t>(frames.size(), 1) * std::size_t(r.tiles)
+                                    : (std::max<std::size_t>(frames.size(), 1) + std::size_t(r.chunk) - 1) /
+                                          std::size_t(r.chunk);
+    if (tasks > kMaxArrayTasks)
+        throw usageError(fmt::format("submit: {} tasks, over the limit of {}; raise --chunk or lower --tiles", tasks,
+                                     kMaxArrayTasks));
+    if (r.jobDir.empty()) throw usageError("submit: no job folder");
+    if (r.executable.empty()) throw Error(ErrorKind::Other, "submit: cannot find the running vdbmarch executable");
 
     const fs::path dir = fs::absolute(r.jobDir);
     std::error_code ec;
@@ -160,22 +181,22 @@ SubmitPlan writeSubmitPlan(const SubmitRequest& r) {
         for (int f : units) {
             std::vector<std::string> tilePaths;
             for (int i = 0; i < r.tiles; ++i) {
-                const std::string tile = (dir / "tiles" / tileName(args.output, i, r.tiles)).string();
+                const std::string tile = (dir / "tiles" / tileName(f, i, r.tiles)).string();
                 std::string t = common + " -o " + shellQuote(tile) + fmt::format(" --tile {}/{}", i, r.tiles);
                 if (f >= 0) t += fmt::format(" --frames {}", f);
                 renderTasks.push_back("exec " + t + logFlags(renderTasks.size()));
-                tilePaths.push_back(f >= 0 ? FramePattern::parse(tile, "tile").at(f) : tile);
+                tilePaths.push_back(tile);
             }
             mergeTasks.push_back("exec \"$V\" merge " + quoted(tilePaths) + " -o " +
                                  shellQuote(f >= 0 ? output.at(f) : args.output));
         }
     }
     SubmitPlan plan;
-    plan.render = {"render", (dir / "render.sbatch").string(), int(renderTasks.size())};
-    writeScript(plan.render.script, scriptHeader(r, "render", plan.render.tasks, logs), renderTasks);
+    plan.render = arrayJob(r, dir, "render", renderTasks.size());
+    writeScript(plan.render.script, scriptHeader(r, "render"), renderTasks);
     if (tiled) {
-        plan.merge = {"merge", (dir / "merge.sbatch").string(), int(mergeTasks.size())};
-        writeScript(plan.merge.script, scriptHeader(r, "merge", plan.merge.tasks, logs), mergeTasks);
+        plan.merge = arrayJob(r, dir, "merge", mergeTasks.size());
+        writeScript(plan.merge.script, scriptHeader(r, "merge"), mergeTasks);
     }
     return plan;
 }
@@ -183,6 +204,7 @@ SubmitPlan writeSubmitPlan(const SubmitRequest& r) {
 std::vector<std::string> submitPlan(const SubmitPlan& plan, const SubmitRequest& r) {
     const auto sbatch = [&](const ArrayJob& job, const std::string& extra) {
         std::string cmd = "sbatch --parsable" + extra;
+        for (const auto& a : job.options) cmd += " " + shellQuote(a);
         for (const auto& a : r.sbatchArgs) cmd += " " + shellQuote(a);
         cmd += " " + shellQuote(job.script) + " 2>&1";
         std::FILE* p = ::popen(cmd.c_str(), "r");

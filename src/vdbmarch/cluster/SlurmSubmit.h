@@ -14,18 +14,23 @@ struct SubmitRequest {
     std::string frames;                   ///< FrameList text; empty: the render's --frames, else a still
     int chunk = 1;                        ///< frames per task
     int tiles = 0;                        ///< > 1: tiles per frame, joined by a merge job
-    std::string jobName = "vdbmarch";
+    std::string jobName = "vdbmarch";     ///< letters, digits, '.', '_', '-'; at most 64
     std::string jobDir;                   ///< scripts, tile EXRs and logs; must be on storage every node sees
     std::vector<std::string> sbatchArgs;  ///< given to every sbatch call, e.g. --partition=farm
     std::string executable;               ///< the vdbmarch the tasks run (absolute)
 };
 
-/// One job array: its script and how many tasks it has.
+/// One job array: its script, how many tasks it has, and its sbatch options (given on
+/// sbatch's command line, not as #SBATCH lines, so no path or name is parsed from text).
 struct ArrayJob {
     std::string name;    ///< "render" or "merge"
     std::string script;  ///< path of the sbatch script written
     int tasks = 0;
+    std::vector<std::string> options;  ///< --job-name, --array, --output, --requeue
 };
+
+/// Most tasks one array may have (Slurm's own MaxArraySize is usually far lower).
+inline constexpr std::size_t kMaxArrayTasks = 100000;
 
 struct SubmitPlan {
     ArrayJob render;

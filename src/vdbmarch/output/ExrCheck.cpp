@@ -8,7 +8,7 @@
 
 namespace vdbmarch {
 
-bool isCompleteExr(const std::string& path) {
+bool isCompleteExr(const std::string& path, const ExrWindows& w) {
     try {
         auto in = OIIO::ImageInput::open(path);
         if (!in) {
@@ -17,6 +17,9 @@ bool isCompleteExr(const std::string& path) {
         }
         const OIIO::ImageSpec& spec = in->spec();
         if (std::string(in->format_name()) != "openexr" || spec.width <= 0 || spec.height <= 0) return false;
+        if (spec.x != w.x || spec.y != w.y || spec.width != w.width || spec.height != w.height || spec.full_x != 0 ||
+            spec.full_y != 0 || spec.full_width != w.fullWidth || spec.full_height != w.fullHeight)
+            return false;
         // A band of rows at a time: a header may claim any size.
         constexpr int kRows = 64;
         std::vector<float> band(std::size_t(spec.width) * kRows * spec.nchannels);

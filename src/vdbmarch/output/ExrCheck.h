@@ -5,10 +5,16 @@
 
 namespace vdbmarch {
 
-/// @brief True when `path` opens as an OpenEXR and all its pixels read back: a file cut
-/// short by a crash elsewhere (not by vdbmarch, which renames only complete files) fails.
-/// Never throws.
-bool isCompleteExr(const std::string& path);
+/// The windows an EXR must have: data window [x, x + width) × [y, y + height) of a
+/// fullWidth × fullHeight display window.
+struct ExrWindows {
+    int x = 0, y = 0, width = 0, height = 0, fullWidth = 0, fullHeight = 0;
+};
+
+/// @brief True when `path` opens as an OpenEXR with `windows` and all its pixels read
+/// back: a file cut short by a crash elsewhere (vdbmarch renames only complete files), or
+/// of another crop or resolution, fails. Never throws.
+bool isCompleteExr(const std::string& path, const ExrWindows& windows);
 
 /// @brief The `vdbmarch:scene` header of the EXR at `path`, or "" when it has none or
 /// cannot be read. Never throws.

@@ -7,8 +7,10 @@
 #include <memory>
 
 #include "vdbmarch/core/Error.h"
+#include "vdbmarch/core/MemoryBudget.h"
 #include "vdbmarch/output/ExrWriter.h"
 #include "vdbmarch/output/PendingFile.h"
+#include "vdbmarch/scene/Scene.h"
 
 namespace vdbmarch {
 namespace {
@@ -88,6 +90,15 @@ void mergeTiles(const std::vector<std::string>& paths, const std::string& output
         checkSameFrame(tiles.front(), tiles.back());
     }
     checkCover(tiles);
+    const auto& full = tiles.front().spec;
+    if (full.full_width > kMaxResolution || full.full_height > kMaxResolution)
+        throw inputError(fmt::format("merge: tile '{}' claims a {}x{} frame, over the limit of {} pixels a side",
+                                     tiles.front().path, full.full_width, full.full_height, kMaxResolution));
+    const std::uint64_t frameBytes = std::uint64_t(full.pixel_bytes()) * std::uint64_t(full.full_width) *
+                                     std::uint64_t(full.full_height);
+    if (!fitsMemoryBudget(frameBytes))
+        throw usageError(overBudgetMessage(fmt::format("merge: the {}x{} frame", full.full_width, full.full_height),
+                                           frameBytes));
 
     OIIO::ImageSpec spec = tiles.front().spec;
     spec.x = spec.full_x;

@@ -57,7 +57,14 @@ Field fieldAt(const std::string& s, std::size_t i) {
 FramePattern FramePattern::parse(const std::string& path, const std::string& what) {
     FramePattern p;
     p.mText = path;
+    // `#` is a field only in the file name: folders such as "take#2/" stay literal.
+    const std::size_t slash = path.rfind('/');
+    const std::size_t nameAt = slash == std::string::npos ? 0 : slash + 1;
     for (std::size_t i = 0; i < path.size();) {
+        if (path[i] == '#' && i < nameAt) {
+            ++i;
+            continue;
+        }
         if (path[i] == '%' && i + 1 < path.size() && path[i + 1] == '%') {  // printf's literal %
             i += 2;
             continue;

@@ -13,9 +13,9 @@ inline constexpr int kMaxFrame = 999999999;
 
 class FramePattern {
 public:
-    /// @brief Finds the frame field in `path`: a run of N `#` (padded to N digits), `%d` or
-    /// `%0Nd`, `$F` or `$FN` (not `$F` followed by a letter or `_`, another variable). A
-    /// path without a field is literal. More than one field is a usageError naming `what`
+    /// @brief Finds the frame field in `path`: a run of N `#` in the file name (padded to N
+    /// digits; a `#` in a folder name is literal), `%d` or `%0Nd`, `$F` or `$FN` (not `$F`
+    /// followed by a letter or `_`, another variable). A path without a field is literal. More than one field is a usageError naming `what`
     /// (e.g. "-o"), since the frames they would hold could disagree.
     static FramePattern parse(const std::string& path, const std::string& what);
 
