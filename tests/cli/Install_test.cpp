@@ -19,8 +19,13 @@ TEST(Install, AMovedPrefixRendersWithItsOwnColourConfig) {
     const std::string bin = dir.file("moved/bin/vdbmarch");
     ASSERT_TRUE(std::filesystem::exists(dir.file("moved/share/vdbmarch/ocio/config.ocio")));
     ASSERT_TRUE(std::filesystem::exists(dir.file("moved/share/doc/vdbmarch/pipeline.md")));
-    // No path of the source or build tree is compiled in.
-    EXPECT_EQ(test::readFile(bin).find(VDBMARCH_SOURCE_DIR "/"), std::string::npos);
+    // No data path of the source or build tree is compiled in (a sanitizer build keeps
+    // source file names for its reports, so only the data folders are looked for).
+    const std::string binary = test::readFile(bin);
+    EXPECT_EQ(binary.find(VDBMARCH_SOURCE_DIR "/data"), std::string::npos);
+    EXPECT_EQ(binary.find(VDBMARCH_BUILD_DIR "/share"), std::string::npos);
+    EXPECT_EQ(binary.find("ocio/config.ocio"), binary.find("share/vdbmarch/ocio/config.ocio") + 15)
+        << "the only config path is the relative one";
 
     test::writeMovingBlob(dir.file("b.vdb"), 1);
     // From another folder, with $OCIO unset: the config is found beside the executable.
