@@ -166,7 +166,7 @@ int main(int argc, char** argv) {
     render->add_option("--threads", threadsText, "worker threads, 0 = all cores, more are capped to the cores (default: 0); pixels do not depend on it");
     render->add_flag("-v,--verbose", verbose,
                      "log load time, memory, traversal choice, rays/s and samples/s, and progress of a long render "
-                     "(percent, elapsed, ETA) every $VDBMARCH_PROGRESS_INTERVAL seconds (default 10), which is shown "
+                     "(percent, elapsed, ETA) every $VDBMARCH_PROGRESS_INTERVAL seconds (default 10; 1 on a terminal), which is shown "
                      "without -v too when stderr is a terminal");
     std::string frames, framing = "first", crop, tile, logFormat = "text", logFile, progressStyle = "auto";
     bool skipExisting = false, failFast = false;
@@ -191,7 +191,7 @@ int main(int argc, char** argv) {
     render->add_option("--display", request.display.display, "OCIO display for --preview (default: the config's)");
     render->add_option("--view", request.display.view, "OCIO view for --preview (default: the display's)");
     render->add_flag("--list-displays", listDisplaysFlag, "print the displays and views of the OCIO config and exit");
-    render->add_option("--progress", progressStyle, "auto (a line on a terminal or with -v), line, alfred "
+    render->add_option("--progress", progressStyle, "auto (a line on a terminal or with -v, events in a JSON log), line, alfred "
                                                     "(ALF_PROGRESS n% lines on stdout, for Tractor, OpenCue, "
                                                     "Deadline) or none (default: auto)");
     render->add_option("--log-format", logFormat, "text or json (one JSON object per event per line, schema in "

@@ -87,7 +87,6 @@ std::string quoted(const std::vector<std::string>& args) {
 }
 
 void writeScript(const std::string& path, const std::string& header, const std::vector<std::string>& tasks) {
-    // (the header holds no user text but quoted paths)
     std::ofstream f(path);
     f << header << "case \"$SLURM_ARRAY_TASK_ID\" in\n";
     for (std::size_t i = 0; i < tasks.size(); ++i) f << i << ") " << tasks[i] << " ;;\n";
