@@ -21,6 +21,7 @@ find_package(PkgConfig REQUIRED)
 # OIIO's exported CMake target drags in OpenCV include dirs; OCIO's has a bogus one.
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET OpenColorIO)
+pkg_check_modules(OPENEXR REQUIRED IMPORTED_TARGET OpenEXR)
 # OpenVDB logs through log4cplus (to stdout); we silence it, so we link it directly.
 pkg_check_modules(LOG4CPLUS REQUIRED IMPORTED_TARGET log4cplus)
 find_package(CLI11 REQUIRED)
@@ -44,6 +45,8 @@ if(VDBMARCH_FUZZ)
 endif()
 
 file(GLOB_RECURSE VDBMARCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/vdbmarch/*.cpp)
+# The preview module is its own shared object (output/preview/PreviewModuleApi.h).
+list(FILTER VDBMARCH_SOURCES EXCLUDE REGEX "/output/preview/")
 add_library(vdbmarch_lib STATIC ${VDBMARCH_SOURCES})
 target_include_directories(vdbmarch_lib PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(vdbmarch_lib PRIVATE ${VDBMARCH_WARNINGS})
@@ -56,13 +59,24 @@ get_target_property(_ovdb_inc OpenVDB::openvdb INTERFACE_INCLUDE_DIRECTORIES)
 if(_ovdb_inc)
   target_include_directories(vdbmarch_lib SYSTEM PRIVATE ${_ovdb_inc})
 endif()
+# EXR through OpenEXR itself; OCIO and OpenImageIO (some 260 shared libraries) only in the
+# preview module, loaded when a preview is asked for: start-up stays in milliseconds.
 target_link_libraries(vdbmarch_lib
   PUBLIC fmt::fmt nlohmann_json::nlohmann_json
-  PRIVATE OpenVDB::openvdb TBB::tbb PkgConfig::OIIO PkgConfig::OCIO PkgConfig::LOG4CPLUS)
+  PRIVATE OpenVDB::openvdb TBB::tbb PkgConfig::OPENEXR PkgConfig::LOG4CPLUS ${CMAKE_DL_LIBS})
+
+add_library(vdbmarch_preview MODULE src/vdbmarch/output/preview/OcioPreview.cpp)
+set_target_properties(vdbmarch_preview PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/vdbmarch)
+target_include_directories(vdbmarch_preview PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_compile_options(vdbmarch_preview PRIVATE ${VDBMARCH_WARNINGS})
+target_compile_definitions(vdbmarch_preview PRIVATE VDBMARCH_VERSION="${PROJECT_VERSION}")
+target_link_libraries(vdbmarch_preview PRIVATE PkgConfig::OIIO PkgConfig::OCIO)
 
 add_executable(vdbmarch tools/vdbmarch/main.cpp)
 target_compile_options(vdbmarch PRIVATE ${VDBMARCH_WARNINGS})
 target_link_libraries(vdbmarch PRIVATE vdbmarch_lib CLI11::CLI11)
+add_dependencies(vdbmarch vdbmarch_preview)
 
 add_executable(vdbmarch_make_sample tools/make_sample/main.cpp)
 target_compile_options(vdbmarch_make_sample PRIVATE ${VDBMARCH_WARNINGS})
@@ -71,6 +85,8 @@ target_link_libraries(vdbmarch_make_sample PRIVATE OpenVDB::openvdb TBB::tbb)
 
 include(GNUInstallDirs)
 install(TARGETS vdbmarch RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# Found as <bin>/../lib/vdbmarch (Preview.h), so the folder is fixed, not the multiarch libdir.
+install(TARGETS vdbmarch_preview LIBRARY DESTINATION lib/vdbmarch)
 install(FILES data/ocio/config.ocio DESTINATION ${CMAKE_INSTALL_DATADIR}/vdbmarch/ocio)
 install(FILES README.md docs/cli.md docs/scene.md docs/model.md docs/pipeline.md
         DESTINATION ${CMAKE_INSTALL_DOCDIR})

@@ -10,7 +10,7 @@ PACKAGES=(
   libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev libspdlog-dev libblosc-dev liblog4cplus-dev
   clang libclang-rt-14-dev hyperfine python3
-  slurm-wlm munge dpkg-dev
+  slurm-wlm munge dpkg-dev file
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

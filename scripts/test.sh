@@ -3,6 +3,10 @@
 # first the release build (build/), then the ASan+UBSan build (build-asan/).
 #   VDBMARCH_SANITIZE=1 scripts/test.sh   # the ASan+UBSan build only
 #   VDBMARCH_SANITIZE=0 scripts/test.sh   # the release build only
+# The sanitizer build is -O1 with line tables and runs every in-process test; the tests
+# that run the vdbmarch binary (tests/cli, tests/cluster, the corpus) run in the release
+# suite only. Build and test times are printed; on the 2-core reference machine a
+# fresh clone takes about 30 minutes in all (docs/testing.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
@@ -11,14 +15,17 @@ run_suite() {  # $1 = release | asan
   local dir
   if [ "$1" = asan ]; then
     dir=build-asan
-    cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVDBMARCH_SANITIZE=ON
+    cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVDBMARCH_SANITIZE=ON \
+      "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
     export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   else
     dir=build
     cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DVDBMARCH_WERROR=ON
   fi
-  cmake --build "$dir"
   local start=$SECONDS
+  cmake --build "$dir"
+  echo "scripts/test.sh: $1 build took $((SECONDS - start)) s"
+  start=$SECONDS
   ctest --test-dir "$dir" --output-on-failure -j "$(nproc)"
   echo "scripts/test.sh: $1 suite passed in $((SECONDS - start)) s"
 }

@@ -1,19 +1,67 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-file(GLOB_RECURSE VDBMARCH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-add_executable(vdbmarch_tests ${VDBMARCH_TEST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/support/TestVolumes.cpp)
-target_include_directories(vdbmarch_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_options(vdbmarch_tests PRIVATE ${VDBMARCH_WARNINGS})
-target_compile_definitions(vdbmarch_tests PRIVATE
+# Three executables, so that each test process loads only what it needs (most of a small
+# test's time was dynamic linking of OpenImageIO's 260 libraries):
+#   vdbmarch_tests        in-process tests of the library (no OCIO, no OIIO);
+#   vdbmarch_image_tests  in-process tests that check images with OIIO or OCIO;
+#   vdbmarch_cli_tests    tests that run the vdbmarch binary (tests/cli, tests/cluster and
+#                         any test calling runCli / runGuarded / runHostile). The sanitizer
+#                         build leaves these out (VDBMARCH_CLI_TESTS): its binary's code is
+#                         the library the in-process tests run under the sanitizers.
+file(GLOB_RECURSE _all_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+set(_unit_tests "")
+set(_image_tests "")
+set(_cli_tests "")
+foreach(_t IN LISTS _all_tests)
+  file(READ ${_t} _text)
+  if(_t MATCHES "/tests/(cli|cluster)/" OR _text MATCHES "runCli|runGuarded|runHostile")
+    list(APPEND _cli_tests ${_t})
+  elseif(_text MATCHES "#include <OpenImageIO/|#include <OpenColorIO/")
+    list(APPEND _image_tests ${_t})
+  else()
+    list(APPEND _unit_tests ${_t})
+  endif()
+endforeach()
+
+if(VDBMARCH_SANITIZE)
+  set(_cli_default OFF)
+else()
+  set(_cli_default ON)
+endif()
+option(VDBMARCH_CLI_TESTS "Build the tests that run the vdbmarch binary" ${_cli_default})
+
+set(VDBMARCH_TEST_DEFINITIONS
   VDBMARCH_SHARED_VDB_DIR="${PROJECT_SOURCE_DIR}/../shared/data/vdb"
   VDBMARCH_BINARY="$<TARGET_FILE:vdbmarch>"
   VDBMARCH_MAKE_SAMPLE="$<TARGET_FILE:vdbmarch_make_sample>"
   VDBMARCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   VDBMARCH_BUILD_DIR="${CMAKE_BINARY_DIR}"
   VDBMARCH_DEFAULT_OCIO_CONFIG="${CMAKE_BINARY_DIR}/share/vdbmarch/ocio/config.ocio")
-target_link_libraries(vdbmarch_tests PRIVATE vdbmarch_lib OpenVDB::openvdb TBB::tbb
-  PkgConfig::OIIO PkgConfig::OCIO GTest::gtest GTest::gtest_main)
-add_dependencies(vdbmarch_tests vdbmarch vdbmarch_make_sample)
-gtest_discover_tests(vdbmarch_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES ENVIRONMENT "OCIO=")
+
+# A hang fails in minutes: every test has a timeout (seconds; the Slurm cluster test and
+# the corpus take the longest).
+set(VDBMARCH_TEST_TIMEOUT 300 CACHE STRING "ctest TIMEOUT of each test, in seconds")
+
+# The tests' own code is checks, not the hot path (the library keeps its build type's
+# flags): -O1 compiles them in 60 % of -O3's time (VdbLayout_test: 71 s -> 45 s).
+set(VDBMARCH_TEST_OPT_FLAGS -O1 CACHE STRING "optimisation flags of the test sources")
+
+function(vdbmarch_test_executable name)
+  add_executable(${name} ${ARGN} ${CMAKE_CURRENT_SOURCE_DIR}/support/TestVolumes.cpp)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE ${VDBMARCH_WARNINGS} ${VDBMARCH_TEST_OPT_FLAGS})
+  target_compile_definitions(${name} PRIVATE ${VDBMARCH_TEST_DEFINITIONS})
+  target_link_libraries(${name} PRIVATE vdbmarch_lib OpenVDB::openvdb TBB::tbb GTest::gtest GTest::gtest_main)
+  add_dependencies(${name} vdbmarch vdbmarch_make_sample vdbmarch_preview)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "OCIO=" TIMEOUT ${VDBMARCH_TEST_TIMEOUT})
+endfunction()
+
+vdbmarch_test_executable(vdbmarch_tests ${_unit_tests})
+vdbmarch_test_executable(vdbmarch_image_tests ${_image_tests})
+target_link_libraries(vdbmarch_image_tests PRIVATE PkgConfig::OIIO PkgConfig::OCIO)
+if(VDBMARCH_CLI_TESTS)
+  vdbmarch_test_executable(vdbmarch_cli_tests ${_cli_tests})
+  target_link_libraries(vdbmarch_cli_tests PRIVATE PkgConfig::OIIO PkgConfig::OCIO)
+endif()

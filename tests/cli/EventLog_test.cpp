@@ -219,13 +219,16 @@ TEST(EventLog, UsageErrorsAreJsonTooWhenAsked) {
     ASSERT_EQ(events.size(), 2u) << err;
     EXPECT_EQ(events[0]["event"], "error");
     EXPECT_EQ(events[1]["event"], "summary");
-    for (const char* late : {" --progress bogus", " --log-file /no/such/dir/log.jsonl"}) {
-        const int code = test::runCli(std::string("render x.vdb -o o.exr --log-format json") + late, nullptr, &err);
-        EXPECT_EQ(code, std::string(late).find("bogus") != std::string::npos ? 2 : 4) << late;
-        const std::vector<json> lines = jsonLines(err);
-        ASSERT_EQ(lines.size(), 2u) << late << ": " << err;
-        EXPECT_EQ(lines[0]["event"], "error") << late;
-    }
+    EXPECT_EQ(test::runCli("render x.vdb -o o.exr --log-format json --progress bogus", nullptr, &err), 2);
+    const std::vector<json> lines = jsonLines(err);
+    ASSERT_EQ(lines.size(), 2u) << err;
+    EXPECT_EQ(lines[0]["event"], "error");
+    // A JSON log that cannot be opened is the one error told in plain text: the stream
+    // meant for the JSON is what failed, and a person must see why.
+    EXPECT_EQ(test::runCli("render x.vdb -o o.exr --log-format json --log-file /no/such/dir/log.jsonl", nullptr, &err),
+              4);
+    EXPECT_TRUE(test::isOneErrorLine(err)) << err;
+    EXPECT_TRUE(contains(err, "/no/such/dir/log.jsonl")) << err;
     EXPECT_EQ(test::runCli("render --log-format yaml", nullptr, &err), 2);
     EXPECT_TRUE(test::isOneErrorLine(err)) << err;
     EXPECT_TRUE(contains(err, "text or json")) << err;

@@ -198,7 +198,8 @@ TEST(ExrWriter, UnknownCompressionIsUsageErrorAndWritesNothing) {
 
 TEST(ExrWriter, WriteFailuresAreOneLineOutputErrors) {
     ScratchDir dir;
-    for (const std::string& path : {dir.file("missing/x.exr"), dir.file("x.notaformat")}) {
+    // A missing folder, and a folder where the file should be.
+    for (const std::string& path : {dir.file("missing/x.exr"), dir.path()}) {
         try {
             writeExr(path, testImage(), ExrOptions{}, testMetadata());
             FAIL() << "wrote " << path;

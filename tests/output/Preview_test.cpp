@@ -144,7 +144,7 @@ TEST(Preview, BadConfigIsOneLineErrorAndDescribeStillAnswers) {
         resolveDisplayConfig();
         FAIL() << "loaded a broken config";
     } catch (const Error& e) {
-        EXPECT_EQ(e.kind(), ErrorKind::Other);
+        EXPECT_EQ(e.kind(), ErrorKind::Usage) << "$OCIO is the user's setting, like --ocio";
         EXPECT_NE(std::string(e.what()).find(config), std::string::npos) << e.what();
         EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
     }

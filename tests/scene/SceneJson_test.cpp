@@ -303,7 +303,7 @@ TEST_F(SceneFile, ErrorsNameTheFile) {
     const std::string missing = (mDir / "missing.json").string();
     const std::string m = usageMessage([&] { loadSceneFile(missing); });
     EXPECT_EQ(m.rfind("cannot read scene file '" + missing + "'", 0), 0u) << m;
-    EXPECT_NE(usageMessage([&] { loadSceneFile(mDir.string()); }).find("is a folder"), std::string::npos);
+    EXPECT_NE(usageMessage([&] { loadSceneFile(mDir.string()); }).find("is a directory"), std::string::npos);
 }
 
 Scene unusualScene() {
@@ -429,9 +429,9 @@ TEST(LoadSceneFile, OnlyBoundedRegularFilesAreRead) {
     const std::string fifo = (dir / "scene.fifo").string();
     ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
     // A FIFO without a writer used to block forever in open(); /dev/zero was read whole.
-    EXPECT_NE(usageMessage([&] { loadSceneFile(fifo); }).find("is not a regular file (a FIFO or pipe)"),
+    EXPECT_NE(usageMessage([&] { loadSceneFile(fifo); }).find("is a FIFO or pipe, not a regular file"),
               std::string::npos);
-    EXPECT_NE(usageMessage([] { loadSceneFile("/dev/zero"); }).find("is not a regular file (a character device)"),
+    EXPECT_NE(usageMessage([] { loadSceneFile("/dev/zero"); }).find("is a character device, not a regular file"),
               std::string::npos);
     const std::string big = (dir / "big.json").string();
     std::ofstream(big) << std::string(kMaxSceneFileBytes + 1, ' ');
@@ -440,7 +440,7 @@ TEST(LoadSceneFile, OnlyBoundedRegularFilesAreRead) {
     const std::string ok = (dir / "ok.json").string();
     std::ofstream(ok) << std::string(kMaxSceneFileBytes - 2, ' ') << "{}";
     EXPECT_NO_THROW(loadSceneFile(ok));
-    EXPECT_NE(usageMessage([&] { loadSceneFile(dir.string()); }).find("is a folder"), std::string::npos);
+    EXPECT_NE(usageMessage([&] { loadSceneFile(dir.string()); }).find("is a directory"), std::string::npos);
     fs::remove_all(dir);
 }
 

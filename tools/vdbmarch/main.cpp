@@ -24,6 +24,7 @@
 #include "vdbmarch/app/Versions.h"
 #include "vdbmarch/cluster/SlurmSubmit.h"
 #include "vdbmarch/core/Error.h"
+#include "vdbmarch/io/GuardedFile.h"
 #include "vdbmarch/output/PendingFile.h"
 #include "vdbmarch/output/Preview.h"
 #include "vdbmarch/scene/SceneFlags.h"
@@ -41,6 +42,22 @@ const char* kExitCodes =
 /// The log of `render` once its flags are read; errors before that are plain text.
 std::unique_ptr<EventLog> gLog;
 std::FILE* gLogFile = nullptr;
+std::string gLogPath;
+
+/// A log file that lost lines (a full disk) fails the run: a farm must not trust it.
+int closeLogFile(int code) {
+    if (!gLogFile) return code;
+    gLog.reset();
+    errno = 0;
+    const bool lost = std::fflush(gLogFile) != 0 || std::ferror(gLogFile) != 0;
+    const int err = errno;
+    const bool closeFailed = std::fclose(gLogFile) != 0;
+    gLogFile = nullptr;
+    if (!lost && !closeFailed) return code;
+    std::fprintf(stderr, "vdbmarch: error: --log-file %s: the log could not be written in full: %s\n",
+                 shownPath(gLogPath).c_str(), err ? std::strerror(err) : "a write failed");
+    return code == 0 ? int(ErrorKind::Output) : code;
+}
 
 int fail(const std::string& message, int code) {
     if (gLog) {
@@ -143,7 +160,7 @@ int runInfo(const std::string& path, bool json) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int runMain(int argc, char** argv) {
     CLI::App app{"vdbmarch: physically based single-scattering renderer for OpenVDB fog volumes"};
     app.require_subcommand(1);
     app.set_version_flag("--version", versionLine());
@@ -302,9 +319,14 @@ int main(int argc, char** argv) {
             gLog = std::make_unique<EventLog>(format, stderr, stdout, ProgressStyle::None, false, false);
         const ProgressStyle style = parseProgressStyle(progressStyle, "--progress");
         if (!logFile.empty()) {
-            gLogFile = std::fopen(logFile.c_str(), "a");
-            if (!gLogFile)
-                throw outputError(fmt::format("--log-file {}: cannot open: {}", logFile, std::strerror(errno)));
+            std::string problem;
+            gLogFile = openForAppend(logFile, problem);
+            if (!gLogFile) {
+                // Plain text even in JSON mode: the log that would hold the JSON is the problem.
+                gLog.reset();
+                throw outputError("--log-file: " + guardMessage("log file", logFile, problem, "write"));
+            }
+            gLogPath = logFile;
         }
         gLog = std::make_unique<EventLog>(format, gLogFile ? gLogFile : stderr, stdout, style,
                                           gLogFile ? false : terminal, verbose);
@@ -360,3 +382,5 @@ int main(int argc, char** argv) {
         return fail(e.what(), 1);
     }
 }
+
+int main(int argc, char** argv) { return closeLogFile(runMain(argc, argv)); }

@@ -1,5 +1,7 @@
 #include "vdbmarch/app/SequenceCommand.h"
 
+#include "vdbmarch/io/GuardedFile.h"
+
 #include <fmt/format.h>
 
 #include <chrono>
@@ -51,10 +53,9 @@ std::optional<CameraSpec> headerCamera(const std::string& exr) {
 }  // namespace
 
 bool outputsComplete(const RenderRequest& r) {
-    std::error_code ec;
     const PixelWindow w = r.options.window.resolve(r.scene.camera.width, r.scene.camera.height);
     return isCompleteExr(r.output, {w.x0, w.y0, w.width(), w.height(), r.scene.camera.width, r.scene.camera.height}) &&
-           (r.preview.empty() || std::filesystem::is_regular_file(r.preview, ec));
+           (r.preview.empty() || GuardedInput(r.preview).ok());
 }
 
 Framing parseFraming(const std::string& text, const std::string& what) {

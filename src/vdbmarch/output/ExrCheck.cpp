@@ -1,34 +1,53 @@
 #include "vdbmarch/output/ExrCheck.h"
 
-#include <OpenImageIO/imageio.h>
+#include "vdbmarch/output/ExrInputStream.h"
+#include "vdbmarch/output/ExrLibrary.h"
+
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfStringAttribute.h>
+#include <ImfTestFile.h>
 
 #include <algorithm>
-#include <memory>
 #include <vector>
 
 namespace vdbmarch {
 
 bool isCompleteExr(const std::string& path, const ExrWindows& w) {
     try {
-        auto in = OIIO::ImageInput::open(path);
-        if (!in) {
-            OIIO::geterror();  // clear OIIO's per-thread message
+        GuardedInput file(path);
+        if (!file.ok()) return false;
+        ExrInputStream stream(file, path);
+        bool tiled = false, deep = false, multiPart = false;
+        if (!Imf::isOpenExrFile(stream, tiled, deep, multiPart) || deep || multiPart) return false;
+        stream.seekg(0);
+        useExrThreads();
+        Imf::InputFile in(stream);
+        const Imath::Box2i data = in.header().dataWindow(), display = in.header().displayWindow();
+        const int width = data.max.x - data.min.x + 1, height = data.max.y - data.min.y + 1;
+        if (width <= 0 || height <= 0 || data.min.x != w.x || data.min.y != w.y || width != w.width ||
+            height != w.height || display.min.x != 0 || display.min.y != 0 ||
+            display.max.x + 1 != w.fullWidth || display.max.y + 1 != w.fullHeight)
             return false;
-        }
-        const OIIO::ImageSpec& spec = in->spec();
-        if (std::string(in->format_name()) != "openexr" || spec.width <= 0 || spec.height <= 0) return false;
-        if (spec.x != w.x || spec.y != w.y || spec.width != w.width || spec.height != w.height || spec.full_x != 0 ||
-            spec.full_y != 0 || spec.full_width != w.fullWidth || spec.full_height != w.fullHeight)
-            return false;
-        // A band of rows at a time: a header may claim any size.
+        // A band of rows at a time, as float: a header may claim any size.
         constexpr int kRows = 64;
-        std::vector<float> band(std::size_t(spec.width) * kRows * spec.nchannels);
-        for (int y = spec.y; y < spec.y + spec.height; y += kRows) {
-            const int end = std::min(y + kRows, spec.y + spec.height);
-            if (!in->read_scanlines(0, 0, y, end, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, band.data())) {
-                in->geterror();
-                return false;
-            }
+        const Imf::ChannelList& channels = in.header().channels();
+        const std::size_t plane = std::size_t(width) * kRows;
+        std::size_t count = 0;
+        for (auto c = channels.begin(); c != channels.end(); ++c) ++count;
+        std::vector<float> band(plane * count);
+        for (int y = data.min.y; y <= data.max.y; y += kRows) {
+            const int end = std::min(y + kRows - 1, data.max.y);
+            Imf::FrameBuffer fb;
+            const std::ptrdiff_t origin = std::ptrdiff_t(y) * width + data.min.x;
+            float* at = band.data();
+            for (auto c = channels.begin(); c != channels.end(); ++c, at += plane)
+                fb.insert(c.name(), Imf::Slice(Imf::FLOAT, (char*)(at - origin), sizeof(float),
+                                               sizeof(float) * std::size_t(width)));
+            in.setFrameBuffer(fb);
+            in.readPixels(y, end);
         }
         return true;
     } catch (...) {
@@ -38,12 +57,14 @@ bool isCompleteExr(const std::string& path, const ExrWindows& w) {
 
 std::string exrSceneJson(const std::string& path) {
     try {
-        auto in = OIIO::ImageInput::open(path);
-        if (!in) {
-            OIIO::geterror();
-            return "";
-        }
-        return in->spec().get_string_attribute("vdbmarch:scene");
+        GuardedInput file(path);
+        if (!file.ok()) return "";
+        ExrInputStream stream(file, path);
+        if (!Imf::isOpenExrFile(stream)) return "";
+        stream.seekg(0);
+        Imf::InputFile in(stream);
+        const auto* scene = in.header().findTypedAttribute<Imf::StringAttribute>("vdbmarch:scene");
+        return scene ? scene->value() : "";
     } catch (...) {
         return "";
     }

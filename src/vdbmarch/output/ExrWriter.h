@@ -36,7 +36,7 @@ void validateExrCompression(const std::string& name);
 bool hasExrExtension(const std::string& path);
 
 /// @brief Bytes writing a width x height EXR may allocate beyond the film: a whole-frame
-/// copy in the file's channel type (OIIO converts in chunks, so this is an upper bound).
+/// copy in the file's channel type (half is converted a band at a time: an upper bound).
 std::uint64_t exrWriteBytes(int width, int height, const ExrOptions& options);
 
 /// @brief Writes `image` to `path` as linear, premultiplied R,G,B,A with vdbmarch's

@@ -1,98 +1,94 @@
+/// @file Preview.cpp
+/// The loader side of the preview stage: OCIO and OIIO are reached only through the
+/// preview module (PreviewModuleApi.h), opened the first time a preview, a colour config
+/// or the list of preview formats is needed.
 #include "vdbmarch/output/Preview.h"
 
 #include "vdbmarch/core/Error.h"
+#include "vdbmarch/io/GuardedFile.h"
+#include "vdbmarch/output/preview/PreviewModuleApi.h"
 
-#include <OpenColorIO/OpenColorIO.h>
-#include <OpenImageIO/imageio.h>
+#include <dlfcn.h>
 
 #include <algorithm>
 #include <cctype>
-#include <cmath>
-#include <filesystem>
-#include <cstdint>
 #include <cstdlib>
-#include <memory>
-#include <tuple>
-#include <utility>
-#include <vector>
-
-namespace OCIO = OCIO_NAMESPACE;
+#include <filesystem>
+#include <mutex>
 
 namespace vdbmarch {
 namespace {
 
-std::string oneLine(const std::string& s) {
-    std::string out;
-    for (char c : s) out += (c == '\n' || c == '\r') ? ' ' : c;
-    while (!out.empty() && out.back() == ' ') out.pop_back();
-    return out;
+/// The folder of the running executable (never a compiled-in path, so an install can move).
+std::filesystem::path executableFolder() {
+    std::error_code ec;
+    const std::filesystem::path exe = std::filesystem::canonical("/proc/self/exe", ec);
+    return ec ? std::filesystem::path() : exe.parent_path();
 }
 
-// OCIO 2.1 prints its own warnings unless told otherwise; the library must stay silent.
-void silenceOcio() {
-    static const bool once = [] {
-        OCIO::SetLoggingFunction([](const char*) {});
-        return true;
-    }();
-    (void)once;
-}
-
-/// The config file to use and the kind of error its failure is: a bad --ocio is the
-/// user's flag (usage); $OCIO and the bundled config are the environment's (other).
-std::pair<std::string, ErrorKind> configSource(const DisplayChoice& choice) {
-    if (!choice.config.empty()) return {choice.config, ErrorKind::Usage};
-    const char* env = std::getenv("OCIO");
-    if (env && *env) return {env, ErrorKind::Other};
-    const std::string bundled = bundledConfigPath();
-    if (bundled.empty())
-        throw Error(ErrorKind::Other, std::string("vdbmarch's OCIO config is not beside the executable (") +
-                                          kBundledConfig + " next to or above its folder); set $OCIO or --ocio");
-    return {bundled, ErrorKind::Other};
-}
-
-OCIO::ConstConfigRcPtr loadConfig(const std::string& path, ErrorKind kind = ErrorKind::Other) {
-    silenceOcio();
-    try {
-        return OCIO::Config::CreateFromFile(path.c_str());
-    } catch (const OCIO::Exception& e) {
-        throw Error(kind, "cannot load OCIO config '" + path + "': " + oneLine(e.what()));
+/// `relative` under `<bin>/..` (an install under any prefix) or `<bin>` (the build tree).
+std::string besideExecutable(const char* relative) {
+    const std::filesystem::path bin = executableFolder();
+    if (bin.empty()) return "";
+    std::error_code ec;
+    for (const auto& root : {bin.parent_path(), bin}) {
+        const std::filesystem::path p = root / relative;
+        if (std::filesystem::is_regular_file(p, ec)) return p.string();
     }
+    return "";
 }
 
-std::string joined(const std::vector<std::string>& names) {
-    std::string out;
-    for (const auto& n : names) out += (out.empty() ? "'" : ", '") + n + "'";
-    return out;
+const PreviewModuleApi& loadModule() {
+    static std::once_flag once;
+    static const PreviewModuleApi* api = nullptr;
+    static std::string failure;
+    std::call_once(once, [] {
+        const std::string path = besideExecutable(kPreviewModule);
+        if (path.empty()) {
+            failure = std::string("vdbmarch's preview module is not beside the executable (") + kPreviewModule +
+                      " next to or above its folder); reinstall vdbmarch";
+            return;
+        }
+        void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+        if (!handle) {
+            const char* why = dlerror();
+            failure = "cannot load vdbmarch's preview module '" + path + "': " + singleLine(why ? why : "unknown");
+            return;
+        }
+        using Entry = const PreviewModuleApi* (*)();
+        const auto entry = reinterpret_cast<Entry>(dlsym(handle, "vdbmarch_preview_module"));
+        const PreviewModuleApi* table = entry ? entry() : nullptr;
+        if (!table || table->abi != kPreviewModuleAbi) {
+            failure = "vdbmarch's preview module '" + path + "' is of another vdbmarch build; reinstall vdbmarch";
+            return;
+        }
+        api = table;  // kept loaded for the process's life
+    });
+    if (!api) throw Error(ErrorKind::Other, failure);
+    return *api;
 }
 
-std::vector<std::string> displaysOf(const OCIO::ConstConfigRcPtr& config) {
-    std::vector<std::string> out;
-    for (int i = 0; i < config->getNumDisplays(); ++i) out.emplace_back(config->getDisplay(i));
-    return out;
+/// Every config OCIO would open passes the file guard first: a FIFO or a device named as
+/// the config would hang OCIO's reader. A missing file is left to OCIO's own message.
+void guardConfig(const DisplayChoice& choice) {
+    constexpr std::uint64_t kMaxConfigBytes = 64ull << 20;  // configs are kilobytes; LUTs are files of their own
+    const char* env = std::getenv("OCIO");
+    const bool fromFlag = !choice.config.empty(), fromEnv = !fromFlag && env && *env;
+    const std::string path = fromFlag ? choice.config : fromEnv ? std::string(env) : bundledConfigPath();
+    if (path.empty()) return;
+    GuardedInput file(path);
+    std::string problem = file.ok() ? "" : file.problem();
+    if (file.ok() && file.size() > kMaxConfigBytes)
+        problem = "is " + std::to_string(file.size()) + " bytes, over the limit of " + std::to_string(kMaxConfigBytes);
+    if (problem.rfind("is ", 0) != 0) return;
+    const std::string message = guardMessage("OCIO config", path, problem);
+    if (fromFlag) throw usageError("--ocio: " + message);
+    if (fromEnv) throw usageError("$OCIO: " + message);
+    throw Error(ErrorKind::Other, message);
 }
 
-std::vector<std::string> viewsOf(const OCIO::ConstConfigRcPtr& config, const std::string& display) {
-    std::vector<std::string> out;
-    for (int i = 0; i < config->getNumViews(display.c_str()); ++i) out.emplace_back(config->getView(display.c_str(), i));
-    return out;
-}
-
-bool has(const std::vector<std::string>& names, const std::string& n) {
-    return std::find(names.begin(), names.end(), n) != names.end();
-}
-
-std::uint8_t quantise(float v) {
-    if (!(v > 0.0f)) return 0;  // also maps NaN to black
-    if (v >= 1.0f) return 255;
-    return static_cast<std::uint8_t>(std::lround(v * 255.0f));
-}
-
-/// `s` with every `from` replaced by `to`: OIIO's messages name the file they were given.
-std::string replaced(std::string s, const std::string& from, const std::string& to) {
-    if (from.empty() || from == to) return s;
-    for (std::size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size()))
-        s.replace(at, from.size(), to);
-    return s;
+void check(const PreviewStatus& status) {
+    if (!status.ok) throw Error(status.kind, status.message);
 }
 
 std::string lowerExtension(const std::string& path) {
@@ -103,12 +99,16 @@ std::string lowerExtension(const std::string& path) {
 
 }  // namespace
 
+std::string bundledConfigPath() { return besideExecutable(kBundledConfig); }
+
 const std::vector<std::string>& previewExtensions() {
     static const std::vector<std::string> supported = [] {
         std::vector<std::string> out;
-        for (const char* ext : {".png", ".jpg", ".jpeg", ".tif", ".tiff"})
-            if (OIIO::ImageOutput::create(std::string("preview") + ext)) out.push_back(ext);
-        OIIO::geterror();  // clear what a missing plugin left
+        try {
+            loadModule().extensions(out);
+        } catch (const Error&) {
+            // No module, no preview formats: every --preview is then refused by name.
+        }
         return out;
     }();
     return supported;
@@ -124,104 +124,39 @@ std::uint64_t previewBytes(int width, int height) {
            (3 * sizeof(float) + 3 * sizeof(std::uint8_t));
 }
 
-std::string bundledConfigPath() {
-    std::error_code ec;
-    const std::filesystem::path exe = std::filesystem::canonical("/proc/self/exe", ec);
-    if (ec) return "";
-    for (const auto& root : {exe.parent_path().parent_path(), exe.parent_path()}) {
-        const std::filesystem::path p = root / kBundledConfig;
-        if (std::filesystem::is_regular_file(p, ec)) return p.string();
-    }
-    return "";
-}
-
 DisplayConfig resolveDisplayConfig(const DisplayChoice& choice) {
-    DisplayConfig result;
-    ErrorKind kind;
-    std::tie(result.configPath, kind) = configSource(choice);
-    OCIO::ConstConfigRcPtr config = loadConfig(result.configPath, kind);
-    const std::vector<std::string> displays = displaysOf(config);
-    if (!choice.display.empty() && !has(displays, choice.display))
-        throw usageError("--display '" + choice.display + "': OCIO config '" + result.configPath +
-                         "' has no such display; it has " + joined(displays));
-    result.display = choice.display.empty() ? config->getDefaultDisplay() : choice.display;
-    if (result.display.empty()) {
-        throw Error(kind, "OCIO config '" + result.configPath + "' has no display");
-    }
-    const std::vector<std::string> views = viewsOf(config, result.display);
-    if (!choice.view.empty() && !has(views, choice.view))
-        throw usageError("--view '" + choice.view + "': display '" + result.display + "' of OCIO config '" +
-                         result.configPath + "' has no such view; it has " + joined(views));
-    result.view = choice.view.empty() ? config->getDefaultView(result.display.c_str()) : choice.view;
-    if (result.view.empty()) {
-        throw Error(kind, "OCIO config '" + result.configPath + "' display '" + result.display + "' has no view");
-    }
-    return result;
-}
-
-std::string listDisplays(const DisplayChoice& choice) {
-    const auto [path, kind] = configSource(choice);
-    OCIO::ConstConfigRcPtr config = loadConfig(path, kind);
-    std::string out = "OCIO config " + path + "\n";
-    const std::string defaultDisplay = config->getDefaultDisplay();
-    for (const std::string& d : displaysOf(config)) {
-        out += "display '" + d + "'" + (d == defaultDisplay ? " (default)" : "") + "\n";
-        const std::string defaultView = config->getDefaultView(d.c_str());
-        for (const std::string& v : viewsOf(config, d))
-            out += "  view '" + v + "'" + (v == defaultView ? " (default)" : "") + "\n";
-    }
+    DisplayConfig out;
+    PreviewStatus status;
+    guardConfig(choice);
+    loadModule().resolve(choice, bundledConfigPath(), out, status);
+    check(status);
     return out;
 }
 
-void writePreview(const std::string& path, const Image& image, const DisplayConfig& dc,
-                  const std::string& shownPathArg) {
-    const std::string& shownPath = shownPathArg.empty() ? path : shownPathArg;
-    const auto clean = [&](const std::string& m) { return oneLine(replaced(m, path, shownPath)); };
-    OCIO::ConstConfigRcPtr config = loadConfig(dc.configPath);
-    const std::size_t pixels = static_cast<std::size_t>(image.width) * image.height;
-    if (image.width <= 0 || image.height <= 0 || image.rgba.size() != pixels * 4) {
-        throw Error(ErrorKind::Other, "cannot write '" + shownPath + "': malformed image");
-    }
+std::string listDisplays(const DisplayChoice& choice) {
+    std::string out;
+    PreviewStatus status;
+    guardConfig(choice);
+    loadModule().listDisplays(choice, bundledConfigPath(), out, status);
+    check(status);
+    return out;
+}
 
-    std::vector<float> rgb(pixels * 3);
-    for (std::size_t i = 0; i < pixels; ++i) {
-        for (int c = 0; c < 3; ++c) rgb[i * 3 + c] = image.rgba[i * 4 + c];
-    }
-    try {
-        OCIO::DisplayViewTransformRcPtr transform = OCIO::DisplayViewTransform::Create();
-        transform->setSrc(OCIO::ROLE_SCENE_LINEAR);
-        transform->setDisplay(dc.display.c_str());
-        transform->setView(dc.view.c_str());
-        OCIO::ConstCPUProcessorRcPtr cpu = config->getProcessor(transform)->getDefaultCPUProcessor();
-        OCIO::PackedImageDesc desc(rgb.data(), image.width, image.height, 3);
-        cpu->apply(desc);
-    } catch (const OCIO::Exception& e) {
-        throw Error(ErrorKind::Other, "OCIO display '" + dc.display + "' view '" + dc.view +
-                                          "' in '" + dc.configPath + "': " + oneLine(e.what()));
-    }
-
-    std::vector<std::uint8_t> bytes(rgb.size());
-    for (std::size_t i = 0; i < rgb.size(); ++i) bytes[i] = quantise(rgb[i]);
-
-    std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path);
-    if (!out) throw outputError("cannot write '" + shownPath + "': " + clean(OIIO::geterror()));
-    OIIO::ImageSpec spec(image.width, image.height, 3, OIIO::TypeDesc::UINT8);
-    spec.attribute("Software", "vdbmarch " VDBMARCH_VERSION);
-    if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::UINT8, bytes.data())) {
-        const std::string message = clean(out->geterror());
-        out->close();
-        throw outputError("cannot write '" + shownPath + "': " + message);
-    }
-    if (!out->close()) throw outputError("cannot write '" + shownPath + "': " + clean(out->geterror()));
+void writePreview(const std::string& path, const Image& image, const DisplayConfig& config,
+                  const std::string& shownPath) {
+    PreviewStatus status;
+    loadModule().write(path, image, config, shownPath, status);
+    check(status);
 }
 
 std::string describeDisplayConfig() {
-    const std::string prefix = std::string("OCIO ") + OCIO::GetVersion() + " config ";
     try {
-        const DisplayConfig dc = resolveDisplayConfig();
-        return prefix + dc.configPath + " display '" + dc.display + "' view '" + dc.view + "'";
+        std::string out;
+        guardConfig({});
+        loadModule().describe(bundledConfigPath(), out);
+        return out;
     } catch (const std::exception& e) {
-        return prefix + "unusable: " + e.what();
+        return std::string("OCIO unusable: ") + e.what();
     }
 }
 

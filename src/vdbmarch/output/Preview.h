@@ -25,15 +25,18 @@ struct DisplayChoice {
 /// Where the bundled config lies relative to the executable: `<bin>/../share/vdbmarch`
 /// (an install under any prefix) or `<bin>/share/vdbmarch` (the build tree).
 inline constexpr const char* kBundledConfig = "share/vdbmarch/ocio/config.ocio";
+/// The preview module (OCIO + OIIO, PreviewModuleApi.h), found the same way.
+inline constexpr const char* kPreviewModule = "lib/vdbmarch/vdbmarch_preview.so";
 
 /// @brief vdbmarch's own config, found beside the running executable (never a path
 /// compiled in, so an install can move); "" when neither place holds it.
 std::string bundledConfigPath();
 
 /// @brief The config (--ocio, else $OCIO when set and non-empty, else the bundled one)
-/// with the chosen or default display and view. A --ocio that does not load, and a
-/// display or view the config lacks, are usageErrors listing what it offers; a broken
-/// $OCIO or a missing bundled config is Error (Other).
+/// with the chosen or default display and view. A --ocio or $OCIO that does not load
+/// (or is a FIFO or a device: the file guard refuses it before OCIO opens it), and a
+/// display or view the config lacks, are usageErrors listing what it offers; a missing
+/// or broken bundled config, or a missing preview module, is Error (Other).
 DisplayConfig resolveDisplayConfig(const DisplayChoice& choice = {});
 
 /// @brief The displays of that config and the views of each, defaults marked, one per

@@ -2,6 +2,8 @@
 /// Scene file parsing and writing (scene.md); the ranges live in SceneCheck.
 #include "vdbmarch/scene/SceneJson.h"
 
+#include "vdbmarch/io/GuardedFile.h"
+
 #include <algorithm>
 #include <cerrno>
 #include <cstdint>
@@ -342,53 +344,15 @@ Scene sceneFromJson(const std::string& text, const std::string& sceneDir, const 
 }
 
 Scene loadSceneFile(const std::string& path) {
-    // Non-blocking, so that a FIFO without a writer cannot hang the open; only a regular
-    // file of bounded size is read (not /dev/zero, not a terminal).
-    const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-    if (fd < 0) {
-        const int e = errno;
-        throw usageError(fmt::format("cannot read scene file '{}': {}", printable(path), std::strerror(e)));
-    }
-    struct Closer {
-        int fd;
-        ~Closer() { ::close(fd); }
-    } closer{fd};
-    struct stat st {};
-    if (::fstat(fd, &st) != 0) {
-        const int e = errno;
-        throw usageError(fmt::format("cannot read scene file '{}': {}", printable(path), std::strerror(e)));
-    }
-    if (S_ISDIR(st.st_mode)) throw usageError(fmt::format("scene file '{}' is a folder", printable(path)));
-    if (!S_ISREG(st.st_mode))
-        throw usageError(fmt::format("scene file '{}' is not a regular file (a {})", printable(path),
-                                     S_ISFIFO(st.st_mode)   ? "FIFO or pipe"
-                                     : S_ISCHR(st.st_mode)  ? "character device"
-                                     : S_ISBLK(st.st_mode)  ? "block device"
-                                     : S_ISSOCK(st.st_mode) ? "socket"
-                                                            : "special file"));
-    const auto tooLarge = [&](std::uint64_t bytes) {
-        return usageError(fmt::format("scene file '{}' is {} bytes, over the limit of {} bytes", printable(path),
-                                      bytes, kMaxSceneFileBytes));
-    };
-    if (std::uint64_t(st.st_size) > kMaxSceneFileBytes) throw tooLarge(std::uint64_t(st.st_size));
-    // At most one byte over the limit, in case the file grows while it is read.
-    std::string text(std::size_t(st.st_size) + 1, '\0');
-    std::size_t got = 0;
-    while (true) {
-        if (got == text.size()) {
-            if (text.size() > kMaxSceneFileBytes) throw tooLarge(text.size());
-            text.resize(std::min<std::size_t>(text.size() * 2 + 4096, kMaxSceneFileBytes + 1));
-        }
-        const ssize_t n = ::read(fd, text.data() + got, text.size() - got);
-        if (n < 0 && errno == EINTR) continue;
-        if (n < 0) {
-            const int e = errno;
-            throw usageError(fmt::format("cannot read scene file '{}': {}", printable(path), std::strerror(e)));
-        }
-        if (n == 0) break;
-        got += std::size_t(n);
-    }
-    text.resize(got);
+    // Through the guard: a FIFO, a device or a folder is refused, never read for ever.
+    GuardedInput file(path);
+    std::string text;
+    if (!file.ok() || !file.readAll(kMaxSceneFileBytes, text))
+        throw usageError(guardMessage("scene file", path, file.problem()));
+    // JSON has no NUL byte; a parser that stopped there would take a prefix for the file.
+    if (const std::size_t nul = text.find('\0'); nul != std::string::npos)
+        throw usageError(fmt::format("scene file '{}': a NUL byte at offset {}; it is not a JSON text file",
+                                     shownPath(path), nul));
     // An absolute folder, so that the resolved `vdb` is absolute (scene.md: EXR header).
     std::error_code ec;
     const fs::path abs = fs::absolute(path, ec);

@@ -1,5 +1,7 @@
 #include "vdbmarch/volume/VdbLayout.h"
 
+#include "vdbmarch/io/GuardedFile.h"
+
 #include <fmt/format.h>
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -598,27 +600,11 @@ std::uint64_t VdbLayout::gridMemoryBound(std::size_t i) const {
 VdbLayout readVdbLayout(const std::string& path) {
     if (path.find('\0') != std::string::npos)
         throw inputError(fmt::format("{}: the path contains a NUL byte", singleLine(path)));
-    // O_NONBLOCK: opening a FIFO must not wait for a writer; only regular files pass.
-    const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-    if (fd < 0) {
-        const int err = errno;
-        if (err == ENOENT) throw inputError(fmt::format("{}: no such file", path));
-        throw inputError(fmt::format("{}: cannot open: {}", path, std::strerror(err)));
-    }
-    struct Closer {
-        int fd;
-        ~Closer() { ::close(fd); }
-    } closer{fd};
-    struct stat st {};
-    if (::fstat(fd, &st) != 0) throw inputError(fmt::format("{}: cannot read: {}", path, std::strerror(errno)));
-    if (S_ISDIR(st.st_mode)) throw inputError(fmt::format("{}: is a directory, not a .vdb file", path));
-    if (!S_ISREG(st.st_mode)) {
-        const char* kind = S_ISFIFO(st.st_mode) ? "a FIFO" : S_ISCHR(st.st_mode) ? "a character device"
-                         : S_ISBLK(st.st_mode)  ? "a block device" : S_ISSOCK(st.st_mode) ? "a socket" : "special";
-        throw inputError(fmt::format("{}: is {}, not a regular .vdb file", path, kind));
-    }
-    FileSource src(path, fd, std::uint64_t(st.st_size));
-    Reader in(path, src, std::uint64_t(st.st_size));
+    // Through the file guard: a FIFO, a device or a directory is refused, never waited on.
+    GuardedInput file(path);
+    if (!file.ok()) throw inputError(fmt::format("{}: {}", shownPath(path), file.problem()));
+    FileSource src(path, file.fd(), file.size());
+    Reader in(path, src, file.size());
     return walk(in);
 }
 
