@@ -76,8 +76,9 @@ struct CliRun {
 /// and a 16 MiB file-size limit, so that a regression fails this test instead of swapping
 /// the machine or filling the disk. The limits are far above what a 48x32 render needs.
 /// `env` ("NAME=value ...") is set for the binary only.
+/// `wrapper` goes before the binary, e.g. "setpriv --reuid=65534 ... " to run as nobody.
 inline CliRun runGuarded(const std::string& args, int timeoutSeconds, std::uint64_t memoryKiB = 8388608,
-                         const std::string& env = "") {
+                         const std::string& env = "", const std::string& wrapper = "") {
     static int counter = 0;
     const std::string base = tempDir() + "/guarded" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
 #if defined(__SANITIZE_ADDRESS__)
@@ -88,7 +89,7 @@ inline CliRun runGuarded(const std::string& args, int timeoutSeconds, std::uint6
     const std::string memoryCap = "ulimit -v " + std::to_string(memoryKiB) + " 2>/dev/null; ";
 #endif
     const std::string cmd = memoryCap + "ulimit -f 32768 2>/dev/null; exec env " + env + " timeout -k 5 " +
-                            std::to_string(timeoutSeconds) + " " + q(VDBMARCH_BINARY) + " " + args + " >" + base +
+                            std::to_string(timeoutSeconds) + " " + wrapper + q(VDBMARCH_BINARY) + " " + args + " >" + base +
                             ".out 2>" + base + ".err";
     const auto start = std::chrono::steady_clock::now();
     const int status = std::system(cmd.c_str());

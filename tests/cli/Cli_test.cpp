@@ -18,6 +18,7 @@
 
 #include "cli/CliTestSupport.h"
 #include "support/TestVolumes.h"
+#include "support/SharedData.h"
 
 namespace {
 
@@ -171,7 +172,7 @@ TEST(Cli, CorruptFilesAreInputErrors) {
 
 TEST(Cli, TruncatedRealFileIsInputErrorAndDoesNotCrash) {
     const std::string src = test::sharedVdb("openvdb_sample_smoke1_houdini_lib1.1.vdb");
-    if (!fs::exists(src)) GTEST_SKIP() << "shared data not found: " << src;
+    if (!fs::exists(src)) VDBMARCH_SKIP_WITHOUT_SHARED() << "shared data not found: " << src;
     Fixture fx;
     const std::string whole = test::readFile(src);
     const std::string half = fx.dir.file("smoke1-half.vdb");
@@ -190,7 +191,7 @@ TEST(Cli, OtherTruncatedRealFilesAreInputErrors) {
     Fixture fx;
     for (const char* name : {"houdini15_fog_sphere_filever223.vdb", "openvdb7_double_precision_dense_smoke.vdb"}) {
         const std::string src = test::sharedVdb(name);
-        if (!fs::exists(src)) GTEST_SKIP() << "shared data not found: " << src;
+        if (!fs::exists(src)) VDBMARCH_SKIP_WITHOUT_SHARED() << "shared data not found: " << src;
         const std::string whole = test::readFile(src);
         for (const std::size_t keep : {whole.size() / 2, whole.size() / 10 * 9, whole.size() - 1}) {
             const std::string cut = fx.dir.file("cut.vdb");
@@ -276,7 +277,7 @@ TEST(Cli, SceneFileRenders) {
 
 TEST(Cli, InfoTextAndJsonOnTheHoudiniFile) {
     const std::string path = test::sharedVdb("houdini20.5_three_grids_same_name_density.vdb");
-    if (!fs::exists(path)) GTEST_SKIP() << "shared data not found: " << path;
+    if (!fs::exists(path)) VDBMARCH_SKIP_WITHOUT_SHARED() << "shared data not found: " << path;
     std::string out, err;
     ASSERT_EQ(test::runCli("info " + q(path), &out, &err), 0) << err;
     EXPECT_TRUE(err.empty()) << err;
@@ -313,7 +314,7 @@ TEST(Cli, InfoTextAndJsonOnTheHoudiniFile) {
 
 TEST(Cli, InfoReportsEmptyAndNonScalarGrids) {
     const std::string path = test::sharedVdb("blender_mantaflow_smoke_lib8_24grids_0001.vdb");
-    if (!fs::exists(path)) GTEST_SKIP() << "shared data not found: " << path;
+    if (!fs::exists(path)) VDBMARCH_SKIP_WITHOUT_SHARED() << "shared data not found: " << path;
     std::string out, err;
     ASSERT_EQ(test::runCli("info --json " + q(path), &out, &err), 0) << err;
     const nlohmann::json j = nlohmann::json::parse(out);

@@ -18,6 +18,7 @@
 
 #include "cli/CliTestSupport.h"
 #include "support/TestVolumes.h"
+#include "support/SharedData.h"
 
 namespace {
 
@@ -31,8 +32,8 @@ using test::contains;
 #define REQUIRE_SHARED_FILE(path)                                                                          \
     do {                                                                                                   \
         if (!fs::is_directory(VDBMARCH_SHARED_VDB_DIR))                                                    \
-            GTEST_SKIP() << "shared data folder not found: " << VDBMARCH_SHARED_VDB_DIR;                   \
-        if (!fs::exists(path)) GTEST_SKIP() << "shared data file not found: " << (path);                   \
+            VDBMARCH_SKIP_WITHOUT_SHARED() << "shared data folder not found: " << VDBMARCH_SHARED_VDB_DIR;                   \
+        if (!fs::exists(path)) VDBMARCH_SKIP_WITHOUT_SHARED() << "shared data file not found: " << (path);                   \
     } while (0)
 
 /// model.md §4's default camera for one grid, computed here with OpenVDB alone.

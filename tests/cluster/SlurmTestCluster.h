@@ -28,11 +28,26 @@ public:
         return "";
     }
 
+    /// @brief Starts munged, slurmctld and slurmd; if any step fails, whatever had started
+    /// is stopped and the folder removed before the error is thrown.
     SlurmTestCluster() {
         // Short: munge's socket path must fit sockaddr_un.
         std::string pattern = "/tmp/vdbmarch-slurm-XXXXXX";
         if (!::mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp " + pattern);
         mDir = pattern;
+        try {
+            start();
+        } catch (...) {
+            shutdown();
+            throw;
+        }
+    }
+
+    ~SlurmTestCluster() { shutdown(); }
+    SlurmTestCluster(const SlurmTestCluster&) = delete;
+
+private:
+    void start() {
         for (const char* d : {"state", "spool", "munge", "key"}) std::filesystem::create_directories(mDir + "/" + d);
         // munged wants its socket's folders searchable by all, and its key private.
         using P = std::filesystem::perms;
@@ -81,13 +96,14 @@ public:
         throw std::runtime_error("the node is not idle after 60 s: sinfo says '" + state + "'; " + logs());
     }
 
-    ~SlurmTestCluster() {
+    void shutdown() {
         for (const char* pidFile : {"/slurmd.pid", "/slurmctld.pid", "/munge/munged.pid"}) stop(mDir + pidFile);
         ::unsetenv("SLURM_CONF");
         std::error_code ec;
         std::filesystem::remove_all(mDir, ec);
     }
-    SlurmTestCluster(const SlurmTestCluster&) = delete;
+
+public:
     SlurmTestCluster& operator=(const SlurmTestCluster&) = delete;
 
     /// @brief Waits until none of `jobIds` is queued or running; false (with the daemons'

@@ -20,6 +20,7 @@
 #include "fuzz/FuzzTestSupport.h"
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/volume/VdbLayout.h"
+#include "support/SharedData.h"
 
 namespace {
 
@@ -126,7 +127,7 @@ std::vector<std::string> sharedFiles() {
 class MalformedCorpus : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(MalformedCorpus, InfoAndRenderEndAsExit0Or3WithOneLine) {
-    if (GetParam().empty()) GTEST_SKIP() << "shared data folder not found: " << VDBMARCH_SHARED_VDB_DIR;
+    if (GetParam().empty()) VDBMARCH_SKIP_WITHOUT_SHARED() << "shared data folder not found: " << VDBMARCH_SHARED_VDB_DIR;
     const std::string src = readFile(sharedVdb(GetParam()));
     ASSERT_FALSE(src.empty());
     const std::uint64_t seed = std::hash<std::string>{}(GetParam()) ^ 0x5eed;

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fuzz/FuzzTestSupport.h"
+#include "support/SharedData.h"
 
 namespace {
 
@@ -90,7 +91,7 @@ class Recipes : public ::testing::Test {
 protected:
     void SetUp() override {
         if (!fs::is_directory(VDBMARCH_SHARED_VDB_DIR) || !fs::exists(kFuzzDir + "/recipes.json"))
-            GTEST_SKIP() << "shared fuzz recipes not found: " << kFuzzDir;
+            VDBMARCH_SKIP_WITHOUT_SHARED() << "shared fuzz recipes not found: " << kFuzzDir;
     }
 };
 

@@ -3,6 +3,9 @@
 #include "vdbmarch/output/PendingFile.h"
 
 #include <gtest/gtest.h>
+#include <grp.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <csignal>
@@ -207,12 +210,28 @@ TEST(CheckWritableDirectory, RejectsMissingFolderDirectoryTargetAndFileAsFolder)
 }
 
 TEST(CheckWritableDirectory, RejectsReadOnlyFolder) {
-    if (::geteuid() == 0) GTEST_SKIP() << "root ignores folder permissions";
     ScratchDir dir;
     const std::string locked = dir.file("locked");
     fs::create_directory(locked);
     ::chmod(locked.c_str(), 0555);
-    EXPECT_EQ(kindThrownBy([&] { checkWritableDirectory(locked + "/out.exr"); }), ErrorKind::Output);
+    if (::geteuid() != 0) {
+        EXPECT_EQ(kindThrownBy([&] { checkWritableDirectory(locked + "/out.exr"); }), ErrorKind::Output);
+    } else {
+        // Root ignores folder permissions (CI runs as root): the check runs in a child that
+        // has dropped to nobody, and its exit status carries the error kind.
+        ::chmod(dir.path().c_str(), 0755);
+        const pid_t pid = ::fork();
+        ASSERT_GE(pid, 0);
+        if (pid == 0) {
+            if (::setgroups(0, nullptr) != 0 || ::setgid(65534) != 0 || ::setuid(65534) != 0) ::_exit(100);
+            ::_exit(int(kindThrownBy([&] { checkWritableDirectory(locked + "/out.exr"); })));
+        }
+        int status = 0;
+        ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+        ASSERT_TRUE(WIFEXITED(status));
+        EXPECT_NE(WEXITSTATUS(status), 100) << "could not drop to nobody";
+        EXPECT_EQ(WEXITSTATUS(status), int(ErrorKind::Output));
+    }
     ::chmod(locked.c_str(), 0755);
 }
 

@@ -10,6 +10,7 @@
 #include "vdbmarch/medium/SparseMedium.h"
 #include "vdbmarch/render/Renderer.h"
 #include "vdbmarch/volume/VolumeLoader.h"
+#include "support/SharedData.h"
 
 namespace vdbmarch {
 namespace {
@@ -46,7 +47,7 @@ double meanRgb(const Image& im) {
 
 TEST(LightCacheRealFiles, WithinTheBoundsOfExactShadowRays) {
     const std::string dir = VDBMARCH_SHARED_VDB_DIR;
-    if (!std::filesystem::is_directory(dir)) GTEST_SKIP() << "shared data folder not found: " << dir;
+    if (!std::filesystem::is_directory(dir)) VDBMARCH_SKIP_WITHOUT_SHARED() << "shared data folder not found: " << dir;
     for (const RealFile& f : kFiles) {
         const std::string path = dir + "/" + f.file;
         if (!std::filesystem::exists(path)) continue;
@@ -62,7 +63,7 @@ TEST(LightCacheRealFiles, WithinTheBoundsOfExactShadowRays) {
 TEST(LightCacheRealFiles, NearFieldBricksGiveTheSamePixelsUnderBothTraversals) {
     // smoke1's sharp edges: bricks that only the near field lets pass at S = 1.
     const std::string path = std::string(VDBMARCH_SHARED_VDB_DIR) + "/openvdb_sample_smoke1_houdini_lib1.1.vdb";
-    if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data file not found: " << path;
+    if (!std::filesystem::exists(path)) VDBMARCH_SKIP_WITHOUT_SHARED() << "shared data file not found: " << path;
     const LoadedVolume v = loadVolume(path, "", Interpolation::Trilinear);
     auto render = [&](Traversal t, int threads) {
         Scene s;

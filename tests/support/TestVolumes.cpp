@@ -18,6 +18,13 @@ std::string tempDir() {
     static const std::string dir = [] {
         std::string tmpl = (fs::temp_directory_path() / "vdbmarch-test-XXXXXX").string();
         if (!mkdtemp(tmpl.data())) std::abort();
+        // Removed at exit by the process that made it (a forked child exits without it).
+        static const pid_t owner = ::getpid();
+        static std::string made = tmpl;
+        std::atexit([] {
+            std::error_code ec;
+            if (::getpid() == owner) fs::remove_all(made, ec);
+        });
         return tmpl;
     }();
     return dir;

@@ -15,6 +15,7 @@
 #include "support/TestVolumes.h"
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/volume/GridCatalog.h"
+#include "support/SharedData.h"
 
 namespace {
 
@@ -221,7 +222,7 @@ TEST(GridCatalog, UnreadableFilesAreInputErrors) {
 
 TEST(GridCatalog, RealHoudiniFileWithThreeDensityGrids) {
     const std::string path = test::sharedVdb("houdini20.5_three_grids_same_name_density.vdb");
-    if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data not found: " << path;
+    if (!std::filesystem::exists(path)) VDBMARCH_SKIP_WITHOUT_SHARED() << "shared data not found: " << path;
     const std::vector<GridEntry> g = readGridCatalog(path);
     ASSERT_EQ(g.size(), 3u);
     for (int i = 0; i < 3; ++i) {
@@ -236,7 +237,7 @@ TEST(GridCatalog, RealHoudiniFileWithThreeDensityGrids) {
 
 TEST(GridCatalog, RealBlenderCacheWith24Grids) {
     const std::string path = test::sharedVdb("blender_mantaflow_smoke_lib8_24grids_0001.vdb");
-    if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data not found: " << path;
+    if (!std::filesystem::exists(path)) VDBMARCH_SKIP_WITHOUT_SHARED() << "shared data not found: " << path;
     const std::vector<GridEntry> g = readGridCatalog(path);
     ASSERT_EQ(g.size(), 24u);
     const int density = findGrid(g, "density");

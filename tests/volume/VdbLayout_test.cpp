@@ -22,6 +22,7 @@
 #include "support/TestVolumes.h"
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/volume/VdbLayout.h"
+#include "support/SharedData.h"
 
 namespace {
 
@@ -123,7 +124,7 @@ TEST(VdbLayout, EveryLayoutOpenVdbWritesPasses) {
 }
 
 TEST(VdbLayout, RealFilesPassQuickly) {
-    if (!fs::is_directory(VDBMARCH_SHARED_VDB_DIR)) GTEST_SKIP() << "shared data folder not found";
+    if (!fs::is_directory(VDBMARCH_SHARED_VDB_DIR)) VDBMARCH_SKIP_WITHOUT_SHARED() << "shared data folder not found";
     for (const auto& e : fs::directory_iterator(VDBMARCH_SHARED_VDB_DIR)) {
         if (e.path().extension() != ".vdb") continue;
         SCOPED_TRACE(e.path().string());
