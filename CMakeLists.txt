@@ -45,8 +45,8 @@ if(VDBMARCH_FUZZ)
 endif()
 
 file(GLOB_RECURSE VDBMARCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/vdbmarch/*.cpp)
-# The preview module is its own shared object (output/preview/PreviewModuleApi.h).
-list(FILTER VDBMARCH_SOURCES EXCLUDE REGEX "/output/preview/")
+# The preview module is its own shared object (pipeline/io/preview/module/PreviewModuleApi.h).
+list(FILTER VDBMARCH_SOURCES EXCLUDE REGEX "/io/preview/module/")
 add_library(vdbmarch_lib STATIC ${VDBMARCH_SOURCES})
 target_include_directories(vdbmarch_lib PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(vdbmarch_lib PRIVATE ${VDBMARCH_WARNINGS})
@@ -65,7 +65,7 @@ target_link_libraries(vdbmarch_lib
   PUBLIC fmt::fmt nlohmann_json::nlohmann_json
   PRIVATE OpenVDB::openvdb TBB::tbb PkgConfig::OPENEXR PkgConfig::LOG4CPLUS ${CMAKE_DL_LIBS})
 
-add_library(vdbmarch_preview MODULE src/vdbmarch/output/preview/OcioPreview.cpp)
+add_library(vdbmarch_preview MODULE src/vdbmarch/pipeline/io/preview/module/OcioPreview.cpp)
 set_target_properties(vdbmarch_preview PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/vdbmarch)
 target_include_directories(vdbmarch_preview PRIVATE ${PROJECT_SOURCE_DIR}/src)

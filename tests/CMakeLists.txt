@@ -5,7 +5,7 @@ include(GoogleTest)
 # test's time was dynamic linking of OpenImageIO's 260 libraries):
 #   vdbmarch_tests        in-process tests of the library (no OCIO, no OIIO);
 #   vdbmarch_image_tests  in-process tests that check images with OIIO or OCIO;
-#   vdbmarch_cli_tests    tests that run the vdbmarch binary (tests/cli, tests/cluster and
+#   vdbmarch_cli_tests    tests that run the vdbmarch binary (tests/cli, tests/pipeline/cluster and
 #                         any test calling runCli / runGuarded / runHostile). The sanitizer
 #                         build leaves these out (VDBMARCH_CLI_TESTS): its binary's code is
 #                         the library the in-process tests run under the sanitizers.
@@ -15,7 +15,7 @@ set(_image_tests "")
 set(_cli_tests "")
 foreach(_t IN LISTS _all_tests)
   file(READ ${_t} _text)
-  if(_t MATCHES "/tests/(cli|cluster)/" OR _text MATCHES "runCli|runGuarded|runHostile")
+  if(_t MATCHES "/tests/(cli|pipeline/cluster)/" OR _text MATCHES "runCli|runGuarded|runHostile")
     list(APPEND _cli_tests ${_t})
   elseif(_text MATCHES "#include <OpenImageIO/|#include <OpenColorIO/")
     list(APPEND _image_tests ${_t})

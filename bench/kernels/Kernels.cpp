@@ -14,7 +14,7 @@
 #include <fmt/format.h>
 
 #include "Media.h"
-#include "vdbmarch/render/ExactOpticalDepth.h"
+#include "vdbmarch/engine/transmittance/ExactOpticalDepth.h"
 
 namespace vdbmarch::bench {
 namespace {

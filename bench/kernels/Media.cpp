@@ -14,9 +14,9 @@
 
 #include <openvdb/openvdb.h>
 
-#include "vdbmarch/medium/Densify.h"
-#include "vdbmarch/volume/VdbFile.h"
-#include "vdbmarch/volume/VolumeLoader.h"
+#include "vdbmarch/engine/field/openvdb/Densify.h"
+#include "vdbmarch/pipeline/io/openvdb/VdbFile.h"
+#include "vdbmarch/pipeline/io/openvdb/VolumeLoader.h"
 
 extern char** environ;
 

@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "vdbmarch/medium/DenseMedium.h"
-#include "vdbmarch/medium/SparseMedium.h"
-#include "vdbmarch/traverse/Ray.h"
-#include "vdbmarch/traverse/Span.h"
+#include "vdbmarch/engine/field/dense/DenseMedium.h"
+#include "vdbmarch/engine/field/openvdb/SparseMedium.h"
+#include "vdbmarch/engine/majorant/Ray.h"
+#include "vdbmarch/engine/majorant/Span.h"
 
 namespace vdbmarch::bench {
 

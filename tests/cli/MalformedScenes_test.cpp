@@ -15,9 +15,9 @@
 
 #include "cli/CliTestSupport.h"
 #include "support/TestVolumes.h"
-#include "vdbmarch/app/RenderCommand.h"
+#include "vdbmarch/pipeline/commands/RenderCommand.h"
 #include "vdbmarch/core/Error.h"
-#include "vdbmarch/scene/SceneJson.h"
+#include "vdbmarch/pipeline/scene/SceneJson.h"
 
 namespace {
 

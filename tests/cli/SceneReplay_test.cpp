@@ -7,7 +7,7 @@
 #include <fstream>
 
 #include "support/TestVolumes.h"
-#include "vdbmarch/scene/SceneJson.h"
+#include "vdbmarch/pipeline/scene/SceneJson.h"
 
 namespace vdbmarch {
 namespace {

@@ -19,7 +19,7 @@
 
 #include "fuzz/FuzzTestSupport.h"
 #include "vdbmarch/core/Error.h"
-#include "vdbmarch/volume/VdbLayout.h"
+#include "vdbmarch/pipeline/io/openvdb/VdbLayout.h"
 #include "support/SharedData.h"
 
 namespace {

@@ -3,7 +3,7 @@
 /// Image statistics for render tests (outside checks compare statistics, not bits).
 #include <cmath>
 
-#include "vdbmarch/film/Image.h"
+#include "vdbmarch/engine/film/Image.h"
 
 namespace vdbmarch::test {
 

@@ -7,7 +7,7 @@
 
 #include <openvdb/openvdb.h>
 
-#include "vdbmarch/volume/VolumeLoader.h"
+#include "vdbmarch/pipeline/io/openvdb/VolumeLoader.h"
 
 namespace vdbmarch::test {
 

@@ -16,20 +16,21 @@
 #include <memory>
 #include <optional>
 
-#include "vdbmarch/app/EventLog.h"
-#include "vdbmarch/app/Progress.h"
-#include "vdbmarch/app/SequenceCommand.h"
-#include "vdbmarch/output/ExrMerge.h"
-#include "vdbmarch/app/RenderCommand.h"
-#include "vdbmarch/app/Versions.h"
-#include "vdbmarch/cluster/SlurmSubmit.h"
+#include "vdbmarch/pipeline/log/EventLog.h"
+#include "vdbmarch/pipeline/log/Progress.h"
+#include "vdbmarch/pipeline/commands/SequenceCommand.h"
+#include "vdbmarch/pipeline/commands/WindowFlags.h"
+#include "vdbmarch/pipeline/io/exr/ExrMerge.h"
+#include "vdbmarch/pipeline/commands/RenderCommand.h"
+#include "vdbmarch/pipeline/commands/Versions.h"
+#include "vdbmarch/pipeline/cluster/SlurmSubmit.h"
 #include "vdbmarch/core/Error.h"
-#include "vdbmarch/io/GuardedFile.h"
-#include "vdbmarch/output/PendingFile.h"
-#include "vdbmarch/output/Preview.h"
-#include "vdbmarch/scene/SceneFlags.h"
-#include "vdbmarch/scene/SceneJson.h"
-#include "vdbmarch/volume/FileInfo.h"
+#include "vdbmarch/pipeline/io/GuardedFile.h"
+#include "vdbmarch/pipeline/io/PendingFile.h"
+#include "vdbmarch/pipeline/io/preview/Preview.h"
+#include "vdbmarch/pipeline/scene/SceneFlags.h"
+#include "vdbmarch/pipeline/scene/SceneJson.h"
+#include "vdbmarch/pipeline/io/openvdb/FileInfo.h"
 
 namespace {
 

@@ -15,7 +15,7 @@
 #include <openvdb/openvdb.h>
 
 #include "vdbmarch/core/Error.h"
-#include "vdbmarch/volume/VdbLayout.h"
+#include "vdbmarch/pipeline/io/openvdb/VdbLayout.h"
 
 namespace {
 

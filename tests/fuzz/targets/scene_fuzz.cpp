@@ -8,7 +8,7 @@
 #include <string>
 
 #include "vdbmarch/core/Error.h"
-#include "vdbmarch/scene/SceneJson.h"
+#include "vdbmarch/pipeline/scene/SceneJson.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     if (size > vdbmarch::kMaxSceneFileBytes) return 0;  // loadSceneFile refuses larger files

@@ -1,0 +1,29 @@
+#pragma once
+/// @file BrickCover.h
+/// The 8³-cell bricks (origins on multiples of 8) whose lattice cells can hold density:
+/// a cell [c, c + 1]³ is non-zero only if a corner voxel is, so a leaf's non-zero voxels'
+/// box [lo, hi] reaches the cells [lo − 1, hi], an active tile's likewise.
+/// Includes OpenVDB: include it only where the sparse tree is at hand.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <openvdb/openvdb.h>
+
+#include "vdbmarch/engine/majorant/BrickMap.h"
+
+namespace vdbmarch {
+
+using BrickOrigin = std::array<int, 3>;
+
+/// @brief Upper bound of densityBricks(tree).size(), without building the list.
+std::uint64_t densityBrickBound(const openvdb::FloatTree& tree);
+
+/// @brief The bricks, sorted and unique, found in parallel in the calling task arena.
+std::vector<BrickOrigin> densityBricks(const openvdb::FloatTree& tree);
+
+/// @brief The same bricks, each with the box of its cells that can hold density (the
+/// union over the leaves and tiles that reach it of their cells [lo − 1, hi]).
+std::vector<BrickMap::Occupied> coveredBricks(const openvdb::FloatTree& tree);
+
+}  // namespace vdbmarch

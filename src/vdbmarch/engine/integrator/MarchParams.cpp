@@ -1,0 +1,34 @@
+#include "vdbmarch/engine/integrator/MarchParams.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace vdbmarch {
+
+MarchParams MarchParams::fromSettings(const RenderSettings& scene, const MediumGeometry& geometry) {
+    MarchParams p;
+    p.geometry = geometry;
+    p.h = scene.render.step * geometry.voxelSize;
+    p.hs = scene.render.shadow_step * geometry.voxelSize;
+    p.minT = scene.render.min_transmittance;
+    p.shadowTauStop = p.minT > 0 ? -std::log(p.minT) : std::numeric_limits<double>::infinity();
+    p.shadowEstimator = scene.render.shadow_estimator;
+    p.densityScale = scene.medium.density_scale;
+    p.g = scene.medium.g;
+    p.sigmaT = scene.medium.sigma_a + scene.medium.sigma_s;
+    p.sigmaTMin = std::min(p.sigmaT.x, std::min(p.sigmaT.y, p.sigmaT.z));
+    for (int c = 0; c < 3; ++c) p.albedo[c] = p.sigmaT[c] > 0 ? scene.medium.sigma_s[c] / p.sigmaT[c] : 0.0;
+    p.greySigmaT = p.sigmaT.x == p.sigmaT.y && p.sigmaT.y == p.sigmaT.z;
+    p.background = scene.background;
+    p.seed = scene.render.seed;
+    for (const auto& l : scene.lights) {
+        MarchLight m;
+        m.dirWorld = normalize(l.dir);
+        m.dirIndex = geometry.worldToIndex.applyLinear(m.dirWorld);
+        m.irradiance = l.irradiance;
+        p.lights.push_back(m);
+    }
+    return p;
+}
+
+}  // namespace vdbmarch

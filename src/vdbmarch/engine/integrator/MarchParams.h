@@ -1,0 +1,46 @@
+#pragma once
+/// @file MarchParams.h
+/// Per-frame constants of the ray marcher, resolved once from the scene and the medium.
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "vdbmarch/core/Vec3.h"
+#include "vdbmarch/engine/field/MediumGeometry.h"
+#include "vdbmarch/engine/RenderSettings.h"
+
+namespace vdbmarch {
+
+struct MarchLight {
+    Vec3 dirWorld;   ///< unit, toward the light
+    Vec3 dirIndex;   ///< the same direction in index space (not unit): t stays in world units
+    Rgb irradiance;
+};
+
+class SparseLightCache;
+
+struct MarchParams {
+    MediumGeometry geometry;
+    double h = 0;          ///< camera step, world units
+    double hs = 0;         ///< shadow step, world units
+    double minT = 1e-4;
+    /// Shadow rays stop once σt,min·τ exceeds this (−ln min_T; ∞ when off), i.e. once no
+    /// channel of T_l is above min_T (model.md §6).
+    double shadowTauStop = 0;
+    ShadowEstimator shadowEstimator = ShadowEstimator::Exact;
+    double densityScale = 1;
+    double g = 0;
+    Rgb sigmaT;            ///< sigma_a + sigma_s
+    double sigmaTMin = 0;  ///< its smallest channel
+    Rgb albedo;            ///< sigma_s / sigma_t, 0 where sigma_t = 0
+    bool greySigmaT = false;  ///< one exp() serves all three channels
+    Rgb background;
+    std::uint32_t seed = 0;
+    std::vector<MarchLight> lights;
+    const SparseLightCache* lightCache = nullptr;  ///< set: shadow depths come from the cache where it has them
+
+    /// @brief Resolves steps, coefficients and light directions (model.md §1–2, §6).
+    static MarchParams fromSettings(const RenderSettings& scene, const MediumGeometry& geometry);
+};
+
+}  // namespace vdbmarch

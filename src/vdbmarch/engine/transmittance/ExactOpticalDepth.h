@@ -1,0 +1,127 @@
+#pragma once
+/// @file ExactOpticalDepth.h
+/// The `exact` shadow estimator of model.md §6: ∫ d along a ray, cell by cell. Inside a
+/// lattice cell the trilinear interpolant along a line is a cubic in t, so the 2-point
+/// Gauss–Legendre rule integrates each chord exactly (to rounding); with nearest
+/// interpolation a voxel cell holds a constant, so chord × value is exact.
+///
+/// Why this gives the same bits under any traversal: a cell's chord comes from its own
+/// index planes and the ray's fixed clip [s0, s1], never from where a span or a walk
+/// began; cells are summed in ray order; a cell with a non-zero corner lies inside every
+/// traversal's spans (they cover every non-zero voxel dilated by a voxel), and an all-zero
+/// cell adds nothing. So every traversal sums the same non-zero terms in the same order.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "vdbmarch/engine/field/Trilinear.h"
+#include "vdbmarch/engine/majorant/Ray.h"
+#include "vdbmarch/engine/majorant/Span.h"
+
+namespace vdbmarch {
+
+/// @brief Whether a cell's eight corners hold one value.
+inline bool uniform(const float v[8]) {
+    return v[1] == v[0] && v[2] == v[0] && v[3] == v[0] && v[4] == v[0] && v[5] == v[0] && v[6] == v[0] &&
+           v[7] == v[0];
+}
+
+/// @brief ∫ of the trilinear interpolant of cell `c`'s corners `v` along o + t·d over
+/// [ta, tb] by the 2-point Gauss–Legendre rule: exact (to rounding) for the cubic it is
+/// along a line. Nodes are clamped onto the cell against rounding at its faces.
+inline double gaussChord(const float v[8], const int c[3], const Vec3& o, const Vec3& d, double ta, double tb) {
+    constexpr double kGauss = 0.57735026918962576451;  // 1/√3: the 2-point Gauss–Legendre nodes
+    const double mid = 0.5 * (ta + tb), half = 0.5 * (tb - ta);
+    double sum = 0;
+    for (const double t : {mid - half * kGauss, mid + half * kGauss}) {
+        const Vec3 p = o + d * t;
+        auto frac = [&](int a) { return std::min(1.0, std::max(0.0, p[a] - c[a])); };
+        sum += trilinear(v, frac(0), frac(1), frac(2));
+    }
+    return half * sum;
+}
+
+struct ExactDepthQuery {
+    double s0 = 0, s1 = 0;  ///< the ray's clip to M (the same for every traversal)
+    double pad = 0;         ///< span ends widened by this, to absorb their rounding
+    double scale = 1;       ///< density_scale
+    double stop = std::numeric_limits<double>::infinity();  ///< return once the depth exceeds this
+    bool nearest = false;
+};
+
+/// @brief ∫ scale·d(ray(t)) dt over [s0, s1] ∩ (⋃ spans), cells walked with Amanatides–Woo;
+/// `cells` counts the cells whose corners were read. `SamplerT` provides
+/// corners(i, j, k, float[8]) and voxel(i, j, k).
+template <class SamplerT>
+double exactOpticalDepth(SamplerT& sampler, const Ray& ray, const SpanList& spans, const ExactDepthQuery& q,
+                         std::uint64_t& cells) {
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    // Cell c covers [c + off, c + 1 + off] on each axis: lattice cells (trilinear) or the
+    // voxels' own cells (nearest).
+    const double off = q.nearest ? -0.5 : 0.0;
+    double inv[3];
+    int step[3];
+    for (int a = 0; a < 3; ++a) {
+        step[a] = ray.d[a] > 0 ? 1 : (ray.d[a] < 0 ? -1 : 0);
+        inv[a] = step[a] != 0 ? 1.0 / ray.d[a] : 0.0;
+    }
+    double depth = 0;
+    double done = -kInf;  // exit time of the last cell integrated: walks only move forward
+    for (const Span& span : spans) {
+        const double ta = std::max(q.s0, span.t0 - q.pad), tb = std::min(q.s1, span.t1 + q.pad);
+        if (!(ta <= tb) || tb <= done) continue;
+        const Vec3 start = ray.at(std::max(ta, done));
+        int cell[3];
+        // Each axis's entry and exit plane times of the current cell, from its index; a
+        // step along an axis makes the old exit the new entry (the same expression, so the
+        // same bits) and computes only the new exit.
+        double enter[3] = {-kInf, -kInf, -kInf}, exit[3] = {kInf, kInf, kInf};
+        auto plane = [&](int a, int c) { return (c + off - ray.o[a]) * inv[a]; };
+        for (int a = 0; a < 3; ++a) {
+            cell[a] = floorInt(start[a] - off);
+            if (step[a] == 0) continue;
+            enter[a] = plane(a, step[a] > 0 ? cell[a] : cell[a] + 1);
+            exit[a] = plane(a, step[a] > 0 ? cell[a] + 1 : cell[a]);
+        }
+        for (;;) {
+            const double tEnter = std::max(q.s0, std::max(enter[0], std::max(enter[1], enter[2])));
+            const int axis = exit[0] < exit[1] ? (exit[0] < exit[2] ? 0 : 2) : (exit[1] < exit[2] ? 1 : 2);
+            const double tExit = std::min(q.s1, exit[axis]);
+            if (tExit > done) {
+                if (tExit > tEnter) {
+                    ++cells;
+                    double part;
+                    if (q.nearest) {
+                        part = (tExit - tEnter) * sampler.voxel(cell[0], cell[1], cell[2]);
+                    } else {
+                        float v[8];
+                        sampler.corners(cell[0], cell[1], cell[2], v);
+                        if (v[0] > 0.0f && uniform(v)) {
+                            // Inside tiles and other constant regions: the rule below gives
+                            // exactly half·(c + c) there (trilinear of equal corners is c), so
+                            // this is the same bits without its two evaluations.
+                            part = 0.5 * (tExit - tEnter) * (double(v[0]) + double(v[0]));
+                        } else if ((v[0] + v[1] + v[2] + v[3]) + (v[4] + v[5] + v[6] + v[7]) > 0.0f) {
+                            part = gaussChord(v, cell, ray.o, ray.d, tEnter, tExit);
+                        } else {
+                            part = 0;
+                        }
+                    }
+                    if (part > 0) {
+                        depth += part * q.scale;
+                        if (depth > q.stop) return depth;
+                    }
+                }
+                done = tExit;
+            }
+            if (tExit >= tb || step[axis] == 0) break;
+            cell[axis] += step[axis];
+            enter[axis] = exit[axis];
+            exit[axis] = plane(axis, step[axis] > 0 ? cell[axis] + 1 : cell[axis]);
+        }
+    }
+    return depth;
+}
+
+}  // namespace vdbmarch

@@ -1,0 +1,154 @@
+#pragma once
+/// @file SparseLightCache.h
+/// An option beyond model.md (`--light-cache`): the `exact` shadow optical depth τ_l toward
+/// each directional light, computed once on a lattice that follows the density's sparse
+/// topology and is coarsened where τ_l is smooth, then interpolated at camera samples.
+///
+/// The medium is cut into bricks of 8³ lattice cells (a sample x belongs to the brick of
+/// ⌊x⌋ & ~7); only bricks whose cells can hold density exist. Per brick and light, τ_l is
+/// stored at the corners of cells of edge S = 8, 4, 2 or 1 voxels: the coarsest S whose
+/// trilinear interpolation matches exact shadow rays at every point of the next finer
+/// lattice (for S = 1: at every cell centre) to within the tolerance on the transmittance.
+/// Lattice-point tests cannot see τ_l curve inside one voxel cell, where the density
+/// itself changes steeply (a dense medium's edge): the centres of such "steep" cells are
+/// tested at every level too. A brick that fails at S = 1 is tested once more with the
+/// near field (CellDepth.h): τ_l = the exact depth across the sample's own voxel cell plus
+/// the S = 1 lattice interpolated where the ray leaves that cell; the same points, no new
+/// rays. A brick that fails that too stores nothing: its samples trace exact shadow rays.
+/// Every stored value is an exact shadow ray from that point, so the cache is the same for
+/// any thread count and traversal. docs/model.md gives its measured error.
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <vector>
+
+#include "vdbmarch/core/Vec3.h"
+#include "vdbmarch/engine/field/Trilinear.h"
+
+namespace vdbmarch {
+
+class SparseLightCache {
+public:
+    using Brick = std::array<int, 3>;  ///< a brick's origin, each a multiple of 8
+
+    struct Settings {
+        /// Largest accepted |T_interp − T_exact| / max(T_exact, floorT) at a test point,
+        /// with T = exp(−σt,max·τ): a relative bound where light arrives, absolute in shadow.
+        double tolerance = 1e-2;
+        double floorT = 0.05;
+        double sigmaTMax = 1;  ///< the largest channel of σt (per unit density)
+        /// Bytes the refinement may hold at once; past it, bricks still failing go exact.
+        std::uint64_t budgetBytes = ~std::uint64_t(0);
+        /// Shadow rays a brick would take per light if left to exact rays (its camera
+        /// samples), E; infinite for `on`. Finite (`auto`): a level is tried first on a
+        /// pilot of bricks and goes on only if pass rate × E ≥ its rays per brick (with
+        /// few bricks: while it costs at most E/2). docs/model.md §light cache.
+        double exactRaysPerBrick = std::numeric_limits<double>::infinity();
+    };
+
+    /// @brief New shadow rays per brick a level costs, in an infinite field of bricks: at
+    /// S = 8, 4, 2 the points of the next finer lattice not yet traced (7 per cell), at
+    /// S = 1 the 512 cell centres.
+    static double levelCost(int shift) {
+        static constexpr double kCost[4] = {512, 448, 56, 8};
+        return kCost[shift];
+    }
+
+    /// τ_l at an index-space point toward light l; one per task, called from one thread.
+    using Evaluator = std::function<double(const Vec3& point, std::size_t light)>;
+    using EvaluatorFactory = std::function<Evaluator()>;
+    /// The near field toward light l: τ_l from x to the exit of its lattice cell, and
+    /// that exit point (cellDepth()).
+    using NearField = std::function<double(const Vec3& x, std::size_t light, Vec3& exit)>;
+    using NearFieldFactory = std::function<NearField()>;
+    /// Appends the base corners of a brick's steep cells (see above) to the list.
+    using SteepCells = std::function<void(const Brick& brick, std::vector<Brick>& cells)>;
+    /// Called after each batch of shadow rays with (rays so far, rays planned so far).
+    using Progress = std::function<void(std::uint64_t done, std::uint64_t planned)>;
+
+    struct Stats {
+        std::uint64_t bricks = 0;            ///< bricks × lights
+        std::uint64_t perLevel[5] = {};      ///< of those, at S = 8, 4, 2, 1 and exact
+        std::uint64_t nearField = 0;         ///< of those at S = 1, the ones with the near field
+        std::uint64_t shadowRays = 0;        ///< exact shadow rays traced to build it
+        std::uint64_t bytes = 0;             ///< held after the build
+    };
+
+    /// @brief Builds the cache over `bricks` (sorted, unique) for `lights` lights, in the
+    /// calling thread's task arena. Without `makeNearField` no brick gets the near field.
+    void build(std::vector<Brick> bricks, std::size_t lights, const Settings& settings,
+               const EvaluatorFactory& makeEvaluator, const SteepCells& steepCells = {},
+               const Progress& progress = {}, const NearFieldFactory& makeNearField = {});
+
+    const Stats& stats() const { return mStats; }
+
+    /// Per-marcher memory of the last brick looked up (consecutive samples share bricks).
+    struct Cursor {
+        Brick brick{{1, 1, 1}};  // not a multiple of 8: no brick
+        std::int64_t index = -1;
+    };
+
+    /// @brief Interpolated τ_l toward light l at index point x, or a negative value where
+    /// the cache holds nothing (the caller traces an exact shadow ray). `near(x, l, exit)`
+    /// is the near field (a NearField, or any callable of that form), called only in
+    /// bricks that need it.
+    template <class Near>
+    double depth(std::size_t l, const Vec3& x, Cursor& cursor, Near&& near) const {
+        const Brick b{{floorInt(x.x) & ~7, floorInt(x.y) & ~7, floorInt(x.z) & ~7}};
+        if (b != cursor.brick) {
+            cursor.brick = b;
+            cursor.index = find(b);
+        }
+        if (cursor.index < 0) return -1.0;
+        const Record& r = mRecords[std::size_t(cursor.index) * mLights + l];
+        if (r.shift < 0) return -1.0;
+        const float* grid = &mValues[r.offset];
+        if (r.near) {
+            // The exit lies on x's own cell, inside this brick's S = 1 grid.
+            Vec3 exit;
+            const double local = near(x, l, exit);
+            return local + interpolate(grid, 9, exit.x - b[0], exit.y - b[1], exit.z - b[2]);
+        }
+        // Cells of edge S = 2^shift: exact binary scaling, n = 8 / S + 1 points per axis.
+        const double inv = 1.0 / double(1 << r.shift);
+        return interpolate(grid, (8 >> r.shift) + 1, (x.x - b[0]) * inv, (x.y - b[1]) * inv, (x.z - b[2]) * inv);
+    }
+
+
+    /// @brief Trilinear interpolation in an n³ grid of points (x slowest) at grid
+    /// coordinates (lx, ly, lz) ∈ [0, n − 1]³; the build's tests use it too.
+    static double interpolate(const float* grid, int n, double lx, double ly, double lz) {
+        const int i = std::min(int(lx), n - 2), j = std::min(int(ly), n - 2), k = std::min(int(lz), n - 2);
+        const float* d = grid + (std::size_t(i) * n + j) * n + k;
+        const std::size_t sy = std::size_t(n), sx = std::size_t(n) * n;
+        const float v[8] = {d[0], d[1], d[sy], d[sy + 1], d[sx], d[sx + 1], d[sx + sy], d[sx + sy + 1]};
+        return trilinear(v, lx - i, ly - j, lz - k);
+    }
+
+private:
+    struct Record {
+        std::int32_t shift = -1;  ///< log2 S; −1: exact shadow rays
+        bool near = false;        ///< S = 1 with the near field
+        std::uint64_t offset = 0;  ///< first value in mValues
+    };
+
+    std::int64_t find(const Brick& b) const;
+    void buildLight(std::size_t l, const Settings& settings, const EvaluatorFactory& makeEvaluator,
+                    const NearFieldFactory& makeNearField, const Progress& progress, std::uint64_t& done,
+                    std::uint64_t& planned);
+
+    // Every brick's steep cells (base corners), brick a's from mSteepStart[a].
+    std::vector<Brick> mSteep;
+    std::vector<std::size_t> mSteepStart;
+
+    std::vector<Brick> mBricks;        // sorted
+    std::vector<std::int64_t> mTable;  // open addressing over mBricks, −1 = empty
+    std::size_t mLights = 0;
+    std::vector<Record> mRecords;      // brick-major, light-minor
+    std::vector<float> mValues;
+    Stats mStats;
+};
+
+}  // namespace vdbmarch

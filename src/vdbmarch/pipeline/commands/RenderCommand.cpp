@@ -1,0 +1,161 @@
+#include "vdbmarch/pipeline/commands/RenderCommand.h"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <chrono>
+#include <filesystem>
+#include <optional>
+
+#include "vdbmarch/pipeline/commands/EngineMessages.h"
+#include "vdbmarch/pipeline/commands/RenderLimits.h"
+#include "vdbmarch/core/Error.h"
+#include "vdbmarch/engine/field/openvdb/SparseMedium.h"
+#include "vdbmarch/pipeline/io/PendingFile.h"
+#include "vdbmarch/pipeline/io/preview/Preview.h"
+#include "vdbmarch/engine/film/Camera.h"
+#include "vdbmarch/pipeline/scene/SceneJson.h"
+#include "vdbmarch/pipeline/io/openvdb/VolumeLoader.h"
+
+namespace vdbmarch {
+
+namespace {
+
+std::string mib(double bytes) { return fmt::format("{:.1f} MiB", bytes / (1024.0 * 1024.0)); }
+
+/// Formats and writers before anything slow: a wrong extension is a usage error naming the
+/// user's path and the accepted ones, never a failure after the render.
+void checkOutputPaths(const RenderRequest& request) {
+    if (!hasExrExtension(request.output))
+        throw usageError(fmt::format("-o {}: the output must be an OpenEXR file ending in .exr (linear data); "
+                                     "use --preview for a display image ({})",
+                                     request.output, fmt::join(previewExtensions(), ", ")));
+    if (!request.preview.empty()) requirePreviewModule();
+    if (!request.preview.empty() && !hasPreviewExtension(request.preview))
+        throw usageError(fmt::format("--preview {}: unsupported preview format; accepted extensions: {}",
+                                     request.preview, fmt::join(previewExtensions(), ", ")));
+}
+
+}  // namespace
+
+static std::optional<DisplayConfig> checkRequest(const RenderRequest& request) {
+    const Scene& scene = request.scene;
+    if (scene.vdb.empty()) throw usageError("no input .vdb: give IN.vdb or a scene file with a \"vdb\" field");
+    if (request.output.empty()) throw usageError("no output: give -o OUT.exr");
+    validateScene(scene);
+    try {
+        validateExrCompression(request.exr.compression);
+    } catch (const Error& e) {
+        throw usageError(std::string("--compression: ") + e.what());
+    }
+    checkOutputPaths(request);
+    if (!request.preview.empty() &&
+        std::filesystem::absolute(request.preview) == std::filesystem::absolute(request.output))
+        throw usageError(fmt::format("--preview {} is the same file as -o", request.preview));
+    checkFrameLimits(scene, request.exr, !request.preview.empty());
+    request.options.window.resolve(scene.camera.width, scene.camera.height);  // a crop or tile that fits
+    // Fail on unwritable outputs and a broken colour config before a long render.
+    checkWritableDirectory(request.output);
+    const DisplayChoice& d = request.display;
+    if (request.preview.empty()) {
+        // Named without a preview: still checked, so a typo is not silently ignored.
+        if (!d.config.empty() || !d.display.empty() || !d.view.empty()) resolveDisplayConfig(d);
+        return std::nullopt;
+    }
+    checkWritableDirectory(request.preview);
+    return resolveDisplayConfig(d);
+}
+
+CameraSpec defaultCameraOf(const RenderRequest& request) {
+    Scene scene = request.scene;
+    validateScene(scene);
+    const LoadedVolume volume = loadVolume(scene.vdb, scene.grid, scene.render.interpolation);
+    Camera::resolve(scene.camera, volume.medium->geometry());
+    return scene.camera;
+}
+
+static RenderSummary renderRequest(RenderRequest request, const RenderLog& log) {
+    const auto start = std::chrono::steady_clock::now();
+    Scene& scene = request.scene;
+    const std::optional<DisplayConfig> display = checkRequest(request);
+    const int requestedThreads = request.options.threads;
+    request.options.threads = effectiveThreads(requestedThreads);
+    if (log.verbose && request.options.threads != requestedThreads && requestedThreads > 0)
+        log.verbose(fmt::format("--threads {} capped to the machine's {}", requestedThreads, request.options.threads));
+
+    std::error_code ec;
+    const auto absolute = std::filesystem::absolute(scene.vdb, ec);
+    if (!ec) scene.vdb = absolute.lexically_normal().string();
+
+    const LoadedVolume volume = loadVolume(scene.vdb, scene.grid, scene.render.interpolation);
+    const LoadReport& report = volume.report;
+    for (const auto& w : report.warnings) log.warning(w);
+    scene.grid = report.gridLabel;
+    const MediumGeometry& geom = volume.medium->geometry();
+    if (log.verbose) {
+        log.verbose(fmt::format("loaded grid '{}' ({}) in {:.3f} s: {} active voxels, {} in memory, voxel size {:g}",
+                                report.gridLabel, report.grid.describe(), report.seconds, geom.activeVoxels,
+                                mib(double(report.memoryBytes)), geom.voxelSize));
+        if (report.negative > 0) log.verbose(fmt::format("{} negative values read as 0", report.negative));
+    }
+
+    checkMediumLimits(scene, geom);
+
+    RenderOutput out = renderImage(scene, *volume.medium, request.options);
+    checkPixels(out.image, request.exr);
+    const RenderStats& st = out.stats;
+    if (log.verbose) {
+        log.verbose(fmt::format("traversal: {}; occupancy {:.1f}%, dense copy {} (budget {})", st.traversal.reason,
+                                100.0 * st.traversal.occupancy, mib(double(st.traversal.denseBytes)),
+                                mib(double(st.traversal.budgetBytes))));
+        if (st.traversal.dense) log.verbose(fmt::format("dense copy built in {:.3f} s", st.setupSeconds));
+        if (st.lightCache.bricks > 0) {
+            const auto& c = st.lightCache;
+            log.verbose(fmt::format("light cache ({}) built in {:.3f} s: {} bricks x lights at 8/4/2/1 voxels "
+                                    "{}/{}/{}/{} ({} with the near field), {} left to exact shadow rays; {} shadow rays",
+                                    mib(double(c.bytes)), st.lightCacheSeconds, c.bricks, c.perLevel[0],
+                                    c.perLevel[1], c.perLevel[2], c.perLevel[3], c.nearField, c.perLevel[4], c.shadowRays));
+        }
+        const double s = std::max(st.renderSeconds, 1e-9);
+        log.verbose(fmt::format("rendered {}x{} spp {} in {:.3f} s: {:.3g} rays/s, {:.3g} samples/s "
+                                "({} camera + {} shadow samples)",
+                                out.image.width, out.image.height, scene.render.spp, st.renderSeconds,
+                                double(st.cameraRays) / s, double(st.samples + st.shadowSamples) / s, st.samples,
+                                st.shadowSamples));
+    }
+
+    ExrMetadata meta;
+    meta.sceneJson = sceneToJson(scene);
+    meta.worldToCamera = out.worldToCamera;
+    meta.worldToNDC = out.worldToNDC;
+    meta.renderSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+    // Both temporaries are written first and then committed together: all or none.
+    PendingFile exr(request.output);
+    writeExr(exr.tempPath(), out.image, request.exr, meta, request.output);
+    std::optional<PendingFile> preview;
+    if (display) {
+        preview.emplace(request.preview);
+        writePreview(preview->tempPath(), out.image, *display, request.preview);
+        commitTogether({&exr, &*preview});
+    } else {
+        commitTogether({&exr});
+    }
+    if (log.verbose) log.verbose(fmt::format("wrote {}{}", request.output, preview ? " and " + request.preview : ""));
+    RenderSummary summary;
+    summary.scene = std::move(scene);
+    summary.stats = st;
+    summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return summary;
+}
+
+std::optional<DisplayConfig> checkRenderRequest(const RenderRequest& request) {
+    return inUserTerms(request.scene, [&] { return checkRequest(request); });
+}
+
+RenderSummary runRender(RenderRequest request, const RenderLog& log) {
+    const Scene scene = request.scene;  // the words of an engine error: the file and grid asked for
+    return inUserTerms(scene, [&] { return renderRequest(std::move(request), log); });
+}
+
+}  // namespace vdbmarch

@@ -1,0 +1,73 @@
+#include "vdbmarch/pipeline/io/exr/ExrCheck.h"
+
+#include "vdbmarch/pipeline/io/exr/ExrInputStream.h"
+#include "vdbmarch/pipeline/io/exr/ExrLibrary.h"
+
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfStringAttribute.h>
+#include <ImfTestFile.h>
+
+#include <algorithm>
+#include <vector>
+
+namespace vdbmarch {
+
+bool isCompleteExr(const std::string& path, const ExrWindows& w) {
+    try {
+        GuardedInput file(path);
+        if (!file.ok()) return false;
+        ExrInputStream stream(file, path);
+        bool tiled = false, deep = false, multiPart = false;
+        if (!Imf::isOpenExrFile(stream, tiled, deep, multiPart) || deep || multiPart) return false;
+        stream.seekg(0);
+        useExrThreads();
+        Imf::InputFile in(stream);
+        const Imath::Box2i data = in.header().dataWindow(), display = in.header().displayWindow();
+        const int width = data.max.x - data.min.x + 1, height = data.max.y - data.min.y + 1;
+        if (width <= 0 || height <= 0 || data.min.x != w.x || data.min.y != w.y || width != w.width ||
+            height != w.height || display.min.x != 0 || display.min.y != 0 ||
+            display.max.x + 1 != w.fullWidth || display.max.y + 1 != w.fullHeight)
+            return false;
+        // A band of rows at a time, as float: a header may claim any size.
+        constexpr int kRows = 64;
+        const Imf::ChannelList& channels = in.header().channels();
+        const std::size_t plane = std::size_t(width) * kRows;
+        std::size_t count = 0;
+        for (auto c = channels.begin(); c != channels.end(); ++c) ++count;
+        std::vector<float> band(plane * count);
+        for (int y = data.min.y; y <= data.max.y; y += kRows) {
+            const int end = std::min(y + kRows - 1, data.max.y);
+            Imf::FrameBuffer fb;
+            const std::ptrdiff_t origin = std::ptrdiff_t(y) * width + data.min.x;
+            float* at = band.data();
+            for (auto c = channels.begin(); c != channels.end(); ++c, at += plane)
+                fb.insert(c.name(), Imf::Slice(Imf::FLOAT, (char*)(at - origin), sizeof(float),
+                                               sizeof(float) * std::size_t(width)));
+            in.setFrameBuffer(fb);
+            in.readPixels(y, end);
+        }
+        return true;
+    } catch (...) {
+        return false;
+    }
+}
+
+std::string exrSceneJson(const std::string& path) {
+    try {
+        GuardedInput file(path);
+        if (!file.ok()) return "";
+        ExrInputStream stream(file, path);
+        if (!Imf::isOpenExrFile(stream)) return "";
+        stream.seekg(0);
+        Imf::InputFile in(stream);
+        const auto* scene = in.header().findTypedAttribute<Imf::StringAttribute>("vdbmarch:scene");
+        return scene ? scene->value() : "";
+    } catch (...) {
+        return "";
+    }
+}
+
+}  // namespace vdbmarch

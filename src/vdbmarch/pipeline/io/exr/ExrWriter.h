@@ -1,0 +1,49 @@
+#pragma once
+/// @file ExrWriter.h
+/// The film's final destination: a linear RGBA OpenEXR carrying the scene it came from.
+#include "vdbmarch/engine/film/Image.h"
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace vdbmarch {
+
+struct ExrOptions {
+    bool half = false;                ///< 16-bit half channels instead of 32-bit float
+    std::string compression = "zip";  ///< one of exrCompressionNames()
+};
+
+inline constexpr std::array<float, 16> kIdentity4x4 = {1, 0, 0, 0, 0, 1, 0, 0,
+                                                       0, 0, 1, 0, 0, 0, 0, 1};
+
+struct ExrMetadata {
+    std::string sceneJson;  ///< the resolved scene, stored as "vdbmarch:scene"
+    /// OpenEXR's row-vector convention (p' = p * M), stored row-major.
+    std::array<float, 16> worldToCamera = kIdentity4x4;
+    std::array<float, 16> worldToNDC = kIdentity4x4;  ///< same convention
+    double renderSeconds = 0;  ///< wall time, stored as "vdbmarch:renderSeconds"
+};
+
+/// @brief The compression names OpenEXR supports, in its own order.
+const std::vector<std::string>& exrCompressionNames();
+
+/// @brief Throws usageError unless `name` is one of exrCompressionNames().
+void validateExrCompression(const std::string& name);
+
+/// @brief Whether `path` ends in ".exr" (any case): the only format of the linear output.
+bool hasExrExtension(const std::string& path);
+
+/// @brief Bytes writing a width x height EXR may allocate beyond the film: a whole-frame
+/// copy in the file's channel type (half is converted a band at a time: an upper bound).
+std::uint64_t exrWriteBytes(int width, int height, const ExrOptions& options);
+
+/// @brief Writes `image` to `path` as linear, premultiplied R,G,B,A with vdbmarch's
+/// metadata; throws usageError for a bad compression, outputError when writing fails.
+/// Messages name `shownPath` (default: `path`), e.g. the target of a hidden temporary.
+/// @note Writes `path` directly; wrap it in a PendingFile for an atomic output.
+void writeExr(const std::string& path, const Image& image, const ExrOptions& options,
+              const ExrMetadata& metadata, const std::string& shownPath = {});
+
+}  // namespace vdbmarch

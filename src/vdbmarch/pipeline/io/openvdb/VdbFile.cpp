@@ -1,0 +1,131 @@
+#include "vdbmarch/pipeline/io/openvdb/VdbFile.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <mutex>
+
+#include <log4cplus/logger.h>
+#include <nlohmann/json.hpp>
+#include <openvdb/openvdb.h>
+
+#include "vdbmarch/core/Error.h"
+
+namespace vdbmarch {
+
+void initOpenVdb() {
+    static std::once_flag once;
+    std::call_once(once, [] {
+        openvdb::initialize();
+        // OpenVDB logs warnings to stdout, which would corrupt `info --json`; every
+        // problem we care about surfaces as an exception or a check of our own.
+        log4cplus::Logger::getInstance(LOG4CPLUS_TEXT("openvdb")).setLogLevel(log4cplus::OFF_LOG_LEVEL);
+    });
+}
+
+VdbFile openVdbFile(const std::string& path, VdbLayout layout) {
+    initOpenVdb();
+    VdbFile vdb;
+    vdb.path = path;
+    vdb.layout = std::move(layout);
+    vdb.file = std::make_unique<openvdb::io::File>(path);
+    try {
+        // Delayed loading would keep the file mapped and defer errors into the render.
+        vdb.file->open(/*delayLoad=*/false);
+    } catch (const std::exception& e) {
+        throw inputError(fmt::format("{}: not a readable VDB file ({})", path, singleLine(e.what())));
+    }
+    return vdb;
+}
+
+openvdb::GridPtrVec readAllMetadata(VdbFile& vdb) {
+    openvdb::GridPtrVecPtr sorted;
+    try {
+        sorted = vdb.file->readAllGridMetadata();
+    } catch (const std::exception& e) {
+        throw inputError(fmt::format("{}: corrupt grid metadata ({})", vdb.path, singleLine(e.what())));
+    }
+    const auto& order = vdb.layout.gridNames;
+    if (order.size() != sorted->size()) return *sorted;  // order unknown
+    // OpenVDB lists grids by name (same names in file order): restore the file's order.
+    openvdb::GridPtrVec out;
+    std::vector<bool> used(sorted->size(), false);
+    for (const auto& name : order) {
+        for (std::size_t i = 0; i < sorted->size(); ++i) {
+            if (!used[i] && (*sorted)[i]->getName() == name) {
+                used[i] = true;
+                out.push_back((*sorted)[i]);
+                break;
+            }
+        }
+    }
+    return out.size() == sorted->size() ? out : *sorted;
+}
+
+std::string catalogToJson(const std::vector<GridEntry>& grids) {
+    nlohmann::json j = nlohmann::json::array();
+    for (const auto& g : grids)
+        j.push_back({{"name", g.name}, {"index", g.nameIndex}, {"count", g.sameNameCount}, {"type", g.valueType},
+                     {"class", g.gridClass}, {"half", g.halfStored}, {"linear", g.linearTransform}});
+    // Names are bytes from the file, not necessarily UTF-8: CBOR keeps them as they are.
+    const std::vector<std::uint8_t> cbor = nlohmann::json::to_cbor(j);
+    return std::string(cbor.begin(), cbor.end());
+}
+
+std::vector<GridEntry> catalogFromJson(const std::string& json) {
+    std::vector<GridEntry> out;
+    for (const auto& e : nlohmann::json::from_cbor(json)) {
+        GridEntry g;
+        g.name = e.at("name").get<std::string>();
+        g.nameIndex = e.at("index").get<int>();
+        g.sameNameCount = e.at("count").get<int>();
+        g.valueType = e.at("type").get<std::string>();
+        g.gridClass = e.at("class").get<std::string>();
+        g.halfStored = e.at("half").get<bool>();
+        g.linearTransform = e.at("linear").get<bool>();
+        out.push_back(std::move(g));
+    }
+    return out;
+}
+
+void checkTransform(const std::string& path, const std::string& label, const openvdb::math::Transform& xf) {
+    if (!xf.isLinear()) return;  // frustum maps are refused where it matters (the loader)
+    const openvdb::Mat4d m = xf.baseMap()->getAffineMap()->getMat4();
+    auto fail = [&](const std::string& why) {
+        throw inputError(fmt::format("{}: grid '{}' has an unusable transform: {}", path, label, why));
+    };
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c)
+            if (!std::isfinite(m(r, c)) || std::abs(m(r, c)) > 1e15)
+                fail(fmt::format("matrix entry ({}, {}) is {:g} (finite and at most 1e15 expected)", r, c, m(r, c)));
+    double len[3];
+    for (int a = 0; a < 3; ++a) {
+        len[a] = std::sqrt(m(a, 0) * m(a, 0) + m(a, 1) * m(a, 1) + m(a, 2) * m(a, 2));
+        if (!(len[a] >= 1e-15)) fail(fmt::format("voxel size {:g} along axis {}", len[a], a));
+    }
+    const double det = m.getMat3().det();
+    if (!(std::abs(det) >= 1e-9 * len[0] * len[1] * len[2]))
+        fail(fmt::format("it is (nearly) singular (determinant {:g})", det));
+}
+
+namespace {
+struct RootCheck {
+    std::string path, label;
+    template <class GridT>
+    void operator()(const GridT& grid) const {
+        const auto& root = grid.tree().root();
+        for (auto it = root.cbeginChildOn(); it; ++it)
+            if (it.getCoord() != it->origin())
+                throw inputError(fmt::format("{}: corrupt VDB file: grid '{}' has a root child stored at ({}, {}, {}) "
+                                             "whose origin is ({}, {}, {})",
+                                             path, label, it.getCoord().x(), it.getCoord().y(), it.getCoord().z(),
+                                             it->origin().x(), it->origin().y(), it->origin().z()));
+    }
+};
+}  // namespace
+
+void checkTopology(const std::string& path, const std::string& label, const openvdb::GridBase& grid) {
+    grid.apply<openvdb::GridTypes>(RootCheck{path, label});
+}
+
+}  // namespace vdbmarch

@@ -1,0 +1,191 @@
+/// @file SceneCheck.cpp
+/// Range checks of scene.md and name suggestions, for the scene file and the flags alike.
+#include "vdbmarch/pipeline/scene/SceneCheck.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <optional>
+
+#include <fmt/format.h>
+
+#include "vdbmarch/core/Error.h"
+
+namespace vdbmarch::scenecheck {
+namespace {
+
+/// Neighbours on a QWERTY keyboard: the likeliest typos, used to break ties.
+bool keyNeighbours(char a, char b) {
+    static const char* rows[] = {"1234567890", "qwertyuiop", "asdfghjkl", "zxcvbnm"};
+    int ra = -1, ca = 0, rb = -1, cb = 0;
+    for (int r = 0; r < 4; ++r) {
+        if (const char* p = std::strchr(rows[r], a); a && p) ra = r, ca = static_cast<int>(p - rows[r]);
+        if (const char* p = std::strchr(rows[r], b); b && p) rb = r, cb = static_cast<int>(p - rows[r]);
+    }
+    if (ra < 0 || rb < 0) return false;
+    if (ra == rb) return std::abs(ca - cb) == 1;
+    if (ra > rb) std::swap(ra, rb), std::swap(ca, cb);  // a is now on the upper row
+    return rb == ra + 1 && (ca == cb || ca == cb + 1);  // rows are staggered to the right
+}
+
+/// Case-insensitive edit distance, in tenths: substituting a neighbouring key costs 9,
+/// so that "sigma_x" suggests "sigma_s" (x is next to s) rather than "sigma_a".
+size_t editDistance(const std::string& a, const std::string& b) {
+    std::vector<size_t> row(b.size() + 1);
+    for (size_t j = 0; j <= b.size(); ++j) row[j] = 10 * j;
+    for (size_t i = 1; i <= a.size(); ++i) {
+        size_t diag = row[0];
+        row[0] = 10 * i;
+        for (size_t j = 1; j <= b.size(); ++j) {
+            const char x = static_cast<char>(std::tolower(static_cast<unsigned char>(a[i - 1])));
+            const char y = static_cast<char>(std::tolower(static_cast<unsigned char>(b[j - 1])));
+            const size_t sub = x == y ? 0 : (keyNeighbours(x, y) ? 9 : 10);
+            const size_t next = std::min({row[j] + 10, row[j - 1] + 10, diag + sub});
+            diag = row[j];
+            row[j] = next;
+        }
+    }
+    return row[b.size()];
+}
+
+
+bool isFinite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+/// Unit vector that survives huge or tiny components (scaling first avoids overflow).
+Vec3 unit(const Vec3& v) {
+    const double m = std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+    return normalize(v / m);
+}
+
+/// Names a field as its source spells it: "medium.g = 1.5" in a file, "--g 1.5" as a flag.
+struct Site {
+    std::string prefix;  ///< "scene.json: " for a file, empty for flags
+    bool flags = false;
+
+    std::string value(double v) const { return fmt::format("{}", v); }
+    std::string value(const Vec3& v) const {
+        return fmt::format(flags ? "{},{},{}" : "[{}, {}, {}]", v.x, v.y, v.z);
+    }
+    std::string subject(const std::string& path, const std::string& flag, const std::string& value) const {
+        return flags ? fmt::format("{} {}", flag, value) : fmt::format("{}{} = {}", prefix, path, value);
+    }
+};
+
+void checkNumber(const Site& s, double v, const Range& r, const std::string& path, const std::string& flag) {
+    if (!r.contains(v))
+        throw usageError(fmt::format("{} is out of range {}", s.subject(path, flag, s.value(v)), r.text()));
+}
+
+void checkRgb(const Site& s, const Rgb& v, const std::string& path, const std::string& flag) {
+    for (int i = 0; i < 3; ++i)
+        if (!kNonNegative.contains(v[i]))
+            throw usageError(fmt::format("{} is out of range {}", s.subject(path, flag, s.value(v)),
+                                         kNonNegative.text()));
+}
+
+void checkDirection(const Site& s, const Vec3& v, const std::string& path, const std::string& flag) {
+    if (!isFinite(v) || v == Vec3(0))
+        throw usageError(fmt::format("{} must be non-zero and finite", s.subject(path, flag, s.value(v))));
+}
+
+/// Finite and within ±kMaxCoordinate, so that distances between camera points stay finite.
+void checkPoint(const Site& s, const std::optional<Vec3>& p, const std::string& path, const std::string& flag) {
+    if (!p) return;
+    if (!isFinite(*p)) throw usageError(fmt::format("{} must be finite", s.subject(path, flag, s.value(*p))));
+    if (std::max({std::abs(p->x), std::abs(p->y), std::abs(p->z)}) > kMaxCoordinate)
+        throw usageError(fmt::format("{} is too far out: coordinates must be within +-{:g} world units",
+                                     s.subject(path, flag, s.value(*p)), kMaxCoordinate));
+}
+
+/// A path or name that reaches the file system and the messages: no NUL, bounded length.
+void checkText(const Site& s, const std::string& text, std::size_t maxBytes, const std::string& path,
+               const std::string& flag) {
+    if (text.find('\0') != std::string::npos)
+        throw usageError(fmt::format("{} contains a NUL character", s.subject(path, flag, '"' + printable(text) + '"')));
+    if (text.size() > maxBytes)
+        throw usageError(fmt::format("{} is {} bytes long, over the limit of {}",
+                                     s.subject(path, flag, '"' + printable(text, 40) + '"'), text.size(), maxBytes));
+}
+
+void checkCamera(const Site& s, const CameraSpec& c) {
+    checkPoint(s, c.eye, "camera.eye", "--eye");
+    checkPoint(s, c.lookat, "camera.lookat", "--lookat");
+    checkDirection(s, c.up, "camera.up", "--up");
+    checkNumber(s, c.fov, kFov, "camera.fov", "--fov");
+    if (c.fov < kMinFov)
+        throw usageError(fmt::format("{} is below the smallest field of view, {:g} degrees",
+                                     s.subject("camera.fov", "--fov", s.value(c.fov)), kMinFov));
+    checkNumber(s, c.width, kResolution, "camera.width", "--res width");
+    checkNumber(s, c.height, kResolution, "camera.height", "--res height");
+
+    // model.md §4: the default eye sits on +z of the medium's centre and the default lookat
+    // is that centre, so the view direction is known here only when both or neither are
+    // given; otherwise it depends on the medium and Camera checks it once that is loaded.
+    std::optional<Vec3> view;
+    if (c.eye && c.lookat) {
+        if (*c.eye == *c.lookat)
+            throw usageError(fmt::format("{} equals the lookat point, so the camera has no view direction",
+                                         s.subject("camera.eye", "--eye", s.value(*c.eye))));
+        view = *c.lookat - *c.eye;
+    } else if (!c.eye && !c.lookat) {
+        view = Vec3(0, 0, -1);
+    }
+    if (view && length(cross(unit(c.up), unit(*view))) < 1e-6)
+        throw usageError(fmt::format("{} is parallel to the view direction {}",
+                                     s.subject("camera.up", "--up", s.value(c.up)), s.value(unit(*view))));
+}
+
+}  // namespace
+
+std::string Range::text() const {
+    return fmt::format("{}{}, {}{}", loOpen ? '(' : '[', lo, hi, hiOpen ? ')' : ']');
+}
+
+std::string closestName(const std::string& name, const std::vector<std::string>& known) {
+    return *std::min_element(known.begin(), known.end(), [&](const auto& a, const auto& b) {
+        return editDistance(name, a) < editDistance(name, b);
+    });
+}
+
+std::string printable(std::string s, std::size_t maxChars) {
+    if (s.size() > maxChars) {
+        std::size_t n = maxChars;
+        while (n > 0 && (static_cast<unsigned char>(s[n]) & 0xC0) == 0x80) --n;  // whole UTF-8 characters
+        s = s.substr(0, n) + "...";
+    }
+    for (char& c : s)
+        if (static_cast<unsigned char>(c) < 0x20) c = '?';
+    return s;
+}
+
+void checkScene(const Scene& sc, const std::string& prefix, bool flags) {
+    const Site s{prefix, flags};
+    checkText(s, sc.vdb, kMaxPathBytes, "vdb", "input");
+    checkText(s, sc.grid, kMaxGridNameBytes, "grid", "--grid");
+    checkCamera(s, sc.camera);
+    checkRgb(s, sc.medium.sigma_a, "medium.sigma_a", "--sigma-a");
+    checkRgb(s, sc.medium.sigma_s, "medium.sigma_s", "--sigma-s");
+    checkNumber(s, sc.medium.g, kG, "medium.g", "--g");
+    checkNumber(s, sc.medium.density_scale, kNonNegative, "medium.density_scale", "--density-scale");
+    if (sc.lights.size() > kMaxLights)
+        throw usageError(fmt::format("{}{} lights are over the limit of {}", flags ? "" : prefix, sc.lights.size(),
+                                     kMaxLights));
+    for (size_t i = 0; i < sc.lights.size(); ++i) {
+        const LightSpec& l = sc.lights[i];
+        const std::string path = fmt::format("lights[{}].", i), flag = fmt::format("--light #{} ", i + 1);
+        if (l.type != "directional")
+            throw usageError(fmt::format("{} is not one of: directional",
+                                         s.subject(path + "type", flag + "type", '"' + printable(l.type) + '"')));
+        checkDirection(s, l.dir, path + "dir", flag + "direction");
+        checkRgb(s, l.irradiance, path + "irradiance", flag + "irradiance");
+    }
+    checkRgb(s, sc.background, "background", "--background");
+    checkNumber(s, sc.render.step, kPositive, "render.step", "--step");
+    checkNumber(s, sc.render.shadow_step, kPositive, "render.shadow_step", "--shadow-step");
+    checkNumber(s, sc.render.spp, kSpp, "render.spp", "--spp");
+    checkNumber(s, sc.render.min_transmittance, kMinTransmittance, "render.min_transmittance", "--min-transmittance");
+}
+
+}  // namespace vdbmarch::scenecheck
