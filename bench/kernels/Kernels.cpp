@@ -66,7 +66,7 @@ void densityOnly(benchmark::State& state, const MediumT& medium, const RaySet& r
     setRate(state, "Msamples_per_s", std::uint64_t(state.iterations()) * rays.points.size(), rays.points.size());
 }
 
-/// 3. The `exact` shadow estimator from inside points, as RayMarcher::shadowDepth calls
+/// 3. The `exact` shadow estimator from inside points, as ShadowTracer::depth calls
 /// it (coarse spans, clip to M), without early termination; items are cells read.
 template <class MediumT>
 void exactShadow(benchmark::State& state, const MediumT& medium, const RaySet& rays) {
@@ -125,8 +125,8 @@ void add(const std::string& name, Fn fn) {
 }
 
 void registerCase(const Case& c) {
-    const SparseMedium& s = *c.medium.sparse;
-    const DenseMedium& d = *c.medium.dense;
+    const SparseField& s = *c.medium.sparse;
+    const DenseField& d = *c.medium.dense;
     const RaySet& r = c.rays;
     const std::string& m = c.medium.name;
     add("BM_SparseCameraSamples/" + m, [&s, &r](benchmark::State& st) { cameraSamples(st, s, r); });

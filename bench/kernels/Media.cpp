@@ -151,7 +151,7 @@ RaySet makeRays(const BenchMedium& m, std::size_t cameraRays, std::size_t maxPoi
     set.points.assign(all.begin(), all.begin() + std::ptrdiff_t(keep));
 
     // Shadow rays start where a render starts them: at samples with density > 0.
-    SparseMedium::Sampler sampler = m.sparse->sampler();
+    SparseField::Sampler sampler = m.sparse->sampler();
     std::vector<Vec3> inside;
     for (const Vec3& x : all)
         if (sampler.density(x) > 0) inside.push_back(x);

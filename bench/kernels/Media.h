@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "vdbmarch/engine/field/dense/DenseMedium.h"
-#include "vdbmarch/engine/field/openvdb/SparseMedium.h"
+#include "vdbmarch/engine/field/dense/DenseField.h"
+#include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/majorant/Ray.h"
 #include "vdbmarch/engine/majorant/Span.h"
 
@@ -21,8 +21,8 @@ namespace vdbmarch::bench {
 struct BenchMedium {
     std::string name;    ///< the case name in benchmark names: `sample`, `dense128`
     std::string source;  ///< where it came from, for the benchmark context
-    std::shared_ptr<const SparseMedium> sparse;
-    std::unique_ptr<DenseMedium> dense;
+    std::shared_ptr<const SparseField> sparse;
+    std::unique_ptr<DenseField> dense;
 };
 
 /// @brief The project's sample cloud: $VDBMARCH_SAMPLE if set, else data/sample_cloud.vdb

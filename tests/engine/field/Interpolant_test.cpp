@@ -13,8 +13,8 @@
 
 #include "support/TestVolumes.h"
 #include "vdbmarch/engine/field/openvdb/Densify.h"
-#include "vdbmarch/engine/field/dense/DenseMedium.h"
-#include "vdbmarch/engine/field/openvdb/SparseMedium.h"
+#include "vdbmarch/engine/field/dense/DenseField.h"
+#include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/majorant/Ray.h"
 
 namespace vdbmarch {

@@ -8,7 +8,7 @@
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/core/MemoryBudget.h"
 #include "vdbmarch/core/Saturating.h"
-#include "vdbmarch/engine/field/dense/DenseMedium.h"
+#include "vdbmarch/engine/field/dense/DenseField.h"
 #include "vdbmarch/engine/field/openvdb/Densify.h"
 
 namespace vdbmarch {
@@ -121,11 +121,11 @@ TEST(LatticeSize, ForcedDenseCopyOverTheBudgetIsAUsageError) {
     });
 }
 
-TEST(LatticeSize, DenseMediumRejectsValuesThatDoNotMatchItsLattice) {
+TEST(LatticeSize, DenseFieldRejectsValuesThatDoNotMatchItsLattice) {
     const MediumGeometry g = box({0, 0, 0}, {1, 1, 1});  // 4³ points
-    EXPECT_NO_THROW(DenseMedium(g, std::vector<float>(64, 0.0f)));
-    EXPECT_THROW(DenseMedium(g, std::vector<float>(0)), std::length_error);
-    EXPECT_THROW(DenseMedium(box({0, 0, 0}, {4194301, 4194301, 4194301}), std::vector<float>(0)),
+    EXPECT_NO_THROW(DenseField(g, std::vector<float>(64, 0.0f)));
+    EXPECT_THROW(DenseField(g, std::vector<float>(0)), std::length_error);
+    EXPECT_THROW(DenseField(box({0, 0, 0}, {4194301, 4194301, 4194301}), std::vector<float>(0)),
                  std::length_error);
 }
 

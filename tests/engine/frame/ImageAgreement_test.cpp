@@ -11,7 +11,7 @@
 #include "support/ImageCompare.h"
 #include "support/TestVolumes.h"
 #include "vdbmarch/core/MemoryBudget.h"
-#include "vdbmarch/engine/field/openvdb/SparseMedium.h"
+#include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/frame/Renderer.h"
 
 namespace vdbmarch {

@@ -15,7 +15,7 @@
 #include "support/TestVolumes.h"
 #include "vdbmarch/pipeline/log/Progress.h"
 #include "vdbmarch/core/Error.h"
-#include "vdbmarch/engine/field/openvdb/SparseMedium.h"
+#include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/frame/Renderer.h"
 
 namespace vdbmarch {

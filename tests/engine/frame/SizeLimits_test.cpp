@@ -12,7 +12,7 @@
 #include "support/TestVolumes.h"
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/engine/EngineError.h"
-#include "vdbmarch/engine/field/openvdb/SparseMedium.h"
+#include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/frame/Renderer.h"
 
 namespace vdbmarch {
@@ -39,7 +39,7 @@ const LoadedVolume& twoFarVoxels() {
 /// The sparse medium of `grid` with a unit transform, built as the loader builds it but
 /// without the loader's own range checks (the file pre-read refuses root nodes beyond
 /// ±2²⁸), so that the renderer's check for library callers is what is under test.
-std::shared_ptr<SparseMedium> inMemory(const openvdb::FloatGrid::Ptr& grid) {
+std::shared_ptr<SparseField> inMemory(const openvdb::FloatGrid::Ptr& grid) {
     MediumGeometry g;
     const openvdb::CoordBBox bb = grid->evalActiveVoxelBoundingBox();
     for (int i = 0; i < 3; ++i) {
@@ -48,7 +48,7 @@ std::shared_ptr<SparseMedium> inMemory(const openvdb::FloatGrid::Ptr& grid) {
     }
     g.activeVoxels = grid->activeVoxelCount();
     g.setSupport(Interpolation::Trilinear);
-    return std::make_shared<SparseMedium>(grid, g);
+    return std::make_shared<SparseField>(grid, g);
 }
 
 bool sane(const Image& im) {
@@ -152,7 +152,7 @@ TEST(FarMedia, BoxJustInsideTheMarginRendersLikeAtTheOrigin) {
         return at;
     };
     const auto far = inMemory(voxels(box(a), 0.5f)), home = inMemory(voxels(box(0), 0.5f));
-    auto render = [](const SparseMedium& m, Traversal t) {
+    auto render = [](const SparseField& m, Traversal t) {
         RenderSettings s;
         s.camera.width = 48;
         s.camera.height = 32;

@@ -7,7 +7,7 @@
 
 #include "support/ReferencePhase.h"
 #include "support/TestVolumes.h"
-#include "vdbmarch/engine/field/openvdb/SparseMedium.h"
+#include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/integrator/RayMarcher.h"
 
 namespace vdbmarch {
@@ -20,7 +20,7 @@ const Rgb kSigmaA(0.2), kSigmaS(0.6);  // sigma_t = 0.8 per world unit
 /// Density 1 on x, y ∈ [-40, 40], z ∈ [0, 9] voxels: along z the trilinear profile ramps
 /// over [-1, 0] and [9, 10], so ∫ d dz = 10 voxels and D = 10·v / |ω_z| on any ray
 /// through the two large faces.
-const SparseMedium& slab() {
+const SparseField& slab() {
     static const LoadedVolume volume = [] {
         auto grid = test::makeBox({-40, -40, 0}, {40, 40, 9}, 1.0f);
         grid->setTransform(openvdb::math::Transform::createLinearTransform(kVoxel));
@@ -99,7 +99,7 @@ TEST(Convergence, TransmittanceThroughAHomogeneousSlab) {
             step,
             [](double h, const Probe& p, std::uint32_t o) {
                 const MarchParams params = paramsFor(h, Vec3(0, 0, 1), false);
-                RayMarcher<SparseMedium> m(slab(), params);
+                RayMarcher<SparseField, ShadowEstimator::Exact> m(slab(), params);
                 return m.radiance(p.eye, p.dir, {7, o}).T[0];
             },
             [](const Probe& p) { return std::exp(-0.8 * p.D); });
@@ -122,7 +122,7 @@ void singleScattering(bool frontLit, double rmsBound, double* outOrder, double* 
             step,
             [&](double h, const Probe& p, std::uint32_t o) {
                 const MarchParams params = paramsFor(h, frontLit ? -p.dir : p.dir, true);
-                RayMarcher<SparseMedium> m(slab(), params);
+                RayMarcher<SparseField, ShadowEstimator::Exact> m(slab(), params);
                 return m.radiance(p.eye, p.dir, {11, o}).L[0];
             },
             [&](const Probe& p) {

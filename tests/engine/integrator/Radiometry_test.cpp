@@ -13,7 +13,7 @@
 #include "support/ReferenceBox.h"
 #include "support/ReferencePhase.h"
 #include "support/TestVolumes.h"
-#include "vdbmarch/engine/field/openvdb/SparseMedium.h"
+#include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/frame/Renderer.h"
 
 namespace vdbmarch {
@@ -27,7 +27,7 @@ using test::kPiRef;
 
 /// Voxels of value `value` on [kLo, kHi]³; with --interpolation nearest the density is
 /// exactly `value` inside the box [kLo − ½, kHi + ½]·v and 0 outside.
-const SparseMedium& box(float value) {
+const SparseField& box(float value) {
     static std::map<float, LoadedVolume> cache;
     auto it = cache.find(value);
     if (it == cache.end()) {

@@ -21,7 +21,7 @@
 
 #include "support/ReferencePhase.h"
 #include "support/SharedData.h"
-#include "vdbmarch/engine/field/openvdb/SparseMedium.h"
+#include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/frame/Renderer.h"
 #include "vdbmarch/pipeline/io/openvdb/VolumeLoader.h"
 

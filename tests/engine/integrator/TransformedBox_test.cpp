@@ -19,7 +19,7 @@
 
 #include "support/ReferenceBox.h"
 #include "support/TestVolumes.h"
-#include "vdbmarch/engine/field/openvdb/SparseMedium.h"
+#include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/frame/Renderer.h"
 
 namespace vdbmarch {

@@ -4,7 +4,7 @@
 #include <random>
 #include <vector>
 
-#include "vdbmarch/engine/field/dense/DenseMedium.h"
+#include "vdbmarch/engine/field/dense/DenseField.h"
 
 namespace vdbmarch {
 namespace {
@@ -17,16 +17,16 @@ struct Visit {
 // A cell counts when the ray's chord through it is longer than 1e-9 voxel (issue #2).
 constexpr double kMinChord = 1e-9;
 
-DenseMedium makeGrid(Interpolation interp) {
+DenseField makeGrid(Interpolation interp) {
     MediumGeometry g;
     g.activeLo = {0, 0, 0};
     g.activeHi = {9, 6, 4};
     g.setSupport(interp);
     const std::size_t n = std::size_t(12) * 9 * 7;
-    return DenseMedium(g, std::vector<float>(n, 1.0f));
+    return DenseField(g, std::vector<float>(n, 1.0f));
 }
 
-std::vector<Visit> ddaVisits(const DenseMedium& m, const Ray& r, double t0, double t1) {
+std::vector<Visit> ddaVisits(const DenseField& m, const Ray& r, double t0, double t1) {
     std::vector<Visit> out;
     const double speed = length(r.d);
     m.walk(r, t0, t1, [&](const std::array<int, 3>& c, double ta, double tb) {
@@ -36,7 +36,7 @@ std::vector<Visit> ddaVisits(const DenseMedium& m, const Ray& r, double t0, doub
     return out;
 }
 
-std::vector<Visit> bruteForce(const DenseMedium& m, const Ray& r, double t0, double t1) {
+std::vector<Visit> bruteForce(const DenseField& m, const Ray& r, double t0, double t1) {
     std::vector<Visit> out;
     const double speed = length(r.d);
     const auto& dims = m.cellDims();
@@ -52,7 +52,7 @@ std::vector<Visit> bruteForce(const DenseMedium& m, const Ray& r, double t0, dou
     return out;
 }
 
-void expectSameCells(const DenseMedium& m, const Ray& r, double t0, double t1, const std::string& what) {
+void expectSameCells(const DenseField& m, const Ray& r, double t0, double t1, const std::string& what) {
     const auto dda = ddaVisits(m, r, t0, t1);
     const auto ref = bruteForce(m, r, t0, t1);
     ASSERT_EQ(dda.size(), ref.size()) << what;
@@ -68,7 +68,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 TEST(DenseDda, RandomRaysMatchBruteForce) {
     for (Interpolation interp : {Interpolation::Trilinear, Interpolation::Nearest}) {
-        const DenseMedium m = makeGrid(interp);
+        const DenseField m = makeGrid(interp);
         std::mt19937_64 rng(42);
         std::uniform_real_distribution<double> pos(-6, 16), dir(-1, 1);
         for (int n = 0; n < 3000; ++n) {
@@ -82,7 +82,7 @@ TEST(DenseDda, RandomRaysMatchBruteForce) {
 }
 
 TEST(DenseDda, EdgeCases) {
-    const DenseMedium m = makeGrid(Interpolation::Trilinear);  // cells [-1, 10] x [-1, 7] x [-1, 5]
+    const DenseField m = makeGrid(Interpolation::Trilinear);  // cells [-1, 10] x [-1, 7] x [-1, 5]
     struct Case {
         const char* name;
         Ray ray;
@@ -118,7 +118,7 @@ TEST(DenseDda, SpansCoverExactlyTheOccupiedCells) {
     auto at = [&](int x, int y, int z) -> float& { return v[(std::size_t(x + 1) * 3 + (y + 1)) * 3 + (z + 1)]; };
     at(1, 0, 0) = 1;
     at(7, 0, 0) = 1;
-    const DenseMedium m(g, v);
+    const DenseField m(g, v);
     SpanList spans;
     const Ray r{{-5, 0.25, 0.25}, {1, 0, 0}};
     m.spans(r, 0, kInf, spans);

@@ -1,4 +1,4 @@
-// The dense DDA's brick level (DenseMedium::spans: empty 8³ bricks skipped, full ones
+// The dense DDA's brick level (DenseField::spans: empty 8³ bricks skipped, full ones
 // reported whole, partial ones walked cell by cell) against a brute-force test of every
 // cell, on random sparse occupancies and lattices that are not multiples of a brick.
 #include <gtest/gtest.h>
@@ -8,7 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "vdbmarch/engine/field/dense/DenseMedium.h"
+#include "vdbmarch/engine/field/dense/DenseField.h"
 
 namespace vdbmarch {
 namespace {
@@ -125,7 +125,7 @@ bool within(const Span& s, const SpanList& list) {
     return false;
 }
 
-void expectSpans(const DenseMedium& m, const Volume& v, const Ray& r, double t0, double t1, const std::string& what) {
+void expectSpans(const DenseField& m, const Volume& v, const Ray& r, double t0, double t1, const std::string& what) {
     SpanList got;
     m.spans(r, t0, t1, got);
     for (std::size_t i = 1; i < got.size(); ++i) ASSERT_LT(got[i - 1].t1, got[i].t0) << what << ": not sorted/merged";
@@ -161,7 +161,7 @@ TEST_P(DenseBrickSpans, RandomObliqueRaysMatchBruteForce) {
     const Occupancy occ = cases[c];
     // Sizes that leave clipped bricks at the far faces, and a lattice in negative space.
     const Volume v = makeVolume({-13, 4, -30}, {37, 29, 45}, occ.p, occ.blocks, interp, 77 + std::uint64_t(c));
-    const DenseMedium m(v.g, v.values);
+    const DenseField m(v.g, v.values);
     std::mt19937_64 rng(5 + std::uint64_t(c));
     std::uniform_real_distribution<double> unit(0, 1), dir(-1, 1);
     const Vec3 lo = v.g.boxLo - Vec3(10.0), span = v.g.boxHi - v.g.boxLo + Vec3(20.0);
@@ -186,7 +186,7 @@ TEST(DenseBrickSpans, AxisParallelAndDiagonalRaysOnBrickBorders) {
     // corners, where the brick walk and the cell walk meet.
     for (Interpolation interp : {Interpolation::Trilinear, Interpolation::Nearest}) {
         const Volume v = makeVolume({0, 0, 0}, {30, 22, 17}, 0.01, 2, interp, 9);
-        const DenseMedium m(v.g, v.values);
+        const DenseField m(v.g, v.values);
         const Vec3 o = m.cellOrigin();
         for (int a = 0; a <= 24; a += 4)
             for (int b = 0; b <= 16; b += 4)
@@ -211,7 +211,7 @@ TEST(DenseBrickSpans, FullAndEmptyBricksAgreeWithTheCellWalk) {
     for (int i = 8; i < 26; ++i)
         for (int j = 8; j < 26; ++j)
             for (int k = 8; k < 26; ++k) v.values[(std::size_t(i) * v.dim[1] + j) * v.dim[2] + k] = 1.0f;
-    const DenseMedium m(v.g, v.values);
+    const DenseField m(v.g, v.values);
     std::mt19937_64 rng(2);
     std::uniform_real_distribution<double> pos(-10, 52), dir(-1, 1);
     for (int n = 0; n < 2000; ++n) {

@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "support/TestVolumes.h"
-#include "vdbmarch/engine/field/openvdb/SparseMedium.h"
+#include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/medium/Phase.h"
 #include "vdbmarch/engine/frame/Renderer.h"
 

@@ -7,12 +7,12 @@
 #include <random>
 
 #include "support/TestVolumes.h"
-#include "vdbmarch/engine/field/dense/DenseMedium.h"
+#include "vdbmarch/engine/field/dense/DenseField.h"
 #include "vdbmarch/engine/field/openvdb/Densify.h"
-#include "vdbmarch/engine/field/openvdb/SparseMedium.h"
+#include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/transmittance/ExactOpticalDepth.h"
 #include "vdbmarch/engine/integrator/MarchParams.h"
-#include "vdbmarch/engine/integrator/RayMarcher.h"
+#include "vdbmarch/engine/transmittance/ShadowTracer.h"
 
 namespace vdbmarch {
 namespace {
@@ -36,7 +36,7 @@ openvdb::FloatGrid::Ptr randomField(unsigned seed) {
 
 struct Media {
     LoadedVolume sparse;
-    std::unique_ptr<DenseMedium> dense;
+    std::unique_ptr<DenseField> dense;
 };
 
 const Media& media(Interpolation interp) {
@@ -52,7 +52,7 @@ const Media& media(Interpolation interp) {
 
 /// Midpoint rule with n intervals over [s0, s1] of the product's own interpolant: the
 /// reference the closed form must match (its error ~ L·h²·f''/24 ≈ 1e-10 relative here).
-double bruteForce(DenseMedium::Sampler& s, const Ray& ray, double s0, double s1, int n = 200000) {
+double bruteForce(DenseField::Sampler& s, const Ray& ray, double s0, double s1, int n = 200000) {
     double sum = 0;
     const double h = (s1 - s0) / n;
     for (int i = 0; i < n; ++i) sum += s.density(ray.at(s0 + (i + 0.5) * h));
@@ -173,17 +173,18 @@ const LoadedVolume& smallBlob() {
 }
 
 TEST(ExactOpticalDepth, NoJensenBiasWhereTheLatticeSumHasIt) {
-    const SparseMedium& medium = *smallBlob().medium;
+    const SparseField& medium = *smallBlob().medium;
     RenderSettings scene;
     scene.render.min_transmittance = 0;
     MarchParams exactP = MarchParams::fromSettings(scene, medium.geometry());
     scene.render.shadow_estimator = ShadowEstimator::Lattice;
     MarchParams latticeP = MarchParams::fromSettings(scene, medium.geometry());
-    RayMarcher<SparseMedium> exact(medium, exactP), lattice(medium, latticeP);
+    ShadowTracer<SparseField, ShadowEstimator::Exact> exact(medium, exactP);
+    ShadowTracer<SparseField, ShadowEstimator::Lattice> lattice(medium, latticeP);
     auto dense = densify(medium);
     auto ref = dense->sampler();
     const MediumGeometry& g = medium.geometry();
-    const MarchLight& light = exactP.lights[0];
+    const Light& light = exactP.lights[0];
     // Density-weighted mean of T_l over points of the blob, as an image would weigh them;
     // the lattice estimate averaged over 64 stratified offsets at shadow_step 1.
     double wTrue = 0, wExact = 0, wLattice = 0;
@@ -198,9 +199,9 @@ TEST(ExactOpticalDepth, NoJensenBiasWhereTheLatticeSumHasIt) {
                 double s0 = 0, s1 = std::numeric_limits<double>::infinity();
                 ASSERT_TRUE(clipToBox(ray, g.boxLo, g.boxHi, s0, s1));
                 wTrue += w * std::exp(-bruteForce(ref, ray, s0, s1, 20000));
-                wExact += w * std::exp(-exact.shadowDepth(p, light, 0.0));
+                wExact += w * std::exp(-exact.depth(p, light, 0.0));
                 double t = 0;
-                for (int k = 0; k < kOffsets; ++k) t += std::exp(-lattice.shadowDepth(p, light, (k + 0.5) / kOffsets));
+                for (int k = 0; k < kOffsets; ++k) t += std::exp(-lattice.depth(p, light, (k + 0.5) / kOffsets));
                 wLattice += w * t / kOffsets;
             }
     const double biasExact = wExact / wTrue - 1, biasLattice = wLattice / wTrue - 1;

@@ -9,7 +9,7 @@
 #include "support/TestVolumes.h"
 #include "vdbmarch/engine/EngineError.h"
 #include "vdbmarch/core/Error.h"
-#include "vdbmarch/engine/field/openvdb/SparseMedium.h"
+#include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/frame/Renderer.h"
 #include "vdbmarch/pipeline/scene/SceneJson.h"
 

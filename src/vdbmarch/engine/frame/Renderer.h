@@ -1,31 +1,21 @@
 #pragma once
 /// @file Renderer.h
-/// The frame: camera, traversal choice, and the parallel tile loop over the image.
+/// The engine's entry point: one frame (or a window of it) from the engine's settings and
+/// a field set. The plan (FramePlan.h) is made once; the tile loop (TileLoop.h) runs the
+/// ray marcher it chose.
 #include <array>
 #include <cstdint>
 #include <functional>
 
+#include "vdbmarch/engine/field/FieldSet.h"
 #include "vdbmarch/engine/film/Image.h"
 #include "vdbmarch/engine/film/PixelWindow.h"
+#include "vdbmarch/engine/frame/Progress.h"
 #include "vdbmarch/engine/field/openvdb/Densify.h"
 #include "vdbmarch/engine/transmittance/SparseLightCache.h"
 #include "vdbmarch/engine/RenderSettings.h"
 
 namespace vdbmarch {
-
-class SparseMedium;
-
-/// @brief How far one phase of a frame is: a report for a progress display.
-struct RenderProgress {
-    enum class Phase { LightCache, Tiles };
-    Phase phase = Phase::Tiles;
-    std::uint64_t done = 0;   ///< lattice points (light cache) or image tiles finished
-    std::uint64_t total = 0;  ///< > 0
-    double elapsedSeconds = 0;  ///< since the phase started
-    double etaSeconds = -1;     ///< estimated time left, elapsed · (total − done) / done; < 0 when done = 0
-
-    double fraction() const { return total > 0 ? double(done) / double(total) : 1.0; }
-};
 
 struct RenderOptions {
     int threads = 0;  ///< 0 = all cores; pixels do not depend on it
@@ -56,9 +46,10 @@ struct RenderOutput {
     std::array<float, 16> worldToNDC{};
 };
 
-/// @brief Renders `scene` (its camera defaults are filled in place) over `medium`: the
-/// window options.window of the frame, whose pixels are the full frame's there.
-RenderOutput renderImage(RenderSettings& scene, const SparseMedium& medium, const RenderOptions& options);
+/// @brief Renders the frame `settings` describes (its camera defaults are filled in
+/// place) over `fields`: the window options.window of the frame, whose pixels are the
+/// full frame's there. Refusals are EngineErrors (EngineError.h), for the caller to word.
+RenderOutput renderImage(RenderSettings& settings, const FieldSet& fields, const RenderOptions& options);
 
 /// @brief The stratum grid of model.md §4: rows a (largest divisor ≤ √N), columns N / a.
 void strata(int spp, int& rows, int& columns);

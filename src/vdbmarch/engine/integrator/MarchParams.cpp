@@ -22,7 +22,7 @@ MarchParams MarchParams::fromSettings(const RenderSettings& scene, const MediumG
     p.background = scene.background;
     p.seed = scene.render.seed;
     for (const auto& l : scene.lights) {
-        MarchLight m;
+        Light m;
         m.dirWorld = normalize(l.dir);
         m.dirIndex = geometry.worldToIndex.applyLinear(m.dirWorld);
         m.irradiance = l.irradiance;

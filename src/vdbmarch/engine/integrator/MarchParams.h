@@ -7,15 +7,10 @@
 
 #include "vdbmarch/core/Vec3.h"
 #include "vdbmarch/engine/field/MediumGeometry.h"
+#include "vdbmarch/engine/light/Light.h"
 #include "vdbmarch/engine/RenderSettings.h"
 
 namespace vdbmarch {
-
-struct MarchLight {
-    Vec3 dirWorld;   ///< unit, toward the light
-    Vec3 dirIndex;   ///< the same direction in index space (not unit): t stays in world units
-    Rgb irradiance;
-};
 
 class SparseLightCache;
 
@@ -36,7 +31,7 @@ struct MarchParams {
     bool greySigmaT = false;  ///< one exp() serves all three channels
     Rgb background;
     std::uint32_t seed = 0;
-    std::vector<MarchLight> lights;
+    std::vector<Light> lights;
     const SparseLightCache* lightCache = nullptr;  ///< set: shadow depths come from the cache where it has them
 
     /// @brief Resolves steps, coefficients and light directions (model.md §1–2, §6).

@@ -10,7 +10,7 @@
 #include "vdbmarch/pipeline/commands/EngineMessages.h"
 #include "vdbmarch/pipeline/commands/RenderLimits.h"
 #include "vdbmarch/core/Error.h"
-#include "vdbmarch/engine/field/openvdb/SparseMedium.h"
+#include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/pipeline/io/PendingFile.h"
 #include "vdbmarch/pipeline/io/preview/Preview.h"
 #include "vdbmarch/engine/film/Camera.h"

@@ -17,7 +17,7 @@
 
 #include "support/TestVolumes.h"
 #include "vdbmarch/core/Error.h"
-#include "vdbmarch/engine/field/openvdb/SparseMedium.h"
+#include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/pipeline/io/openvdb/VolumeLoader.h"
 
 namespace {

@@ -14,8 +14,8 @@
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/core/MemoryBudget.h"
 #include "vdbmarch/core/Saturating.h"
-#include "vdbmarch/engine/field/dense/DenseMedium.h"
-#include "vdbmarch/engine/field/openvdb/SparseMedium.h"
+#include "vdbmarch/engine/field/dense/DenseField.h"
+#include "vdbmarch/engine/field/openvdb/SparseField.h"
 
 namespace vdbmarch {
 
@@ -88,7 +88,7 @@ TraversalChoice chooseTraversal(const MediumGeometry& geometry, Traversal reques
     return c;
 }
 
-std::unique_ptr<DenseMedium> densify(const SparseMedium& sparse) {
+std::unique_ptr<DenseField> densify(const SparseField& sparse) {
     const MediumGeometry& g = sparse.geometry();
     const std::array<std::int64_t, 3> lo = g.latticeLo(), dim = g.latticeDims();
     const std::uint64_t points = g.densePointCount();
@@ -117,7 +117,7 @@ std::unique_ptr<DenseMedium> densify(const SparseMedium& sparse) {
                 for (std::int64_t z = box.min().z(); z <= box.max().z(); ++z)
                     store(openvdb::Coord(int(x), int(y), int(z)), *tiles);
     }
-    return std::make_unique<DenseMedium>(g, std::move(values));
+    return std::make_unique<DenseField>(g, std::move(values));
 }
 
 }  // namespace vdbmarch

@@ -9,8 +9,8 @@
 
 namespace vdbmarch {
 
-class SparseMedium;
-class DenseMedium;
+class SparseField;
+class DenseField;
 struct MediumGeometry;
 
 /// @brief The traversal decision of issue #2 / model.md §6 and the figures behind it.
@@ -35,6 +35,6 @@ TraversalChoice chooseTraversal(const MediumGeometry& geometry, Traversal reques
 
 /// @brief Copies the sanitised tree into a flat array over M's lattice points. The copy
 /// must have been checked against the budget (chooseTraversal); an impossible size throws.
-std::unique_ptr<DenseMedium> densify(const SparseMedium& sparse);
+std::unique_ptr<DenseField> densify(const SparseField& sparse);
 
 }  // namespace vdbmarch

@@ -16,7 +16,7 @@
 #include <openvdb/tree/LeafManager.h>
 
 #include "vdbmarch/core/Error.h"
-#include "vdbmarch/engine/field/openvdb/SparseMedium.h"
+#include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/pipeline/io/openvdb/IsolatedRead.h"
 #include "vdbmarch/pipeline/io/openvdb/VdbFile.h"
 
@@ -317,7 +317,7 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
         report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
         LoadedVolume out;
-        out.medium = std::make_shared<SparseMedium>(grid, geom);
+        out.medium = std::make_shared<SparseField>(grid, geom);
         out.report = std::move(report);
         return out;
     } catch (const Error&) {

@@ -11,7 +11,7 @@
 
 namespace vdbmarch {
 
-class SparseMedium;
+class SparseField;
 
 /// @brief What loading found, for -v and for warnings the CLI prints.
 struct LoadReport {
@@ -26,7 +26,7 @@ struct LoadReport {
 };
 
 struct LoadedVolume {
-    std::shared_ptr<const SparseMedium> medium;
+    std::shared_ptr<const SparseField> medium;
     LoadReport report;
 };
 

@@ -1,5 +1,5 @@
 #pragma once
-/// @file SparseMedium.h
+/// @file SparseField.h
 /// The medium as the sanitised OpenVDB tree (inactive = 0, NaN/Inf/negative = 0), looked
 /// up through a per-thread accessor, traversed hierarchically: a two-level brick map
 /// (BrickMap.h) or, for media too large for one, the tree's own HDDA (Hdda.h).
@@ -20,9 +20,9 @@
 
 namespace vdbmarch {
 
-class SparseMedium {
+class SparseField {
 public:
-    SparseMedium(openvdb::FloatGrid::ConstPtr grid, const MediumGeometry& geometry);
+    SparseField(openvdb::FloatGrid::ConstPtr grid, const MediumGeometry& geometry);
 
     /// @brief Whether spans come from the brick map (else from the tree's HDDA).
     bool usesBrickMap() const { return !mHdda; }
@@ -38,6 +38,8 @@ public:
     std::vector<BrickOrigin> bricks() const {
         return mBrickMap.empty() ? densityBricks(mGrid->tree()) : mBrickMap.origins();
     }
+    /// @brief An upper bound of bricks().size(), without building the list.
+    std::uint64_t brickBound() const { return densityBrickBound(mGrid->tree()); }
 
     /// @brief Per-thread density lookup in index space (not thread-safe; one per thread).
     class Sampler {

@@ -1,11 +1,11 @@
-#include "vdbmarch/engine/field/openvdb/SparseMedium.h"
+#include "vdbmarch/engine/field/openvdb/SparseField.h"
 
 #include "vdbmarch/core/MemoryBudget.h"
 #include "vdbmarch/core/Saturating.h"
 
 namespace vdbmarch {
 
-SparseMedium::SparseMedium(openvdb::FloatGrid::ConstPtr grid, const MediumGeometry& geometry)
+SparseField::SparseField(openvdb::FloatGrid::ConstPtr grid, const MediumGeometry& geometry)
     : mGrid(std::move(grid)), mGeometry(geometry) {
     // The brick list costs 20 bytes a slot while the map is built: only below a bound,
     // within the memory budget (the map itself too, beside the list), and only for an

@@ -1,4 +1,4 @@
-#include "vdbmarch/engine/field/dense/DenseMedium.h"
+#include "vdbmarch/engine/field/dense/DenseField.h"
 
 #include <algorithm>
 #include <limits>
@@ -8,7 +8,7 @@
 
 namespace vdbmarch {
 
-DenseMedium::DenseMedium(const MediumGeometry& geometry, std::vector<float> values)
+DenseField::DenseField(const MediumGeometry& geometry, std::vector<float> values)
     : mGeometry(geometry), mValues(std::move(values)) {
     // The caller has checked the copy against the memory budget (denseCopyBytes), so the
     // lattice is far below 2³¹ points per axis; a geometry that bypassed that check, or
@@ -45,7 +45,7 @@ DenseMedium::DenseMedium(const MediumGeometry& geometry, std::vector<float> valu
     buildBricks();
 }
 
-void DenseMedium::buildBricks() {
+void DenseField::buildBricks() {
     for (int a = 0; a < 3; ++a) mBrickDims[a] = (mCellDims[a] + kBrick - 1) / kBrick;
     mBricks.assign(std::size_t(mBrickDims[0]) * mBrickDims[1] * mBrickDims[2], kEmpty);
     for (int bi = 0; bi < mBrickDims[0]; ++bi)
@@ -62,7 +62,7 @@ void DenseMedium::buildBricks() {
             }
 }
 
-void DenseMedium::spans(const Ray& ray, double t0, double t1, SpanList& out, bool cellLevel) const {
+void DenseField::spans(const Ray& ray, double t0, double t1, SpanList& out, bool cellLevel) const {
     out.clear();
     walkNested(
         ray, t0, t1, mCellOrigin, 1.0, kBrick, mCellDims,

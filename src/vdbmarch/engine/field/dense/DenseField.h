@@ -1,5 +1,5 @@
 #pragma once
-/// @file DenseMedium.h
+/// @file DenseField.h
 /// The medium copied into a flat array over the lattice points of M (∏(bᵢ − aᵢ + 3)
 /// points), with a per-cell occupancy mask walked by the dense Amanatides–Woo DDA.
 #include <array>
@@ -15,10 +15,10 @@
 
 namespace vdbmarch {
 
-class DenseMedium {
+class DenseField {
 public:
     /// @brief Takes `values` over lattice points [a − 1, b + 1]³, x slowest, z fastest.
-    DenseMedium(const MediumGeometry& geometry, std::vector<float> values);
+    DenseField(const MediumGeometry& geometry, std::vector<float> values);
 
     const MediumGeometry& geometry() const { return mGeometry; }
 
@@ -32,7 +32,7 @@ public:
 
     class Sampler {
     public:
-        explicit Sampler(const DenseMedium& m) : mM(m) {}
+        explicit Sampler(const DenseField& m) : mM(m) {}
         double density(const Vec3& p) const {
             if (mM.mGeometry.interpolation == Interpolation::Nearest)
                 return mM.value(floorInt(p.x + 0.5), floorInt(p.y + 0.5), floorInt(p.z + 0.5));
@@ -62,7 +62,7 @@ public:
         }
 
     private:
-        const DenseMedium& mM;
+        const DenseField& mM;
     };
 
     Sampler sampler() const { return Sampler(*this); }
@@ -107,7 +107,7 @@ private:
 }  // namespace vdbmarch
 
 template <class Visit>
-void vdbmarch::DenseMedium::walk(const Ray& ray, double t0, double t1, Visit&& visit) const {
+void vdbmarch::DenseField::walk(const Ray& ray, double t0, double t1, Visit&& visit) const {
     Vec3 hi = mCellOrigin + Vec3(mCellDims[0], mCellDims[1], mCellDims[2]);
     if (!clipToBox(ray, mCellOrigin, hi, t0, t1)) return;
     walkCells(ray, t0, t1, mCellOrigin, 1.0, mCellDims, visit);

@@ -1,0 +1,19 @@
+#pragma once
+/// @file FieldSet.h
+/// The fields one frame renders, by role: what the engine's entry point takes instead of
+/// a scene or a file. Density today; emission, temperature and colour grids (model.md §8)
+/// join as further members, each a field over its own grid and transform, which the
+/// medium (medium/) turns into coefficients at a point. The renderer reaches a field
+/// only through its interface (geometry, bricks, sampler, spans), never its tree.
+namespace vdbmarch {
+
+class SparseField;
+
+struct FieldSet {
+    /// One density field is a field set (the single-grid renders of model.md §1).
+    FieldSet(const SparseField& densityField) : density(&densityField) {}  // NOLINT: implicit on purpose
+
+    const SparseField* density;  ///< never null
+};
+
+}  // namespace vdbmarch

@@ -1,0 +1,71 @@
+#pragma once
+/// @file TileLoop.h
+/// The parallel loop over a window's 16² tiles: one ray marcher per task, the stratified
+/// samples of model.md §4 per pixel, background and alpha composited (model.md §5).
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdint>
+
+#include "vdbmarch/engine/film/Camera.h"
+#include "vdbmarch/engine/film/Image.h"
+#include "vdbmarch/engine/frame/Progress.h"
+#include "vdbmarch/engine/frame/Renderer.h"
+#include "vdbmarch/engine/integrator/MarchParams.h"
+#include "vdbmarch/engine/integrator/RayMarcher.h"
+
+namespace vdbmarch {
+
+/// @brief Renders image's window of the frame with `MarcherT` over `field`; a pixel's
+/// samples depend on its place in the frame only, never on the tile, task or thread.
+template <class MarcherT, class FieldT>
+void renderTiles(const FieldT& field, const MarchParams& params, const Camera& camera, int spp,
+                 const RenderOptions& options, Image& image, RenderStats& stats) {
+    constexpr int kTile = 16;
+    const int w = camera.width();
+    const int wx = image.x, wy = image.y, ww = image.width, wh = image.height;
+    const int tilesX = (ww + kTile - 1) / kTile, tilesY = (wh + kTile - 1) / kTile;
+    int rows, cols;
+    strata(spp, rows, cols);
+    const bool opaque = maxComponent(params.background) > 0;
+    std::atomic<std::uint64_t> samples{0}, shadowSamples{0};
+    ProgressMeter meter(options.progress, options.progressInterval, RenderProgress::Phase::Tiles,
+                        std::uint64_t(tilesX) * tilesY);
+
+    auto body = [&](const tbb::blocked_range<int>& range) {
+        // Thread-local state per task: an accessor and span buffers, never shared.
+        MarcherT marcher(field, params);
+        for (int tile = range.begin(); tile != range.end(); ++tile) {
+            const int x0 = wx + (tile % tilesX) * kTile, y0 = wy + (tile / tilesX) * kTile;
+            for (int j = y0; j < std::min(y0 + kTile, wy + wh); ++j)
+                for (int i = x0; i < std::min(x0 + kTile, wx + ww); ++i) {
+                    double sum[4] = {0, 0, 0, 0};
+                    const std::uint64_t pixel = std::uint64_t(j) * w + i;
+                    for (int s = 0; s < spp; ++s) {
+                        const double px = i + ((s % cols) + 0.5) / cols, py = j + ((s / cols) + 0.5) / rows;
+                        const Radiance r = marcher.radiance(camera.eye(), camera.direction(px, py),
+                                                            SampleKey{pixel, std::uint32_t(s)});
+                        for (int c = 0; c < 3; ++c) sum[c] += r.L[c] + r.T[c] * params.background[c];
+                        sum[3] += opaque ? 1.0 : 1.0 - (r.T[0] + r.T[1] + r.T[2]) / 3.0;
+                    }
+                    float* out = image.pixel(i - wx, j - wy);
+                    for (int c = 0; c < 4; ++c) out[c] = static_cast<float>(sum[c] / spp);
+                }
+            meter.add(1);
+        }
+        const MarchCounters counted = marcher.counters();
+        samples += counted.samples;
+        shadowSamples += counted.shadowSamples;
+    };
+    tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+    arena.execute([&] { tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 1), body); });
+    meter.finish();
+    stats.samples = samples;
+    stats.shadowSamples = shadowSamples;
+    stats.cameraRays = std::uint64_t(ww) * wh * spp;
+}
+
+}  // namespace vdbmarch
