@@ -8,6 +8,8 @@ Each case renders the same camera, resolution, step sizes and light with both pr
 vdb_render gets -gain 0 -cutoff 3e-8 (T < 1e-4 like our default early termination) and
 its per-voxel coefficients converted from ours (sigma x density scale x voxel size).
 Wall times are best-of-N whole-process runs (load + render + write), one after another.
+With --baseline BUILD_DIR every vdbmarch command also runs with that build's binary, right
+after the new one: an A/B of a change, in the same table.
 """
 import argparse, json, os, re, subprocess, sys, time
 
@@ -47,6 +49,7 @@ def traversal(log):
 # the `lattice` estimator at shadow step 1 unless a case asks for another (`extra`).
 MATCHED = ("--shadow-estimator", "lattice", "--shadow-step", "1")
 VDB_RENDER = {}
+BASELINE = None  # --baseline: another build's vdbmarch, run beside every vdbmarch command
 
 
 def case(name, vdb, eye, lookat, res, sigma_s, voxel, threads, traversals, repeat, extra=MATCHED):
@@ -68,8 +71,12 @@ def case(name, vdb, eye, lookat, res, sigma_s, voxel, threads, traversals, repea
             cmd = [VDBMARCH, "render", vdb, "-o", os.path.join(OUT, f"{name}-{trav}-{t}.exr"),
                    "--threads", str(t), "--traversal", trav] + common
             wall, log = best(cmd, repeat)
+            base = float("nan")
+            if BASELINE:
+                out = os.path.join(OUT, f"{name}-{trav}-{t}-baseline.exr")
+                base = best([BASELINE, "render", vdb, "-o", out] + cmd[5:], repeat)[0]
             label = trav + "".join(" " + e for e in extra if extra != MATCHED)
-            rows.append((name, res, t, label, traversal(log), wall, samples_per_second(log), ref))
+            rows.append((name, res, t, label, traversal(log), wall, samples_per_second(log), ref, base))
     return rows
 
 
@@ -80,7 +87,11 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "bench", "results.md"))
     ap.add_argument("--cases", default="sample,dense128,smoke1,scatter,lightcache,estimators",
                     help="comma-separated subset of: %(default)s")
+    ap.add_argument("--baseline", help="a build folder whose vdbmarch runs beside each command (A/B column)")
     a = ap.parse_args()
+    global BASELINE
+    if a.baseline:
+        BASELINE = os.path.join(a.baseline, "vdbmarch")
     cases = set(a.cases.split(","))
     os.makedirs(OUT, exist_ok=True)
     sample = os.path.join(ROOT, "data", "sample_cloud.vdb")
@@ -124,14 +135,20 @@ def main():
                 rows += case("sample", sample, (0, 0.2, 12), (0, 0.2, 0), res, 1.0, 0.05, [2], [trav], a.repeat,
                              extra=est)
 
-    lines = ["| volume | res | threads | --traversal | chosen | vdbmarch s | samples/s | vdb_render s | speed-up |",
-             "|---|---|---|---|---|---|---|---|---|"]
-    for (name, r, t, trav, chosen, wall, sps, ref) in rows:
-        lines.append(f"| {name} | {r} | {t} | {trav} | {chosen} | {wall:.2f} | {sps:.3g} | {ref:.2f} | {ref / wall:.2f}x |")
+    ab = " baseline s | new / baseline |" if BASELINE else ""
+    lines = ["| volume | res | threads | --traversal | chosen | vdbmarch s | samples/s | vdb_render s | speed-up |" + ab,
+             "|---|---|---|---|---|---|---|---|---|" + ("---|---|" if BASELINE else "")]
+    for (name, r, t, trav, chosen, wall, sps, ref, base) in rows:
+        line = f"| {name} | {r} | {t} | {trav} | {chosen} | {wall:.2f} | {sps:.3g} | {ref:.2f} | {ref / wall:.2f}x |"
+        if BASELINE:
+            line += f" {base:.2f} | {wall / base:.3f} |"
+        lines.append(line)
     cpu = subprocess.run(["sh", "-c", "grep -m1 'model name' /proc/cpuinfo | cut -d: -f2"],
                          capture_output=True, text=True).stdout.strip()
     text = (f"Measured {time.strftime('%Y-%m-%d')} on {cpu} ({os.cpu_count()} cores) by "
-            f"`python3 bench/compare.py{' --quick' if a.quick else ''}`\n\n" + "\n".join(lines) + "\n")
+            f"`python3 bench/compare.py{' --quick' if a.quick else ''}"
+            f"{' --cases ' + a.cases if a.cases != ap.get_default('cases') else ''}"
+            f"{' --baseline ' + a.baseline if a.baseline else ''}`\n\n" + "\n".join(lines) + "\n")
     print(text)
     with open(a.out, "w") as f:
         f.write(text)

@@ -135,9 +135,8 @@ private:
     };
 
     std::int64_t find(const Brick& b) const;
-    void buildLight(std::size_t l, const Settings& settings, const EvaluatorFactory& makeEvaluator,
-                    const NearFieldFactory& makeNearField, const Progress& progress, std::uint64_t& done,
-                    std::uint64_t& planned);
+    /// One light's refinement, level by level (LightRefinement.cpp).
+    class LightRefinement;
 
     // Every brick's steep cells (base corners), brick a's from mSteepStart[a].
     std::vector<Brick> mSteep;

@@ -1,0 +1,176 @@
+// vdbmarch render: a still, a window of one, or a sequence of frames, to EXR and preview.
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <iostream>
+
+#include "CliLog.h"
+#include "SceneFlagTable.h"
+#include "Subcommand.h"
+#include "vdbmarch/pipeline/commands/RenderCommand.h"
+#include "vdbmarch/pipeline/commands/SequenceCommand.h"
+#include "vdbmarch/pipeline/commands/WindowFlags.h"
+#include "vdbmarch/pipeline/io/PendingFile.h"
+#include "vdbmarch/pipeline/io/preview/Preview.h"
+#include "vdbmarch/pipeline/log/Progress.h"
+#include "vdbmarch/pipeline/scene/SceneFlags.h"
+#include "vdbmarch/pipeline/scene/SceneJson.h"
+
+namespace vdbmarch::cli {
+
+namespace {
+
+class RenderSubcommand : public Subcommand {
+public:
+    void add(CLI::App& app, const std::function<std::string()>& footer) override;
+    int run() override;
+
+private:
+    void addOutputFlags();
+    void addSequenceFlags();
+    void addDisplayAndLogFlags();
+    /// The log the flags ask for, in place of the plain-text one; returns its progress style.
+    ProgressStyle openLog(bool terminal, LogFormat format);
+    /// The request from the scene file, the flags and the input, in that order.
+    SequenceRequest request(bool terminal, LogFormat format, ProgressStyle style);
+
+    RenderRequest mRequest;
+    SceneFlagTable mScene;
+    std::string mInput, mScenePath, mPreview, mCompression = "zip", mThreads = "0";
+    std::string mFrames, mFraming = "first", mCrop, mTile, mLogFormat = "text", mLogFile, mProgress = "auto";
+    bool mVerbose = false, mSkipExisting = false, mFailFast = false, mListDisplays = false;
+};
+
+void RenderSubcommand::add(CLI::App& app, const std::function<std::string()>& footer) {
+    mApp = app.add_subcommand("render", "render a .vdb to a linear EXR (and an optional preview)");
+    mApp->footer(footer);
+    addOutputFlags();
+    addSequenceFlags();
+    addDisplayAndLogFlags();
+    mScene.add(*mApp);
+}
+
+void RenderSubcommand::addOutputFlags() {
+    mApp->add_option("input", mInput, "the .vdb file (overrides the scene's \"vdb\")");
+    mApp->add_option("-o,--output", mRequest.output, "output EXR path (required)");
+    mApp->add_option("--scene", mScenePath, "scene file (JSON, see docs/scene.md); flags override it");
+    mApp->add_option("--preview", mPreview, "also write a display-referred 8-bit image (PNG/JPEG/TIFF) via OCIO");
+    mApp->add_flag("--half", mRequest.exr.half, "write 16-bit half channels (default: 32-bit float)");
+    mApp->add_option("--compression", mCompression, "EXR compression: none, rle, zips, zip, piz, pxr24, b44, b44a, "
+                                                    "dwaa, dwab (default: zip)");
+    mApp->add_option("--threads", mThreads, "worker threads, 0 = all cores, more are capped to the cores (default: 0); "
+                                            "pixels do not depend on it");
+    mApp->add_flag("-v,--verbose", mVerbose,
+                   "log load time, memory, traversal choice, rays/s and samples/s, and progress of a long render "
+                   "(percent, elapsed, ETA) every $VDBMARCH_PROGRESS_INTERVAL seconds (default 10; 1 on a terminal), "
+                   "which is shown without -v too when stderr is a terminal");
+}
+
+void RenderSubcommand::addSequenceFlags() {
+    mApp->add_option("--frames", mFrames, "frames of a sequence: 1001-1240, 1001-1240x4 or lists like 1,5,9-12 "
+                                          "(default: the scene's \"frames\", else the input's files on disk); the "
+                                          "input, -o and --preview take a frame field: ####, %04d, $F or $F4");
+    mApp->add_flag("--skip-existing", mSkipExisting, "leave frames whose EXR (and preview) are complete alone, so a "
+                                                     "killed job resumes");
+    mApp->add_flag("--fail-fast", mFailFast, "stop at the first failed frame (default: report it and go on)");
+    mApp->add_option("--framing", mFraming, "default camera of a sequence: first (frame the first rendered frame's "
+                                            "medium and keep it), each (reframe every frame) or a frame number (frame "
+                                            "that frame's medium, as farm tasks of one sequence do) (default: first)");
+    auto* crop = mApp->add_option("--crop", mCrop, "render only pixels X0,Y0,X1,Y1 (inclusive-exclusive): the "
+                                                   "EXR keeps the full display window and holds the crop as its "
+                                                   "data window, pixels equal to the full render's");
+    mApp->add_option("--tile", mTile, "render tile I/N (0 <= I < N): rows [floor(I*H/N), floor((I+1)*H/N)); join "
+                                      "tiles with 'vdbmarch merge'")
+        ->excludes(crop);
+}
+
+void RenderSubcommand::addDisplayAndLogFlags() {
+    mApp->add_option("--ocio", mRequest.display.config, "OCIO config for --preview (default: $OCIO, else the one "
+                                                        "installed with vdbmarch)");
+    mApp->add_option("--display", mRequest.display.display, "OCIO display for --preview (default: the config's)");
+    mApp->add_option("--view", mRequest.display.view, "OCIO view for --preview (default: the display's)");
+    mApp->add_flag("--list-displays", mListDisplays, "print the displays and views of the OCIO config and exit");
+    mApp->add_option("--progress", mProgress, "auto (a line on a terminal or with -v, events in a JSON log), line, "
+                                              "alfred (ALF_PROGRESS n% lines on stdout, for Tractor, OpenCue, "
+                                              "Deadline) or none (default: auto)");
+    mApp->add_option("--log-format", mLogFormat, "text or json (one JSON object per event per line, schema in "
+                                                 "docs/pipeline.md) (default: text)");
+    mApp->add_option("--log-file", mLogFile, "append the log to PATH instead of stderr");
+}
+
+ProgressStyle RenderSubcommand::openLog(bool terminal, LogFormat format) {
+    CliLog& cli = CliLog::instance();
+    // Until the log is open, a JSON log's errors are JSON lines on stderr.
+    if (format == LogFormat::Json) cli.useJsonOnStderr();
+    const ProgressStyle style = parseProgressStyle(mProgress, "--progress");
+    std::FILE* file = mLogFile.empty() ? nullptr : cli.openFile(mLogFile);
+    cli.use(std::make_unique<EventLog>(format, file ? file : stderr, stdout, style, file ? false : terminal, mVerbose));
+    return style;
+}
+
+SequenceRequest RenderSubcommand::request(bool terminal, LogFormat format, ProgressStyle style) {
+    EventLog& log = *CliLog::instance().log();
+    SequenceRequest seq;
+    if (!mScenePath.empty()) mRequest.scene = loadSceneFile(mScenePath);
+    mScene.apply(*mApp, mRequest.scene);
+    if (!mInput.empty()) mRequest.scene.vdb = mInput;
+    mRequest.preview = mPreview;
+    mRequest.exr.compression = mCompression;
+    mRequest.options.threads = int(parseIntegerFlag("--threads", mThreads, 0, 4096));
+    if (!mCrop.empty()) mRequest.options.window = parseCrop(mCrop, "--crop");
+    if (!mTile.empty()) mRequest.options.window = parseTile(mTile, "--tile");
+    // Read for every render, so a bad value fails alike on a terminal and in a batch job.
+    double interval = progressIntervalSeconds();
+    // A person watching a terminal wants the line to move; a log wants few lines.
+    const char* intervalEnv = std::getenv(kProgressIntervalEnv);
+    if (terminal && !CliLog::instance().hasFile() && format == LogFormat::Text && !(intervalEnv && *intervalEnv))
+        interval = kTerminalProgressInterval;
+    if (log.showsProgress()) {
+        // Alfred's percent is wanted often; the interval still bounds it.
+        mRequest.options.progressInterval = style == ProgressStyle::Alfred ? std::min(interval, 1.0) : interval;
+        mRequest.options.progress = [&log](const RenderProgress& p) { log.progress(p); };
+    }
+    seq.render = std::move(mRequest);
+    seq.frames = mFrames;
+    seq.skipExisting = mSkipExisting;
+    seq.failFast = mFailFast;
+    seq.framing = parseFraming(mFraming, "--framing");
+    return seq;
+}
+
+int RenderSubcommand::run() {
+    installSignalCleanup();
+    if (mListDisplays) {
+        std::cout << listDisplays(mRequest.display);
+        return 0;
+    }
+    const bool terminal = ::isatty(STDERR_FILENO) != 0;
+    const LogFormat format = parseLogFormat(mLogFormat, "--log-format");
+    const ProgressStyle style = openLog(terminal, format);
+    SequenceRequest seq = request(terminal, format, style);
+    EventLog& log = *CliLog::instance().log();
+    const SequenceLog events = log.sequenceLog();
+    log.start("render");
+    if (isSequence(seq)) {
+        const SequenceResult result = runSequence(std::move(seq), events);
+        log.summary(&result, result.exitCode(), result.seconds);
+        return result.exitCode();
+    }
+    if (seq.skipExisting) checkRenderRequest(seq.render);  // bad flags fail even when nothing is left to do
+    if (seq.skipExisting && outputsComplete(seq.render)) {
+        log.info(fmt::format("{} is complete; skipped (--skip-existing)", seq.render.output));
+        log.summary(nullptr, 0, 0);
+        return 0;
+    }
+    const RenderSummary done = runRender(std::move(seq.render), events.render);
+    log.summary(nullptr, 0, done.seconds);
+    return 0;
+}
+
+}  // namespace
+
+std::unique_ptr<Subcommand> makeRenderSubcommand() { return std::make_unique<RenderSubcommand>(); }
+
+}  // namespace vdbmarch::cli
