@@ -10,10 +10,10 @@ namespace vdbmarch::test {
 /// @brief RMS of the RGB difference over the RMS of the reference's RGB (alpha ignored).
 inline double relativeRmse(const Image& a, const Image& ref) {
     double num = 0, den = 0;
-    for (std::size_t i = 0; i < a.rgba.size(); ++i) {
+    for (std::size_t i = 0; i < a.values.size(); ++i) {
         if (i % 4 == 3) continue;
-        num += (a.rgba[i] - ref.rgba[i]) * double(a.rgba[i] - ref.rgba[i]);
-        den += ref.rgba[i] * double(ref.rgba[i]);
+        num += (a.values[i] - ref.values[i]) * double(a.values[i] - ref.values[i]);
+        den += ref.values[i] * double(ref.values[i]);
     }
     return std::sqrt(num / den);
 }

@@ -66,18 +66,18 @@ TEST(ImageAgreement, HddaAndDenseDdaGiveTheSamePixels) {
         s.render.shadow_estimator = est;
         s.render.spp = 2;
         const Image a = render(v, s, Traversal::Hdda), b = render(v, s, Traversal::Dda);
-        ASSERT_EQ(a.rgba.size(), b.rgba.size());
+        ASSERT_EQ(a.values.size(), b.values.size());
         std::size_t identical = 0;
         double peak = 0;
-        for (std::size_t i = 0; i < a.rgba.size(); ++i) {
-            const double x = a.rgba[i], y = b.rgba[i];
+        for (std::size_t i = 0; i < a.values.size(); ++i) {
+            const double x = a.values[i], y = b.values[i];
             peak = std::max(peak, x);
             // Issue #2's tolerance; bit-identical is expected and counted below.
             ASSERT_LE(std::abs(x - y), 1e-5 * std::max(std::abs(x), std::abs(y)) + 1e-7) << "value " << i;
             identical += x == y;
         }
         EXPECT_GT(peak, 0.05);  // the image is not black
-        EXPECT_EQ(identical, a.rgba.size()) << "HDDA and dense DDA differ in some bits";
+        EXPECT_EQ(identical, a.values.size()) << "HDDA and dense DDA differ in some bits";
     }
 }
 
@@ -104,9 +104,9 @@ TEST(ImageAgreement, TheTreesHddaGivesTheBrickMapsPixels) {
     for (ShadowEstimator est : {ShadowEstimator::Exact, ShadowEstimator::Lattice}) {
         s.render.shadow_estimator = est;
         const Image a = render(mapped, s), b = render(tree, s);
-        ASSERT_EQ(a.rgba.size(), b.rgba.size());
-        EXPECT_GT(*std::max_element(a.rgba.begin(), a.rgba.end()), 0.05f);  // the image is not black
-        EXPECT_EQ(0, std::memcmp(a.rgba.data(), b.rgba.data(), a.rgba.size() * sizeof(float))) << toString(est);
+        ASSERT_EQ(a.values.size(), b.values.size());
+        EXPECT_GT(*std::max_element(a.values.begin(), a.values.end()), 0.05f);  // the image is not black
+        EXPECT_EQ(0, std::memcmp(a.values.data(), b.values.data(), a.values.size() * sizeof(float))) << toString(est);
     }
 }
 
@@ -117,7 +117,7 @@ TEST(ImageAgreement, ThreadCountDoesNotChangeABit) {
     for (Traversal t : {Traversal::Hdda, Traversal::Dda}) {
         s.render.shadow_estimator = est;
         const Image one = render(blob(0.05), s, t, 1), two = render(blob(0.05), s, t, 2);
-        ASSERT_EQ(0, std::memcmp(one.rgba.data(), two.rgba.data(), one.rgba.size() * sizeof(float)));
+        ASSERT_EQ(0, std::memcmp(one.values.data(), two.values.data(), one.values.size() * sizeof(float)));
     }
 }
 

@@ -124,8 +124,8 @@ TEST(Progress, ReportsNeverChangeAPixel) {
         Recorder rec;
         const RenderOutput reported = renderImage(reportedScene, *box().medium, rec.options(2));
         ASSERT_FALSE(rec.reports.empty());
-        ASSERT_EQ(quiet.image.rgba.size(), reported.image.rgba.size());
-        EXPECT_EQ(quiet.image.rgba, reported.image.rgba) << "light cache " << lightCache;
+        ASSERT_EQ(quiet.image.values.size(), reported.image.values.size());
+        EXPECT_EQ(quiet.image.values, reported.image.values) << "light cache " << lightCache;
         EXPECT_EQ(quiet.stats.samples, reported.stats.samples);
         EXPECT_EQ(quiet.stats.shadowSamples, reported.stats.shadowSamples);
     }

@@ -52,8 +52,8 @@ std::shared_ptr<SparseField> inMemory(const openvdb::FloatGrid::Ptr& grid) {
 }
 
 bool sane(const Image& im) {
-    for (std::size_t i = 0; i < im.rgba.size(); ++i) {
-        const float x = im.rgba[i];
+    for (std::size_t i = 0; i < im.values.size(); ++i) {
+        const float x = im.values[i];
         if (!std::isfinite(x) || x < 0 || (i % 4 == 3 && x > 1)) return false;
     }
     return true;
@@ -61,7 +61,7 @@ bool sane(const Image& im) {
 
 float maxAlpha(const Image& im) {
     float a = 0;
-    for (std::size_t i = 3; i < im.rgba.size(); i += 4) a = std::max(a, im.rgba[i]);
+    for (std::size_t i = 3; i < im.values.size(); i += 4) a = std::max(a, im.values[i]);
     return a;
 }
 
@@ -161,7 +161,7 @@ TEST(FarMedia, BoxJustInsideTheMarginRendersLikeAtTheOrigin) {
         return renderImage(s, m, RenderOptions{}).image;
     };
     const Image h = render(*far, Traversal::Hdda), d = render(*far, Traversal::Dda), o = render(*home, Traversal::Hdda);
-    ASSERT_EQ(0, std::memcmp(h.rgba.data(), d.rgba.data(), h.rgba.size() * sizeof(float)));
+    ASSERT_EQ(0, std::memcmp(h.values.data(), d.values.data(), h.values.size() * sizeof(float)));
     EXPECT_GT(maxAlpha(h), 0.1f);
     EXPECT_LT(test::relativeRmse(h, o), 1e-3);
 }

@@ -113,17 +113,17 @@ Comparison compare(const Case& c, double step = 0.2, double minT = 0) {
     Comparison out{};
     for (int k = 0; k < 4; ++k) {
         double a = 0, b = 0;
-        for (std::size_t i = k; i < img.rgba.size(); i += 4) {
-            a += img.rgba[i];
-            b += ref.rgba[i];
+        for (std::size_t i = k; i < img.values.size(); i += 4) {
+            a += img.values[i];
+            b += ref.values[i];
         }
         out.meanRatio[k] = a / b;
     }
     double num = 0, den = 0;
-    for (std::size_t i = 0; i < img.rgba.size(); ++i) {
+    for (std::size_t i = 0; i < img.values.size(); ++i) {
         if (i % 4 == 3) continue;
-        num += (img.rgba[i] - double(ref.rgba[i])) * (img.rgba[i] - double(ref.rgba[i]));
-        den += double(ref.rgba[i]) * ref.rgba[i];
+        num += (img.values[i] - double(ref.values[i])) * (img.values[i] - double(ref.values[i]));
+        den += double(ref.values[i]) * ref.values[i];
     }
     out.relRmse = std::sqrt(num / den);
     std::printf("%-28s mean ratio R %.5f G %.5f B %.5f A %.5f, relative RMSE %.4f\n", c.name, out.meanRatio[0],
@@ -216,12 +216,12 @@ TEST(Radiometry, TerminationBiasWithinTheContractsBound) {
         const double minT = 1e-4, pMax = 1 / (4 * kPiRef);  // g = 0; albedo 1; one light, E = 3
         const double bound = minT * (1.0 * pMax * 3.0 + 0.0);
         double worst = 0, sumCut = 0, sumFull = 0;
-        for (std::size_t i = 0; i < cut.rgba.size(); ++i) {
+        for (std::size_t i = 0; i < cut.values.size(); ++i) {
             if (i % 4 == 3) continue;
-            worst = std::max(worst, double(std::abs(cut.rgba[i] - full.rgba[i])));
+            worst = std::max(worst, double(std::abs(cut.values[i] - full.values[i])));
             if (i % 4 == 0) {
-                sumCut += cut.rgba[i];
-                sumFull += full.rgba[i];
+                sumCut += cut.values[i];
+                sumFull += full.values[i];
             }
         }
         std::printf("termination, sigma_s (%g, %g, %g): worst |difference| %.3e (bound %.3e), mean red %.6f vs %.6f\n",

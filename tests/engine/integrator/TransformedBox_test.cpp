@@ -223,7 +223,7 @@ Result compare(const Placement& pl, Interpolation interp) {
     const Vec3 fwd = normalize(lookat - eye), right = normalize(cross(fwd, Vec3(0, 1, 0))), up = cross(right, fwd);
     const double tx = std::tan(fov * test::kPiRef / 360), ty = tx * H / W;
     const Rgb sigmaT = sigmaA + sigmaS;
-    std::vector<double> ref(img.rgba.size(), 0.0);
+    std::vector<double> ref(img.values.size(), 0.0);
     for (int j = 0; j < H; ++j)
         for (int i = 0; i < W; ++i)
             for (int k = 0; k < spp; ++k) {
@@ -243,10 +243,10 @@ Result compare(const Placement& pl, Interpolation interp) {
     for (int c = 0; c < 4; ++c) {
         double a = 0, b = 0;
         for (std::size_t i = c; i < ref.size(); i += 4) {
-            a += img.rgba[i];
+            a += img.values[i];
             b += ref[i];
             if (c < 3) {
-                num += (img.rgba[i] - ref[i]) * (img.rgba[i] - ref[i]);
+                num += (img.values[i] - ref[i]) * (img.values[i] - ref[i]);
                 den += ref[i] * ref[i];
             }
         }

@@ -48,7 +48,7 @@ TEST(HenyeyGreensteinConvention, ForwardScatteringGlowsLookingIntoTheLight) {
         s.lights = {LightSpec{"directional", Vec3(0, 0, -1), Rgb(1.0)}};
         const Image img = renderImage(s, *v.medium, {}).image;
         double sum = 0;
-        for (std::size_t i = 0; i < img.rgba.size(); i += 4) sum += img.rgba[i];
+        for (std::size_t i = 0; i < img.values.size(); i += 4) sum += img.values[i];
         return sum;
     };
     const double forward = meanRed(0.8), backward = meanRed(-0.8);

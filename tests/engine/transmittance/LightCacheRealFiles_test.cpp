@@ -44,8 +44,8 @@ RenderOutput render(const LoadedVolume& v, LightCacheMode mode) {
 
 double meanRgb(const Image& im) {
     double sum = 0;
-    for (std::size_t i = 0; i < im.rgba.size(); ++i)
-        if (i % 4 != 3) sum += im.rgba[i];
+    for (std::size_t i = 0; i < im.values.size(); ++i)
+        if (i % 4 != 3) sum += im.values[i];
     return sum;
 }
 
@@ -136,7 +136,7 @@ TEST(LightCacheRealFiles, NearFieldBricksGiveTheSamePixelsUnderBothTraversals) {
                 (unsigned long long)h.stats.lightCache.bricks);
     EXPECT_GT(h.stats.lightCache.nearField, 0u);
     EXPECT_EQ(h.stats.lightCache.nearField, d.stats.lightCache.nearField);
-    ASSERT_EQ(0, std::memcmp(h.image.rgba.data(), d.image.rgba.data(), h.image.rgba.size() * sizeof(float)));
+    ASSERT_EQ(0, std::memcmp(h.image.values.data(), d.image.values.data(), h.image.values.size() * sizeof(float)));
 }
 
 }  // namespace

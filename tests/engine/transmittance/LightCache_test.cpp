@@ -57,14 +57,14 @@ TEST(LightCache, CloseToExactShadowRays) {
     EXPECT_GT(e, 0.0);   // it is an approximation...
     EXPECT_LT(e, 0.01);  // ...within 1 % here (measured 0.03 % over exact shadow depths, 0.14 % over lattice ones)
     // Transmittance (alpha) does not involve shadows: identical.
-    for (std::size_t i = 3; i < exact.rgba.size(); i += 4) ASSERT_EQ(exact.rgba[i], cached.rgba[i]);
+    for (std::size_t i = 3; i < exact.values.size(); i += 4) ASSERT_EQ(exact.values[i], cached.values[i]);
 }
 
 TEST(LightCache, SamePixelsForAnyThreadCountAndTraversal) {
     const Image a = render(scene(true, Traversal::Hdda), 1), b = render(scene(true, Traversal::Hdda), 2),
                 c = render(scene(true, Traversal::Dda), 2);
-    ASSERT_EQ(0, std::memcmp(a.rgba.data(), b.rgba.data(), a.rgba.size() * sizeof(float)));
-    ASSERT_EQ(0, std::memcmp(a.rgba.data(), c.rgba.data(), a.rgba.size() * sizeof(float)));
+    ASSERT_EQ(0, std::memcmp(a.values.data(), b.values.data(), a.values.size() * sizeof(float)));
+    ASSERT_EQ(0, std::memcmp(a.values.data(), c.values.data(), a.values.size() * sizeof(float)));
 }
 
 TEST(LightCache, RecordedInTheSceneUnlessOff) {

@@ -1,7 +1,8 @@
 #pragma once
 /// @file TileLoop.h
 /// The parallel loop over a window's 16² tiles: one ray marcher per task, the stratified
-/// samples of model.md §4 per pixel, background and alpha composited (model.md §5).
+/// samples of model.md §4 per pixel, background and alpha composited (model.md §5) into
+/// the film's beauty channels, found by name.
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -32,6 +33,9 @@ void renderTiles(const FieldT& field, const MarchParams& params, const Camera& c
     strata(spp, rows, cols);
     const bool opaque = maxComponent(params.background) > 0;
     std::atomic<std::uint64_t> samples{0}, shadowSamples{0};
+    // The beauty's channels, found by name once per frame (the film may hold more).
+    int channel[4];
+    for (int c = 0; c < 4; ++c) channel[c] = image.channelIndex(Image::beauty()[std::size_t(c)]);
     ProgressMeter meter(options.progress, options.progressInterval, RenderProgress::Phase::Tiles,
                         std::uint64_t(tilesX) * tilesY);
 
@@ -52,7 +56,7 @@ void renderTiles(const FieldT& field, const MarchParams& params, const Camera& c
                         sum[3] += opaque ? 1.0 : 1.0 - (r.T[0] + r.T[1] + r.T[2]) / 3.0;
                     }
                     float* out = image.pixel(i - wx, j - wy);
-                    for (int c = 0; c < 4; ++c) out[c] = static_cast<float>(sum[c] / spp);
+                    for (int c = 0; c < 4; ++c) out[channel[c]] = static_cast<float>(sum[c] / spp);
                 }
             meter.add(1);
         }

@@ -105,11 +105,11 @@ void checkPixels(const Image& image, const ExrOptions& exr) {
     for (int j = 0; j < image.height; ++j)
         for (int i = 0; i < image.width; ++i) {
             const float* p = image.pixel(i, j);
-            for (int c = 0; c < 4; ++c) {
+            for (int c = 0; c < image.channelCount(); ++c) {
                 if (std::isfinite(p[c]) && std::abs(p[c]) <= limit) continue;
                 throw usageError(fmt::format(
                     "pixel ({}, {}) {} = {:g} {}; lower the irradiance, background or coefficients{}", i, j,
-                    "RGBA"[c], p[c],
+                    image.channels[std::size_t(c)], p[c],
                     std::isfinite(p[c]) ? fmt::format("is beyond the half-float maximum {:g}", kHalfMax)
                                         : std::string("is not finite"),
                     exr.half ? " or drop --half" : ""));

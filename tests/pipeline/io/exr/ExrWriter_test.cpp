@@ -18,9 +18,9 @@ using test::ScratchDir;
 
 Image testImage() {
     Image image(5, 3);
-    for (std::size_t i = 0; i < image.rgba.size(); ++i) {
+    for (std::size_t i = 0; i < image.values.size(); ++i) {
         // Distinct, non-dyadic values spanning [0, 4): any channel or row mix-up shows.
-        image.rgba[i] = static_cast<float>(i) * 0.0671f + 0.001f;
+        image.values[i] = static_cast<float>(i) * 0.0671f + 0.001f;
     }
     image.pixel(0, 0)[0] = 1e-3f;  // small and large magnitudes
     image.pixel(4, 2)[2] = 1000.25f;
@@ -116,9 +116,38 @@ TEST(ExrWriter, FloatRoundTripIsExactWithMetadata) {
     EXPECT_EQ(r.spec.alpha_channel, 3);
     EXPECT_EQ(r.spec.format, OIIO::TypeDesc::FLOAT);
     EXPECT_EQ(r.spec.get_string_attribute("compression"), "piz");
-    ASSERT_EQ(r.pixels.size(), image.rgba.size());
-    for (std::size_t i = 0; i < r.pixels.size(); ++i) EXPECT_EQ(r.pixels[i], image.rgba[i]) << i;
+    ASSERT_EQ(r.pixels.size(), image.values.size());
+    for (std::size_t i = 0; i < r.pixels.size(); ++i) EXPECT_EQ(r.pixels[i], image.values[i]) << i;
     expectMetadata(r.spec, meta);
+}
+
+// Output layers (model.md §9) are channels of the film by name: the writer must store
+// each under its own name, of any count, also for a window whose data window is offset
+// (the slice origins scale with the channel count). OIIO reads them back by name.
+TEST(ExrWriter, NamedChannelsOfAWindowRoundTripByName) {
+    ScratchDir dir;
+    const std::vector<std::string> names = {"R", "G", "B", "A", "emission.R", "Z"};
+    Image image(2, 1, 5, 3, 8, 6, names);
+    for (std::size_t i = 0; i < image.values.size(); ++i) image.values[i] = static_cast<float>(i) * 0.25f + 0.5f;
+    for (const bool half : {false, true}) {
+        const std::string path = dir.file(half ? "layers-half.exr" : "layers.exr");
+        writeExr(path, image, ExrOptions{half, "zip"}, testMetadata());
+        const ReadBack r = readBack(path);
+        EXPECT_EQ(r.spec.x, 2);
+        EXPECT_EQ(r.spec.y, 1);
+        EXPECT_EQ(r.spec.full_width, 8);
+        EXPECT_EQ(r.spec.full_height, 6);
+        ASSERT_EQ(r.spec.nchannels, 6);
+        for (std::size_t c = 0; c < names.size(); ++c) {
+            const int k = r.spec.channelindex(names[c]);
+            ASSERT_GE(k, 0) << names[c];
+            for (int p = 0; p < 15; ++p) {
+                // Multiples of 1/4 up to 22.75 are exact in half as well as float.
+                EXPECT_EQ(r.pixels[std::size_t(p) * 6 + std::size_t(k)], image.values[std::size_t(p) * 6 + c])
+                    << names[c] << " pixel " << p << (half ? " half" : " float");
+            }
+        }
+    }
 }
 
 TEST(ExrWriter, HalfRoundTripWithinHalfPrecision) {
@@ -130,13 +159,13 @@ TEST(ExrWriter, HalfRoundTripWithinHalfPrecision) {
     const ReadBack r = readBack(path);
     EXPECT_EQ(r.spec.format, OIIO::TypeDesc::HALF);
     EXPECT_EQ(r.spec.get_string_attribute("compression"), "zip");
-    ASSERT_EQ(r.pixels.size(), image.rgba.size());
+    ASSERT_EQ(r.pixels.size(), image.values.size());
     bool anyInexact = false;
     for (std::size_t i = 0; i < r.pixels.size(); ++i) {
         // Half keeps 11 significant bits; round-to-nearest errs by at most 2^-11 relative
         // for these normal-range values (smallest is 1e-3 > 2^-14).
-        EXPECT_NEAR(r.pixels[i], image.rgba[i], std::fabs(image.rgba[i]) * 0x1p-11f) << i;
-        anyInexact |= r.pixels[i] != image.rgba[i];
+        EXPECT_NEAR(r.pixels[i], image.values[i], std::fabs(image.values[i]) * 0x1p-11f) << i;
+        anyInexact |= r.pixels[i] != image.values[i];
     }
     EXPECT_TRUE(anyInexact) << "pixels came back bit-exact: was half really written?";
     expectMetadata(r.spec, testMetadata());
@@ -177,7 +206,7 @@ TEST_P(ExrCompression, NameIsStoredAndLosslessOnesAreExact) {
     const bool lossless = GetParam() == "none" || GetParam() == "rle" || GetParam() == "zips" ||
                           GetParam() == "zip" || GetParam() == "piz";
     if (lossless) {
-        EXPECT_EQ(r.pixels, image.rgba);
+        EXPECT_EQ(r.pixels, image.values);
     }
 }
 

@@ -48,7 +48,7 @@ Imf::Header headerFor(const Image& image, const ExrOptions& options, const ExrMe
                        Imath::Box2i({image.x, image.y}, {image.x + image.width - 1, image.y + image.height - 1}));
     header.compression() = exrCompressionOf(options.compression);
     const Imf::PixelType type = options.half ? Imf::HALF : Imf::FLOAT;
-    for (const char* c : {"R", "G", "B", "A"}) header.channels().insert(c, Imf::Channel(type));
+    for (const std::string& c : image.channels) header.channels().insert(c, Imf::Channel(type));
     header.insert("Software", Imf::StringAttribute("vdbmarch " VDBMARCH_VERSION));
     header.insert("capDate", Imf::StringAttribute(captureDate()));
     header.insert("vdbmarch:scene", Imf::StringAttribute(metadata.sceneJson));
@@ -59,27 +59,25 @@ Imf::Header headerFor(const Image& image, const ExrOptions& options, const ExrMe
     return header;
 }
 
-/// The four channels of `rows` rows from row `y0` (window-relative) as slices, float
-/// straight from the film, half through `scratch` (Imath's round-to-nearest-even).
+/// Every channel of `rows` rows from row `y0` (window-relative) as slices, float straight
+/// from the film, half through `scratch` (Imath's round-to-nearest-even).
 Imf::FrameBuffer bandOf(const Image& image, bool half, int y0, int rows, std::vector<Imath::half>& scratch) {
     Imf::FrameBuffer fb;
-    const std::size_t w = std::size_t(image.width);
+    const std::size_t w = std::size_t(image.width), n = image.channels.size();
     // OpenEXR addresses a slice by absolute pixel (x, y): shift the base to the band.
-    const std::ptrdiff_t origin = std::ptrdiff_t(image.y + y0) * std::ptrdiff_t(w) + image.x;
-    const char* names[4] = {"R", "G", "B", "A"};
+    const std::ptrdiff_t origin = (std::ptrdiff_t(image.y + y0) * std::ptrdiff_t(w) + image.x) * std::ptrdiff_t(n);
+    const float* band = image.values.data() + std::size_t(y0) * w * n;
     if (!half) {
-        const float* band = image.rgba.data() + std::size_t(y0) * w * 4;
-        for (int c = 0; c < 4; ++c)
-            fb.insert(names[c], Imf::Slice(Imf::FLOAT, (char*)(band + c - origin * 4), 4 * sizeof(float),
-                                           4 * sizeof(float) * w));
+        for (std::size_t c = 0; c < n; ++c)
+            fb.insert(image.channels[c], Imf::Slice(Imf::FLOAT, (char*)(band + c - origin), n * sizeof(float),
+                                                    n * sizeof(float) * w));
         return fb;
     }
-    scratch.resize(std::size_t(rows) * w * 4);
-    const float* src = image.rgba.data() + std::size_t(y0) * w * 4;
-    for (std::size_t i = 0; i < scratch.size(); ++i) scratch[i] = Imath::half(src[i]);
-    for (int c = 0; c < 4; ++c)
-        fb.insert(names[c], Imf::Slice(Imf::HALF, (char*)(scratch.data() + c - origin * 4), 4 * sizeof(Imath::half),
-                                       4 * sizeof(Imath::half) * w));
+    scratch.resize(std::size_t(rows) * w * n);
+    for (std::size_t i = 0; i < scratch.size(); ++i) scratch[i] = Imath::half(band[i]);
+    for (std::size_t c = 0; c < n; ++c)
+        fb.insert(image.channels[c], Imf::Slice(Imf::HALF, (char*)(scratch.data() + c - origin),
+                                                n * sizeof(Imath::half), n * sizeof(Imath::half) * w));
     return fb;
 }
 
@@ -114,8 +112,7 @@ void writeExr(const std::string& path, const Image& image, const ExrOptions& opt
               const ExrMetadata& metadata, const std::string& shownPathArg) {
     const std::string& shownPath = shownPathArg.empty() ? path : shownPathArg;
     validateExrCompression(options.compression);
-    if (image.width <= 0 || image.height <= 0 ||
-        image.rgba.size() != static_cast<std::size_t>(image.width) * image.height * 4) {
+    if (!image.wellFormed()) {
         throw Error(ErrorKind::Other, "cannot write '" + shownPath + "': malformed " +
                                           std::to_string(image.width) + "x" +
                                           std::to_string(image.height) + " image");

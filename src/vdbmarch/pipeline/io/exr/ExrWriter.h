@@ -36,11 +36,13 @@ void validateExrCompression(const std::string& name);
 bool hasExrExtension(const std::string& path);
 
 /// @brief Bytes writing a width x height EXR may allocate beyond the film: a whole-frame
-/// copy in the file's channel type (half is converted a band at a time: an upper bound).
+/// copy of the beauty (four channels) in the file's channel type (half is converted a band
+/// at a time: an upper bound).
 std::uint64_t exrWriteBytes(int width, int height, const ExrOptions& options);
 
-/// @brief Writes `image` to `path` as linear, premultiplied R,G,B,A with vdbmarch's
-/// metadata; throws usageError for a bad compression, outputError when writing fails.
+/// @brief Writes every channel of `image` to `path` under its name (the beauty: linear,
+/// premultiplied R,G,B,A), with vdbmarch's metadata; throws usageError for a bad
+/// compression, outputError when writing fails.
 /// Messages name `shownPath` (default: `path`), e.g. the target of a hidden temporary.
 /// @note Writes `path` directly; wrap it in a PendingFile for an atomic output.
 void writeExr(const std::string& path, const Image& image, const ExrOptions& options,

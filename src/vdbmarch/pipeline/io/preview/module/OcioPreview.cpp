@@ -146,13 +146,16 @@ void write(const std::string& path, const Image& image, const DisplayConfig& dc,
     const auto clean = [&](const std::string& m) { return oneLine(replaced(m, path, shownPath)); };
     OCIO::ConstConfigRcPtr config = loadConfig(dc.configPath);
     const std::size_t pixels = static_cast<std::size_t>(image.width) * image.height;
-    if (image.width <= 0 || image.height <= 0 || image.rgba.size() != pixels * 4) {
+    const int channel[3] = {image.channelIndex("R"), image.channelIndex("G"), image.channelIndex("B")};
+    if (!image.wellFormed() || channel[0] < 0 || channel[1] < 0 || channel[2] < 0) {
         throw Error(ErrorKind::Other, "cannot write '" + shownPath + "': malformed image");
     }
 
+    // The beauty's R, G, B wherever the film keeps them; the display transform sees no alpha.
     std::vector<float> rgb(pixels * 3);
+    const std::size_t stride = image.channels.size();
     for (std::size_t i = 0; i < pixels; ++i) {
-        for (int c = 0; c < 3; ++c) rgb[i * 3 + c] = image.rgba[i * 4 + c];
+        for (int c = 0; c < 3; ++c) rgb[i * 3 + c] = image.values[i * stride + std::size_t(channel[c])];
     }
     try {
         OCIO::DisplayViewTransformRcPtr transform = OCIO::DisplayViewTransform::Create();
