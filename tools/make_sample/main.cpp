@@ -123,15 +123,32 @@ int usage(const char* message) {
     return 2;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+struct Args {
     std::string out;
     std::uint32_t seed = 1;
     int dense = 0, scatter = 0;
     float time = 0;
+};
+
+/// An integer option's value in [lo, hi]; false (after the usage line) when it is not one.
+bool intValue(int argc, char** argv, int& a, long lo, long hi, long& v) {
+    const std::string flag = argv[a];
+    if (a + 1 >= argc) {
+        usage((flag + " needs a value").c_str());
+        return false;
+    }
+    char* end = nullptr;
+    v = std::strtol(argv[++a], &end, 10);
+    if (!*end && end != argv[a] && v >= lo && v <= hi) return true;
+    usage((flag + " must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]").c_str());
+    return false;
+}
+
+/// Parses argv into `args`; returns an exit code to stop with (0 after --help), or -1.
+int parseArgs(int argc, char** argv, Args& args) {
     for (int a = 1; a < argc; ++a) {
         const std::string arg = argv[a];
+        long v = 0;
         if (arg == "-h" || arg == "--help") {
             std::printf("usage: vdbmarch_make_sample OUT.vdb [--seed N] [--frame F] [--dense N | --scatter N]\n"
                         "Writes a deterministic cloud-like fog volume grid 'density' "
@@ -144,41 +161,91 @@ int main(int argc, char** argv) {
             return 0;
         }
         if (arg == "--dense") {
-            if (a + 1 >= argc) return usage("--dense needs a value");
-            char* end = nullptr;
-            const long v = std::strtol(argv[++a], &end, 10);
-            if (*end || end == argv[a] || v < 2 || v > 1024) return usage("--dense must be an integer in [2, 1024]");
-            dense = int(v);
+            if (!intValue(argc, argv, a, 2, 1024, v)) return 2;
+            args.dense = int(v);
         } else if (arg == "--scatter") {
-            if (a + 1 >= argc) return usage("--scatter needs a value");
-            char* end = nullptr;
-            const long v = std::strtol(argv[++a], &end, 10);
-            if (*end || end == argv[a] || v < 1 || v > 10000) return usage("--scatter must be an integer in [1, 10000]");
-            scatter = int(v);
+            if (!intValue(argc, argv, a, 1, 10000, v)) return 2;
+            args.scatter = int(v);
         } else if (arg == "--frame") {
-            if (a + 1 >= argc) return usage("--frame needs a value");
-            char* end = nullptr;
-            const long v = std::strtol(argv[++a], &end, 10);
-            if (*end || end == argv[a] || v < 0 || v > 100000) return usage("--frame must be an integer in [0, 100000]");
-            time = float(v) / 24.0f;
+            if (!intValue(argc, argv, a, 0, 100000, v)) return 2;
+            args.time = float(v) / 24.0f;
         } else if (arg == "--seed") {
             if (a + 1 >= argc) return usage("--seed needs a value");
             char* end = nullptr;
             errno = 0;
-            const unsigned long long v = std::strtoull(argv[++a], &end, 10);
-            if (errno || *end || end == argv[a] || argv[a][0] == '-' || v > 0xffffffffULL) {
+            const unsigned long long s = std::strtoull(argv[++a], &end, 10);
+            if (errno || *end || end == argv[a] || argv[a][0] == '-' || s > 0xffffffffULL) {
                 return usage("--seed must be an integer in [0, 4294967295]");
             }
-            seed = static_cast<std::uint32_t>(v);
+            args.seed = static_cast<std::uint32_t>(s);
         } else if (!arg.empty() && arg[0] == '-') {
             return usage(("unknown option '" + arg + "'").c_str());
-        } else if (out.empty()) {
-            out = arg;
+        } else if (args.out.empty()) {
+            args.out = arg;
         } else {
             return usage("only one output file may be given");
         }
     }
-    if (out.empty()) return usage("missing OUT.vdb");
+    if (args.out.empty()) return usage("missing OUT.vdb");
+    return -1;
+}
+
+/// Every voxel active: the case where the dense DDA is the better traversal.
+void fillDense(openvdb::FloatGrid& grid, int dense, std::uint32_t seed) {
+    openvdb::FloatGrid::Accessor acc = grid.getAccessor();
+    for (openvdb::Coord ijk(0); ijk.x() < dense; ++ijk.x())
+        for (ijk.y() = 0; ijk.y() < dense; ++ijk.y())
+            for (ijk.z() = 0; ijk.z() < dense; ++ijk.z()) {
+                const openvdb::Vec3f p = openvdb::Vec3f(ijk.asVec3s()) * (8.0f / dense);
+                acc.setValue(ijk, 0.05f + 0.95f * fbm(seed, p.x(), p.y(), p.z()));
+            }
+}
+
+/// Small noisy puffs far apart: almost all of the box is empty space.
+void fillScatter(openvdb::FloatGrid& grid, int scatter, std::uint32_t seed) {
+    const openvdb::math::Transform& xform = grid.transform();
+    openvdb::FloatGrid::Accessor acc = grid.getAccessor();
+    const float radius = 0.3f, side = 16.0f;
+    for (int n = 0; n < scatter; ++n) {
+        const openvdb::Vec3f c((unitHash(seed, n, 11, 0) - 0.5f) * side, (unitHash(seed, n, 12, 0) - 0.5f) * side,
+                               (unitHash(seed, n, 13, 0) - 0.5f) * side);
+        const openvdb::Coord lo = xform.worldToIndexCellCentered(c - openvdb::Vec3d(radius));
+        const openvdb::Coord hi = xform.worldToIndexCellCentered(c + openvdb::Vec3d(radius));
+        for (openvdb::Coord ijk = lo; ijk.x() <= hi.x(); ++ijk.x())
+            for (ijk.y() = lo.y(); ijk.y() <= hi.y(); ++ijk.y())
+                for (ijk.z() = lo.z(); ijk.z() <= hi.z(); ++ijk.z()) {
+                    const openvdb::Vec3f p(xform.indexToWorld(ijk));
+                    const float q = (p - c).lengthSqr() / (radius * radius);
+                    if (q >= 1) continue;
+                    const float d = (1 - q) * (0.4f + 0.6f * fbm(seed, p.x() * 4, p.y() * 4, p.z() * 4));
+                    if (d > acc.getValue(ijk)) acc.setValue(ijk, d);
+                }
+    }
+}
+
+/// The sample cloud at `time`: only cloud voxels are active.
+void fillCloud(openvdb::FloatGrid& grid, std::uint32_t seed, float time) {
+    const openvdb::math::Transform& xform = grid.transform();
+    const std::vector<Puff> puffs = makePuffs(seed);
+    openvdb::FloatGrid::Accessor acc = grid.getAccessor();
+    for (openvdb::Coord ijk = kDomainMin; ijk.x() <= kDomainMax.x(); ++ijk.x()) {
+        for (ijk.y() = kDomainMin.y(); ijk.y() <= kDomainMax.y(); ++ijk.y()) {
+            for (ijk.z() = kDomainMin.z(); ijk.z() <= kDomainMax.z(); ++ijk.z()) {
+                const openvdb::Vec3f p(xform.indexToWorld(ijk));
+                const float d = cloudDensity(puffs, seed, p, time);
+                if (d > 0) acc.setValue(ijk, d);
+            }
+        }
+    }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    Args args;
+    if (const int code = parseArgs(argc, argv, args); code >= 0) return code;
+    const std::string& out = args.out;
+    const std::uint32_t seed = args.seed;
 
     const auto start = std::chrono::steady_clock::now();
     openvdb::initialize();
@@ -186,55 +253,21 @@ int main(int argc, char** argv) {
     openvdb::math::Transform::Ptr xform = openvdb::math::Transform::createLinearTransform(kVoxelSize);
     const openvdb::Vec3d halfExtent = (kDomainMax - kDomainMin).asVec3d() * kVoxelSize * 0.5;
     xform->postTranslate(-halfExtent);
+    if (args.dense > 0) {
+        xform = openvdb::math::Transform::createLinearTransform(1.0 / args.dense);
+        xform->postTranslate(openvdb::Vec3d(-0.5));
+    }
     grid->setTransform(xform);
     grid->setName("density");
     grid->setGridClass(openvdb::GRID_FOG_VOLUME);
     grid->insertMeta("generator", openvdb::StringMetadata("vdbmarch_make_sample --seed " +
                                                           std::to_string(seed)));
-
-    if (dense > 0) {
-        // Every voxel active: the case where the dense DDA is the better traversal.
-        xform = openvdb::math::Transform::createLinearTransform(1.0 / dense);
-        xform->postTranslate(openvdb::Vec3d(-0.5));
-        grid->setTransform(xform);
-        openvdb::FloatGrid::Accessor acc = grid->getAccessor();
-        for (openvdb::Coord ijk(0); ijk.x() < dense; ++ijk.x())
-            for (ijk.y() = 0; ijk.y() < dense; ++ijk.y())
-                for (ijk.z() = 0; ijk.z() < dense; ++ijk.z()) {
-                    const openvdb::Vec3f p = openvdb::Vec3f(ijk.asVec3s()) * (8.0f / dense);
-                    acc.setValue(ijk, 0.05f + 0.95f * fbm(seed, p.x(), p.y(), p.z()));
-                }
-    } else if (scatter > 0) {
-        // Small noisy puffs far apart: almost all of the box is empty space.
-        openvdb::FloatGrid::Accessor acc = grid->getAccessor();
-        const float radius = 0.3f, side = 16.0f;
-        for (int n = 0; n < scatter; ++n) {
-            const openvdb::Vec3f c((unitHash(seed, n, 11, 0) - 0.5f) * side, (unitHash(seed, n, 12, 0) - 0.5f) * side,
-                                   (unitHash(seed, n, 13, 0) - 0.5f) * side);
-            const openvdb::Coord lo = xform->worldToIndexCellCentered(c - openvdb::Vec3d(radius));
-            const openvdb::Coord hi = xform->worldToIndexCellCentered(c + openvdb::Vec3d(radius));
-            for (openvdb::Coord ijk = lo; ijk.x() <= hi.x(); ++ijk.x())
-                for (ijk.y() = lo.y(); ijk.y() <= hi.y(); ++ijk.y())
-                    for (ijk.z() = lo.z(); ijk.z() <= hi.z(); ++ijk.z()) {
-                        const openvdb::Vec3f p(xform->indexToWorld(ijk));
-                        const float q = (p - c).lengthSqr() / (radius * radius);
-                        if (q >= 1) continue;
-                        const float d = (1 - q) * (0.4f + 0.6f * fbm(seed, p.x() * 4, p.y() * 4, p.z() * 4));
-                        if (d > acc.getValue(ijk)) acc.setValue(ijk, d);
-                    }
-        }
+    if (args.dense > 0) {
+        fillDense(*grid, args.dense, seed);
+    } else if (args.scatter > 0) {
+        fillScatter(*grid, args.scatter, seed);
     } else {
-        const std::vector<Puff> puffs = makePuffs(seed);
-        openvdb::FloatGrid::Accessor acc = grid->getAccessor();
-        for (openvdb::Coord ijk = kDomainMin; ijk.x() <= kDomainMax.x(); ++ijk.x()) {
-            for (ijk.y() = kDomainMin.y(); ijk.y() <= kDomainMax.y(); ++ijk.y()) {
-                for (ijk.z() = kDomainMin.z(); ijk.z() <= kDomainMax.z(); ++ijk.z()) {
-                    const openvdb::Vec3f p(xform->indexToWorld(ijk));
-                    const float d = cloudDensity(puffs, seed, p, time);
-                    if (d > 0) acc.setValue(ijk, d);  // only cloud voxels are active
-                }
-            }
-        }
+        fillCloud(*grid, seed, args.time);
     }
     openvdb::tools::pruneInactive(grid->tree());
 

@@ -11,7 +11,7 @@
 #include "vdbmarch/engine/field/openvdb/Densify.h"
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/transmittance/ExactOpticalDepth.h"
-#include "vdbmarch/engine/integrator/MarchParams.h"
+#include "vdbmarch/engine/MarchParams.h"
 #include "vdbmarch/engine/transmittance/ShadowTracer.h"
 
 namespace vdbmarch {

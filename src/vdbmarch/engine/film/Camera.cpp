@@ -6,7 +6,7 @@
 
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/engine/field/MediumGeometry.h"
-#include "vdbmarch/engine/medium/Phase.h"
+#include "vdbmarch/core/Vec3.h"
 
 namespace vdbmarch {
 

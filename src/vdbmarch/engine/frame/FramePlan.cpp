@@ -10,7 +10,7 @@
 #include "vdbmarch/engine/EngineError.h"
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/film/Camera.h"
-#include "vdbmarch/engine/integrator/MarchParams.h"
+#include "vdbmarch/engine/MarchParams.h"
 
 namespace vdbmarch {
 

@@ -15,7 +15,7 @@
 #include "vdbmarch/engine/film/Image.h"
 #include "vdbmarch/engine/frame/Progress.h"
 #include "vdbmarch/engine/frame/Renderer.h"
-#include "vdbmarch/engine/integrator/MarchParams.h"
+#include "vdbmarch/engine/MarchParams.h"
 #include "vdbmarch/engine/integrator/RayMarcher.h"
 
 namespace vdbmarch {

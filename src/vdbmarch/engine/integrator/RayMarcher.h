@@ -10,7 +10,7 @@
 #include <limits>
 #include <vector>
 
-#include "vdbmarch/engine/integrator/MarchParams.h"
+#include "vdbmarch/engine/MarchParams.h"
 #include "vdbmarch/engine/integrator/SampleHash.h"
 #include "vdbmarch/engine/majorant/Ray.h"
 #include "vdbmarch/engine/majorant/Span.h"

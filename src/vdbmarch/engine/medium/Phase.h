@@ -3,9 +3,9 @@
 /// Henyey–Greenstein phase function with model.md §3's sign convention.
 #include <cmath>
 
-namespace vdbmarch {
+#include "vdbmarch/core/Vec3.h"
 
-constexpr double kPi = 3.14159265358979323846;
+namespace vdbmarch {
 
 /// @brief p(cosθ) = (1 − g²) / (4π (1 + g² − 2 g cosθ)^{3/2}), cosθ = dot(light.dir, ω):
 /// g > 0 favours light travelling on toward the camera (forward scattering).

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "vdbmarch/engine/field/openvdb/BrickCover.h"
-#include "vdbmarch/engine/integrator/MarchParams.h"
+#include "vdbmarch/engine/MarchParams.h"
 #include "vdbmarch/engine/transmittance/ShadowTracer.h"
 #include "vdbmarch/engine/transmittance/SparseLightCache.h"
 

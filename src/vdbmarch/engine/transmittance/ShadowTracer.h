@@ -9,7 +9,7 @@
 #include <limits>
 
 #include "vdbmarch/engine/Options.h"
-#include "vdbmarch/engine/integrator/MarchParams.h"
+#include "vdbmarch/engine/MarchParams.h"
 #include "vdbmarch/engine/light/Light.h"
 #include "vdbmarch/engine/majorant/Ray.h"
 #include "vdbmarch/engine/majorant/Span.h"

@@ -150,6 +150,96 @@ ReadLimits readLimitsFor(const VdbLayout& layout, std::uint64_t memoryBound) {
 
 namespace {
 
+/// What the parent saw of one child.
+struct ChildResult {
+    std::string reply;
+    bool timedOut = false, tooLong = false;
+    int status = 0;
+    rusage usage{};
+};
+
+/// Reads the child's reply while it runs (a full pipe would block it), up to the deadline
+/// and the size bound, killing it past either; then reaps it.
+ChildResult collect(int fd, pid_t pid, const ReadLimits& limits) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(limits.wallSeconds);
+    const std::uint64_t maxReply = limits.memoryBytes > 0 ? limits.memoryBytes : ~std::uint64_t(0);
+    ChildResult r;
+    std::vector<char> chunk(1 << 16);
+    for (;;) {
+        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+        if (left.count() <= 0) {
+            r.timedOut = true;
+            break;
+        }
+        pollfd p{fd, POLLIN, 0};
+        const int ready = ::poll(&p, 1, int(std::min<long long>(left.count(), 1000)));
+        if (ready < 0 && errno == EINTR) continue;
+        if (ready == 0) continue;
+        const ssize_t n = ::read(fd, chunk.data(), chunk.size());
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) break;  // EOF: the child is done (or died)
+        if (r.reply.size() + std::size_t(n) > maxReply) {
+            r.tooLong = true;
+            break;
+        }
+        r.reply.append(chunk.data(), std::size_t(n));
+    }
+    ::close(fd);
+    if (r.timedOut || r.tooLong) ::kill(pid, SIGKILL);
+    while (::wait4(pid, &r.status, 0, &r.usage) < 0 && errno == EINTR) {
+    }
+    return r;
+}
+
+/// The payload of a child that succeeded, or the error its end names; `stalled` set when
+/// it timed out without working (the caller tries once more).
+std::string outcome(const std::string& path, const ReadLimits& limits, ChildResult& r, bool* stalled) {
+    if (r.timedOut) {
+        // A reader that used almost no CPU in all that time was blocked, not busy with the
+        // file: say so (the caller tries once more) rather than call a good file hostile.
+        const double cpu = cpuSeconds(r.usage);
+        if (cpu < 0.1 * limits.wallSeconds) {
+            *stalled = true;
+            throw inputError(fmt::format("{}: reading the file stalled ({:.1f} s of CPU in {:.0f} s); is it on a "
+                                         "mount that stopped answering?", path, cpu, limits.wallSeconds));
+        }
+        throw inputError(fmt::format("{}: reading the file took longer than {:.0f} s; the file is corrupt or hostile",
+                                     path, limits.wallSeconds));
+    }
+    if (r.tooLong) throw inputError(fmt::format("{}: reading the file produced more data than it can hold", path));
+    if (WIFSIGNALED(r.status)) {
+        const int sig = WTERMSIG(r.status);
+        if (sig == SIGXCPU || (sig == SIGKILL && r.reply.empty()))
+            throw inputError(fmt::format("{}: reading the file used more than {:.0f} s of CPU (or was killed); the "
+                                         "file is corrupt or hostile", path, limits.cpuSeconds));
+        throw inputError(fmt::format("{}: OpenVDB's reader crashed on this file ({}); the file is corrupt", path,
+                                     signalName(sig)));
+    }
+    const std::size_t head = 1 + sizeof(std::int32_t) + sizeof(std::uint64_t);
+    std::uint64_t n = 0;
+    if (r.reply.size() >= head) std::memcpy(&n, r.reply.data() + 1 + sizeof(std::int32_t), sizeof n);
+    if (!WIFEXITED(r.status) || WEXITSTATUS(r.status) != 0 || r.reply.size() < head || r.reply.size() - head != n)
+        throw inputError(fmt::format("{}: OpenVDB's reader failed on this file (exit status {}); the file is corrupt",
+                                     path, WIFEXITED(r.status) ? WEXITSTATUS(r.status) : -1));
+    const char code = r.reply[0];
+    std::int32_t kind = 0;
+    std::memcpy(&kind, r.reply.data() + 1, sizeof kind);
+    r.reply.erase(0, head);  // in place: the payload can be as large as the tree
+    std::string& payload = r.reply;
+    switch (code) {
+        case kOk: return std::move(payload);
+        case kError:
+            if (kind < 1 || kind > 4) kind = int(ErrorKind::Input);
+            throw Error(static_cast<ErrorKind>(kind), payload);
+        case kNoMemory:
+            throw inputError(fmt::format("{}: reading the file needs more memory than its contents justify (over "
+                                         "{} MiB); the file is corrupt", path, limits.memoryBytes >> 20));
+        default:
+            throw inputError(fmt::format("{}: cannot read ({}); the file may be truncated or corrupt", path,
+                                         singleLine(payload)));
+    }
+}
+
 std::string runIsolatedOnce(const std::string& path, const ReadLimits& limits,
                             const std::function<std::string()>& work, bool* stalled) {
     quiesceTbb();
@@ -169,82 +259,8 @@ std::string runIsolatedOnce(const std::string& path, const ReadLimits& limits,
     }
     ::close(fds[1]);
 
-    // Read the reply while the child runs (a full pipe would block it), up to the deadline.
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(limits.wallSeconds);
-    const std::uint64_t maxReply = limits.memoryBytes > 0 ? limits.memoryBytes : ~std::uint64_t(0);
-    std::string reply;
-    bool timedOut = false, tooLong = false;
-    std::vector<char> chunk(1 << 16);
-    for (;;) {
-        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-        if (left.count() <= 0) {
-            timedOut = true;
-            break;
-        }
-        pollfd p{fds[0], POLLIN, 0};
-        const int r = ::poll(&p, 1, int(std::min<long long>(left.count(), 1000)));
-        if (r < 0 && errno == EINTR) continue;
-        if (r == 0) continue;
-        const ssize_t n = ::read(fds[0], chunk.data(), chunk.size());
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) break;  // EOF: the child is done (or died)
-        if (reply.size() + std::size_t(n) > maxReply) {
-            tooLong = true;
-            break;
-        }
-        reply.append(chunk.data(), std::size_t(n));
-    }
-    ::close(fds[0]);
-    if (timedOut || tooLong) ::kill(pid, SIGKILL);
-    int status = 0;
-    rusage usage{};
-    while (::wait4(pid, &status, 0, &usage) < 0 && errno == EINTR) {
-    }
-
-    if (timedOut) {
-        // A reader that used almost no CPU in all that time was blocked, not busy with the
-        // file: say so (the caller tries once more) rather than call a good file hostile.
-        const double cpu = cpuSeconds(usage);
-        if (cpu < 0.1 * limits.wallSeconds) {
-            *stalled = true;
-            throw inputError(fmt::format("{}: reading the file stalled ({:.1f} s of CPU in {:.0f} s); is it on a "
-                                         "mount that stopped answering?", path, cpu, limits.wallSeconds));
-        }
-        throw inputError(fmt::format("{}: reading the file took longer than {:.0f} s; the file is corrupt or hostile",
-                                     path, limits.wallSeconds));
-    }
-    if (tooLong) throw inputError(fmt::format("{}: reading the file produced more data than it can hold", path));
-    if (WIFSIGNALED(status)) {
-        const int sig = WTERMSIG(status);
-        if (sig == SIGXCPU || (sig == SIGKILL && reply.empty()))
-            throw inputError(fmt::format("{}: reading the file used more than {:.0f} s of CPU (or was killed); the "
-                                         "file is corrupt or hostile", path, limits.cpuSeconds));
-        throw inputError(fmt::format("{}: OpenVDB's reader crashed on this file ({}); the file is corrupt", path,
-                                     signalName(sig)));
-    }
-    const std::size_t head = 1 + sizeof(std::int32_t) + sizeof(std::uint64_t);
-    std::uint64_t n = 0;
-    if (reply.size() >= head) std::memcpy(&n, reply.data() + 1 + sizeof(std::int32_t), sizeof n);
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || reply.size() < head || reply.size() - head != n)
-        throw inputError(fmt::format("{}: OpenVDB's reader failed on this file (exit status {}); the file is corrupt",
-                                     path, WIFEXITED(status) ? WEXITSTATUS(status) : -1));
-    const char code = reply[0];
-    std::int32_t kind = 0;
-    std::memcpy(&kind, reply.data() + 1, sizeof kind);
-    reply.erase(0, head);  // in place: the payload can be as large as the tree
-    std::string& payload = reply;
-    switch (code) {
-        case kOk: return std::move(payload);
-        case kError:
-            if (kind < 1 || kind > 4) kind = int(ErrorKind::Input);
-            throw Error(static_cast<ErrorKind>(kind), payload);
-        case kNoMemory:
-            throw inputError(fmt::format("{}: reading the file needs more memory than its contents justify (over "
-                                         "{} MiB); the file is corrupt", path, limits.memoryBytes >> 20));
-        default:
-            throw inputError(fmt::format("{}: cannot read ({}); the file may be truncated or corrupt", path,
-                                         singleLine(payload)));
-    }
+    ChildResult r = collect(fds[0], pid, limits);
+    return outcome(path, limits, r, stalled);
 }
 
 }  // namespace

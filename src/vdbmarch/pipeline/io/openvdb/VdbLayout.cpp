@@ -125,11 +125,10 @@ void uuid(Reader& in) {
     }
 }
 
-VdbLayout walk(Reader& in) {
-    VdbLayout layout;
-    layout.fileBytes = in.size();
+/// io::Archive::readHeader (formats 222 and later) and the file's metadata; returns the
+/// grid count.
+std::int32_t fileHeader(Reader& in, VdbLayout& layout) {
     const std::string& path = in.path();
-    // io::Archive::readHeader (formats 222 and later).
     if (in.size() < 8 || in.get<std::int64_t>("magic number") != kMagic)
         throw inputError(fmt::format("{}: not a VDB file (bad magic number)", path));
     layout.fileVersion = in.get<std::uint32_t>("file version");
@@ -150,72 +149,97 @@ VdbLayout walk(Reader& in) {
     if (gridCount < 0 || std::uint32_t(gridCount) > VdbLayoutLimits::maxGrids ||
         std::uint64_t(gridCount) * 36 > in.remaining())
         throw inputError(fmt::format("{}: corrupt VDB file: grid count {}", path, gridCount));
+    return gridCount;
+}
 
+/// Where a grid descriptor puts its grid.
+struct GridPositions {
+    std::int64_t grid = 0, block = 0, end = 0;
+    std::uint64_t streamStart = 0;  ///< where the descriptor ends
+    std::string label;              ///< the grid's name for messages
+};
+
+/// GridDescriptor::read, checked against the file and the grids before it.
+VdbGridLayout descriptor(Reader& in, const VdbLayout& layout, std::set<std::string>& uniqueNames, GridPositions& at) {
+    const std::string& path = in.path();
+    VdbGridLayout grid;
+    grid.uniqueName = in.string("grid name");
+    grid.name = grid.uniqueName.substr(0, grid.uniqueName.find('\x1e'));  // GridDescriptor::stripSuffix
+    grid.treeType = in.string("grid type", 256);
+    const std::size_t suffix = sizeof(kHalfSuffix) - 1;
+    if (grid.treeType.size() >= suffix && grid.treeType.compare(grid.treeType.size() - suffix, suffix, kHalfSuffix) == 0) {
+        grid.halfFloat = true;
+        grid.treeType.resize(grid.treeType.size() - suffix);
+    }
+    std::string parent;
+    if (layout.fileVersion >= kGridInstancing) parent = in.string("instance parent name");
+    grid.instance = !parent.empty();
+    at.grid = in.get<std::int64_t>("grid position");
+    at.block = in.get<std::int64_t>("grid block position");
+    at.end = in.get<std::int64_t>("grid end position");
+    at.streamStart = in.pos();
+    at.label = singleLine(grid.name.empty() ? std::string("\"\"") : grid.name, 80);
+    if (layout.hasGridOffsets) {
+        // Archive::writeGrid puts the stream right after the descriptor, then the
+        // buffers at blockPos, then the next descriptor at endPos.
+        // (An instance has no buffers: its block position is not written.)
+        const bool blocksOk = grid.instance || (at.grid <= at.block && at.block <= at.end);
+        if (!(std::uint64_t(at.grid) == at.streamStart && blocksOk && at.grid <= at.end &&
+              std::uint64_t(at.end) <= in.size()))
+            throw inputError(fmt::format("{}: truncated or corrupt VDB file: grid '{}' spans bytes {}..{} of {} "
+                                         "(its descriptor ends at {})",
+                                         path, at.label, at.grid, at.end, in.size(), at.streamStart));
+    }
+    if (!uniqueNames.insert(grid.uniqueName).second)
+        throw inputError(fmt::format("{}: corrupt VDB file: grid name '{}' appears twice", path,
+                                     singleLine(grid.uniqueName, 80)));
+    if (grid.instance && (parent == grid.uniqueName || !uniqueNames.count(parent)))
+        throw inputError(fmt::format("{}: corrupt VDB file: grid '{}' is an instance of '{}', which does not precede it",
+                                     path, at.label, singleLine(parent, 80)));
+    return grid;
+}
+
+/// io::Archive::readGrid: compression, metadata, transform, topology, buffers.
+void gridStream(Reader& in, const VdbLayout& layout, const GridPositions& at, VdbGridLayout& grid) {
+    in.setContext(fmt::format("grid '{}': ", at.label));
+    const auto compression = in.get<std::uint32_t>("grid compression flags");
+    if (compression & ~(kCompressZip | kCompressMask | kCompressBlosc))
+        in.fail(fmt::format("unknown compression flags 0x{:x}", compression));
+    metadata(in, "grid");
+    transform(in);
+    TreeKind kind;
+    if (!grid.instance && treeKind(grid.treeType, kind)) {
+        TreeWalk tree(in, kind, grid.halfFloat, compression, grid);
+        tree.topology();
+        if (layout.hasGridOffsets && in.pos() != std::uint64_t(at.block))
+            in.fail(fmt::format("topology ends at byte {}, the descriptor puts the buffers at {}", in.pos(), at.block));
+        tree.buffers();
+        if (layout.hasGridOffsets && in.pos() != std::uint64_t(at.end))
+            in.fail(fmt::format("buffers end at byte {}, the descriptor says the grid ends at {}", in.pos(), at.end));
+        grid.treeChecked = true;
+    } else if (grid.instance) {
+        if (layout.hasGridOffsets && in.pos() != std::uint64_t(at.end))
+            in.fail(fmt::format("instance ends at byte {}, the descriptor says {}", in.pos(), at.end));
+    } else if (!layout.hasGridOffsets) {
+        // A stream-written file is read front to back: an unknown layout ends the walk.
+        in.fail(fmt::format("tree type '{}' cannot be checked in a stream-written file", singleLine(grid.treeType, 64)));
+    }
+    grid.streamStart = at.streamStart;
+    grid.streamBytes = (layout.hasGridOffsets ? std::uint64_t(at.end) : in.pos()) - at.streamStart;
+    if (layout.hasGridOffsets) in.seek(std::uint64_t(at.end));
+    in.setContext("");
+}
+
+VdbLayout walk(Reader& in) {
+    VdbLayout layout;
+    layout.fileBytes = in.size();
+    const std::int32_t gridCount = fileHeader(in, layout);
     std::set<std::string> uniqueNames;
     for (std::int32_t g = 0; g < gridCount; ++g) {
         in.setContext(fmt::format("grid descriptor {}: ", g));
-        VdbGridLayout grid;
-        grid.uniqueName = in.string("grid name");
-        grid.name = grid.uniqueName.substr(0, grid.uniqueName.find('\x1e'));  // GridDescriptor::stripSuffix
-        grid.treeType = in.string("grid type", 256);
-        const std::size_t suffix = sizeof(kHalfSuffix) - 1;
-        if (grid.treeType.size() >= suffix && grid.treeType.compare(grid.treeType.size() - suffix, suffix, kHalfSuffix) == 0) {
-            grid.halfFloat = true;
-            grid.treeType.resize(grid.treeType.size() - suffix);
-        }
-        std::string parent;
-        if (layout.fileVersion >= kGridInstancing) parent = in.string("instance parent name");
-        grid.instance = !parent.empty();
-        const auto gridPos = in.get<std::int64_t>("grid position");
-        const auto blockPos = in.get<std::int64_t>("grid block position");
-        const auto endPos = in.get<std::int64_t>("grid end position");
-        const std::uint64_t streamStart = in.pos();
-        const std::string label = singleLine(grid.name.empty() ? std::string("\"\"") : grid.name, 80);
-        if (layout.hasGridOffsets) {
-            // Archive::writeGrid puts the stream right after the descriptor, then the
-            // buffers at blockPos, then the next descriptor at endPos.
-            // (An instance has no buffers: its block position is not written.)
-            const bool blocksOk = grid.instance || (gridPos <= blockPos && blockPos <= endPos);
-            if (!(std::uint64_t(gridPos) == streamStart && blocksOk && gridPos <= endPos && std::uint64_t(endPos) <= in.size()))
-                throw inputError(fmt::format("{}: truncated or corrupt VDB file: grid '{}' spans bytes {}..{} of {} "
-                                             "(its descriptor ends at {})",
-                                             path, label, gridPos, endPos, in.size(), streamStart));
-        }
-        if (!uniqueNames.insert(grid.uniqueName).second)
-            throw inputError(fmt::format("{}: corrupt VDB file: grid name '{}' appears twice", path,
-                                         singleLine(grid.uniqueName, 80)));
-        if (grid.instance && (parent == grid.uniqueName || !uniqueNames.count(parent)))
-            throw inputError(fmt::format("{}: corrupt VDB file: grid '{}' is an instance of '{}', which does not precede it",
-                                         path, label, singleLine(parent, 80)));
-
-        // io::Archive::readGrid: compression, metadata, transform, topology, buffers.
-        in.setContext(fmt::format("grid '{}': ", label));
-        const auto compression = in.get<std::uint32_t>("grid compression flags");
-        if (compression & ~(kCompressZip | kCompressMask | kCompressBlosc))
-            in.fail(fmt::format("unknown compression flags 0x{:x}", compression));
-        metadata(in, "grid");
-        transform(in);
-        TreeKind kind;
-        if (!grid.instance && treeKind(grid.treeType, kind)) {
-            TreeWalk tree(in, kind, grid.halfFloat, compression, grid);
-            tree.topology();
-            if (layout.hasGridOffsets && in.pos() != std::uint64_t(blockPos))
-                in.fail(fmt::format("topology ends at byte {}, the descriptor puts the buffers at {}", in.pos(), blockPos));
-            tree.buffers();
-            if (layout.hasGridOffsets && in.pos() != std::uint64_t(endPos))
-                in.fail(fmt::format("buffers end at byte {}, the descriptor says the grid ends at {}", in.pos(), endPos));
-            grid.treeChecked = true;
-        } else if (grid.instance) {
-            if (layout.hasGridOffsets && in.pos() != std::uint64_t(endPos))
-                in.fail(fmt::format("instance ends at byte {}, the descriptor says {}", in.pos(), endPos));
-        } else if (!layout.hasGridOffsets) {
-            // A stream-written file is read front to back: an unknown layout ends the walk.
-            in.fail(fmt::format("tree type '{}' cannot be checked in a stream-written file", singleLine(grid.treeType, 64)));
-        }
-        grid.streamStart = streamStart;
-        grid.streamBytes = (layout.hasGridOffsets ? std::uint64_t(endPos) : in.pos()) - streamStart;
-        if (layout.hasGridOffsets) in.seek(std::uint64_t(endPos));
-        in.setContext("");
+        GridPositions at;
+        VdbGridLayout grid = descriptor(in, layout, uniqueNames, at);
+        gridStream(in, layout, at, grid);
         layout.gridNames.push_back(grid.name);
         layout.grids.push_back(std::move(grid));
     }

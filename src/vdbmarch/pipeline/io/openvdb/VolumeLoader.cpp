@@ -241,6 +241,46 @@ std::string readChosenGrid(const std::string& path, const VdbLayout& layout, con
     }
 }
 
+/// The child's reply: the catalogue (JSON), the chosen grid's index, then the grid as an
+/// OpenVDB stream. Our own child wrote it; a malformed one is a bug, reported as such.
+openvdb::GridBase::Ptr decodeReply(const std::string& reply, std::vector<GridEntry>& grids, std::int32_t& index) {
+    std::uint64_t n = 0;
+    if (reply.size() < sizeof n) throw std::runtime_error("short reply");
+    std::memcpy(&n, reply.data(), sizeof n);
+    if (n > reply.size() - sizeof n - sizeof index) throw std::runtime_error("short reply");
+    grids = catalogFromJson(reply.substr(sizeof n, n));
+    std::memcpy(&index, reply.data() + sizeof n + n, sizeof index);
+    if (index < 0 || std::size_t(index) >= grids.size()) throw std::runtime_error("bad grid index");
+    const std::size_t at = sizeof n + n + sizeof index;
+    MemorySource src(reply.data() + at, reply.size() - at);
+    std::istream is(&src);
+    openvdb::io::Stream stream(is, /*delayLoad=*/false);
+    const openvdb::GridPtrVecPtr read = stream.getGrids();
+    if (!read || read->size() != 1) throw std::runtime_error("no grid in the reply");
+    return read->front();
+}
+
+/// The medium's geometry (model.md §1) from the grid's transform and active voxels.
+MediumGeometry geometryOf(const std::string& path, const std::string& label, const FloatGrid& grid,
+                          Interpolation interp) {
+    MediumGeometry geom;
+    geom.indexToWorld = affineOf(grid.transform());
+    if (!(std::abs(geom.indexToWorld.determinant()) > 0))
+        throw inputError(fmt::format("{}: grid '{}' has a singular transform", path, label));
+    geom.worldToIndex = geom.indexToWorld.inverse();
+    geom.voxelSize = std::min({length(geom.indexToWorld.column(0)), length(geom.indexToWorld.column(1)),
+                               length(geom.indexToWorld.column(2))});
+    const openvdb::CoordBBox bbox = grid.evalActiveVoxelBoundingBox();
+    for (int i = 0; i < 3; ++i) {
+        geom.activeLo[i] = bbox.min()[i];
+        geom.activeHi[i] = bbox.max()[i];
+    }
+    geom.activeVoxels = grid.activeVoxelCount();
+    geom.setSupport(interp);
+    checkPlacement(path, label, geom);
+    return geom;
+}
+
 }  // namespace
 
 LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest, Interpolation interp) {
@@ -253,22 +293,9 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
                                           [&] { return readChosenGrid(path, layout, gridRequest); });
     initOpenVdb();
     try {
-        // Our own child wrote this reply; a malformed one is a bug, reported as such.
-        std::uint64_t n = 0;
+        std::vector<GridEntry> grids;
         std::int32_t index = -1;
-        if (reply.size() < sizeof n) throw std::runtime_error("short reply");
-        std::memcpy(&n, reply.data(), sizeof n);
-        if (n > reply.size() - sizeof n - sizeof index) throw std::runtime_error("short reply");
-        const std::vector<GridEntry> grids = catalogFromJson(reply.substr(sizeof n, n));
-        std::memcpy(&index, reply.data() + sizeof n + n, sizeof index);
-        if (index < 0 || std::size_t(index) >= grids.size()) throw std::runtime_error("bad grid index");
-        const std::size_t at = sizeof n + n + sizeof index;
-        MemorySource src(reply.data() + at, reply.size() - at);
-        std::istream is(&src);
-        openvdb::io::Stream stream(is, /*delayLoad=*/false);
-        const openvdb::GridPtrVecPtr read = stream.getGrids();
-        if (!read || read->size() != 1) throw std::runtime_error("no grid in the reply");
-        openvdb::GridBase::Ptr base = read->front();
+        openvdb::GridBase::Ptr base = decodeReply(reply, grids, index);
         const GridEntry& entry = grids[std::size_t(index)];
 
         Counts counts;
@@ -287,22 +314,7 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
         base.reset();
         if (counts.inconsistent)
             throw inputError(fmt::format("{}: corrupt VDB file: grid '{}' has an inconsistent tree", path, entry.label()));
-
-        MediumGeometry geom;
-        geom.indexToWorld = affineOf(grid->transform());
-        if (!(std::abs(geom.indexToWorld.determinant()) > 0))
-            throw inputError(fmt::format("{}: grid '{}' has a singular transform", path, entry.label()));
-        geom.worldToIndex = geom.indexToWorld.inverse();
-        geom.voxelSize = std::min({length(geom.indexToWorld.column(0)), length(geom.indexToWorld.column(1)),
-                                   length(geom.indexToWorld.column(2))});
-        const openvdb::CoordBBox bbox = grid->evalActiveVoxelBoundingBox();
-        for (int i = 0; i < 3; ++i) {
-            geom.activeLo[i] = bbox.min()[i];
-            geom.activeHi[i] = bbox.max()[i];
-        }
-        geom.activeVoxels = grid->activeVoxelCount();
-        geom.setSupport(interp);
-        checkPlacement(path, entry.label(), geom);
+        const MediumGeometry geom = geometryOf(path, entry.label(), *grid, interp);
 
         report.grid = entry;
         report.gridLabel = entry.label();

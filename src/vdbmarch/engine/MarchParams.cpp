@@ -1,4 +1,4 @@
-#include "vdbmarch/engine/integrator/MarchParams.h"
+#include "vdbmarch/engine/MarchParams.h"
 
 #include <algorithm>
 #include <cmath>
