@@ -13,6 +13,7 @@
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/majorant/Ray.h"
 #include "vdbmarch/engine/majorant/Span.h"
+#include "vdbmarch/engine/majorant/StepLoop.h"
 
 namespace vdbmarch::bench {
 
@@ -56,28 +57,20 @@ RaySet makeRays(const BenchMedium& m, std::size_t cameraRays, std::size_t maxPoi
                 std::uint64_t seed);
 
 /// @brief RayMarcher::radiance's camera march without lighting: clip to M, the medium's
-/// spans, then the samples of the step lattice t0 + (k + u)·h inside each span, in order;
-/// calls visit(x) for each and returns how many there were.
+/// spans, then the samples of the step lattice t0 + (k + u)·h inside each span, in order
+/// (forEachStep, the marcher's own loop); calls visit(x) for each and returns how many.
 template <class MediumT, class Visit>
 inline std::uint64_t marchCamera(const MediumT& medium, const CameraRay& cr, SpanList& spans, Visit&& visit) {
-    constexpr double kPad = 1e-9;  // RayMarcher's span padding, relative to the step
     const MediumGeometry& g = medium.geometry();
     double t0 = 0, t1 = std::numeric_limits<double>::infinity();
     if (!clipToBox(cr.ray, g.boxLo, g.boxHi, t0, t1)) return 0;
     medium.spans(cr.ray, t0, t1, spans);
-    const double h = kStepVoxels, pad = kPad * h, u = cr.u;
     std::uint64_t n = 0;
-    std::int64_t k = 0;
-    for (const Span& s : spans) {
-        const double first = std::ceil((s.t0 - pad - t0) / h - u);
-        if (first > double(k)) k = static_cast<std::int64_t>(first);
-        for (;; ++k) {
-            const double t = t0 + (double(k) + u) * h;
-            if (t >= t1 || t > s.t1 + pad) break;
-            visit(cr.ray.at(t));
-            ++n;
-        }
-    }
+    forEachStep(spans, t0, t1, kStepVoxels, cr.u, [&](double t, std::int64_t) {
+        visit(cr.ray.at(t));
+        ++n;
+        return true;
+    });
     return n;
 }
 

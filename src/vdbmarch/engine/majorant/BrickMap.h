@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "vdbmarch/core/Brick.h"
 #include "vdbmarch/core/Popcount.h"
 #include "vdbmarch/engine/majorant/Ray.h"
 #include "vdbmarch/engine/majorant/Span.h"
@@ -18,7 +19,7 @@ namespace vdbmarch {
 
 class BrickMap {
 public:
-    using Brick = std::array<int, 3>;  ///< a brick's origin, each a multiple of 8
+    using Brick = BrickOrigin;
 
     /// A brick and the box of its cells that can hold density: cells origin + [lo, hi]
     /// per axis (offsets 0–7, inclusive), the cell c being [c, c + 1].
@@ -65,7 +66,7 @@ public:
     static constexpr double kBoxMargin = 1.0 / 1024;
 
 private:
-    static constexpr int kBrick = 8, kBlock = 8;  // cells per brick, bricks per block (per axis)
+    static constexpr int kBrick = kBrickSize, kBlock = 8;  // cells per brick, bricks per block (per axis)
     struct Box {
         std::int8_t lo[3], hi[3];
     };

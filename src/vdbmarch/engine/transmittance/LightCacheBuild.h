@@ -34,9 +34,9 @@ void buildLightCache(const FieldT& field, const MarchParams& params, std::vector
     auto steepCells = [&](const BrickOrigin& b, std::vector<BrickOrigin>& cells) {
         auto sampler = field.sampler();
         float v[8];
-        for (int i = 0; i < 8; ++i)
-            for (int j = 0; j < 8; ++j)
-                for (int k = 0; k < 8; ++k) {
+        for (int i = 0; i < kBrickSize; ++i)
+            for (int j = 0; j < kBrickSize; ++j)
+                for (int k = 0; k < kBrickSize; ++k) {
                     sampler.corners(b[0] + i, b[1] + j, b[2] + k, v);
                     const auto [lo, hi] = std::minmax_element(v, v + 8);
                     if (double(*hi) - double(*lo) > steepRange) cells.push_back({{b[0] + i, b[1] + j, b[2] + k}});

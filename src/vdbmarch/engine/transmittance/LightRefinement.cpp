@@ -11,7 +11,7 @@ namespace vdbmarch {
 
 namespace {
 
-constexpr int kBrick = 8;
+constexpr int kBrick = kBrickSize;
 /// Bricks a level is first tried on under `auto` (run()), evenly spread over those left.
 constexpr std::size_t kPilotBricks = 32;
 

@@ -24,6 +24,7 @@
 #include <limits>
 #include <vector>
 
+#include "vdbmarch/core/Brick.h"
 #include "vdbmarch/core/Vec3.h"
 #include "vdbmarch/engine/field/Trilinear.h"
 
@@ -31,7 +32,7 @@ namespace vdbmarch {
 
 class SparseLightCache {
 public:
-    using Brick = std::array<int, 3>;  ///< a brick's origin, each a multiple of 8
+    using Brick = BrickOrigin;
 
     struct Settings {
         /// Largest accepted |T_interp − T_exact| / max(T_exact, floorT) at a test point,
@@ -96,7 +97,7 @@ public:
     /// bricks that need it.
     template <class Near>
     double depth(std::size_t l, const Vec3& x, Cursor& cursor, Near&& near) const {
-        const Brick b{{floorInt(x.x) & ~7, floorInt(x.y) & ~7, floorInt(x.z) & ~7}};
+        const Brick b = brickOf(floorInt(x.x), floorInt(x.y), floorInt(x.z));
         if (b != cursor.brick) {
             cursor.brick = b;
             cursor.index = find(b);

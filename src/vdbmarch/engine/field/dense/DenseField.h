@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "vdbmarch/core/Brick.h"
 #include "vdbmarch/engine/field/MediumGeometry.h"
 #include "vdbmarch/engine/field/Trilinear.h"
 #include "vdbmarch/engine/majorant/CellWalk.h"
@@ -96,7 +97,7 @@ private:
     std::array<int, 3> mCellDims{};
     std::vector<std::uint8_t> mOccupied;
 
-    static constexpr int kBrick = 8;
+    static constexpr int kBrick = kBrickSize;
     enum BrickState : std::uint8_t { kEmpty = 0, kPartial = 1, kFull = 2 };
     std::array<int, 3> mBrickDims{};
     std::vector<std::uint8_t> mBricks;

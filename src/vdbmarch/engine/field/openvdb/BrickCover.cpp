@@ -16,8 +16,8 @@ namespace {
 /// Brick origins per axis covering the cells [lo − 1, hi] of voxel box [lo, hi].
 void brickRange(const openvdb::CoordBBox& voxels, int from[3], int to[3]) {
     for (int a = 0; a < 3; ++a) {
-        from[a] = (voxels.min()[a] - 1) & ~7;
-        to[a] = voxels.max()[a] & ~7;
+        from[a] = brickFloor(voxels.min()[a] - 1);
+        to[a] = brickFloor(voxels.max()[a]);
     }
 }
 

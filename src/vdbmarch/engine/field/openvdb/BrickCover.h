@@ -10,11 +10,10 @@
 
 #include <openvdb/openvdb.h>
 
+#include "vdbmarch/core/Brick.h"
 #include "vdbmarch/engine/majorant/BrickMap.h"
 
 namespace vdbmarch {
-
-using BrickOrigin = std::array<int, 3>;
 
 /// @brief Upper bound of densityBricks(tree).size(), without building the list.
 std::uint64_t densityBrickBound(const openvdb::FloatTree& tree);

@@ -12,6 +12,7 @@
 
 #include <openvdb/openvdb.h>
 
+#include "vdbmarch/core/Brick.h"
 #include "vdbmarch/engine/field/MediumGeometry.h"
 #include "vdbmarch/engine/field/Trilinear.h"
 #include "vdbmarch/engine/field/openvdb/BrickCover.h"
@@ -94,11 +95,12 @@ public:
 
     private:
         using LeafT = openvdb::FloatTree::LeafNodeType;
+        static_assert(LeafT::DIM == kBrickSize, "a leaf is the brick");
         static constexpr int kBrickValues = int(LeafT::SIZE);
 
         /// Makes (i, j, k)'s leaf the current one; its neighbours are found again lazily.
         void enter(int i, int j, int k) {
-            const openvdb::Coord origin(i & ~7, j & ~7, k & ~7);
+            const openvdb::Coord origin(brickFloor(i), brickFloor(j), brickFloor(k));
             if (origin == mOrigin) return;
             mOrigin = origin;
             mLoaded = 0;
