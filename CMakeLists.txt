@@ -77,7 +77,14 @@ file(GLOB VDBMARCH_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/vdb
 add_executable(vdbmarch ${VDBMARCH_CLI_SOURCES})
 target_compile_options(vdbmarch PRIVATE ${VDBMARCH_WARNINGS})
 target_link_libraries(vdbmarch PRIVATE vdbmarch_lib CLI11::CLI11)
+# CLI11 is header-only and heavy: its subcommand files parse it once.
+target_precompile_headers(vdbmarch PRIVATE <CLI/CLI.hpp>)
 add_dependencies(vdbmarch vdbmarch_preview)
+if(VDBMARCH_SANITIZE)
+  # The sanitizer build runs the in-process tests only (tests/CMakeLists.txt): the CLI's
+  # binary is built there only when something asks for it (VDBMARCH_CLI_TESTS=ON).
+  set_target_properties(vdbmarch PROPERTIES EXCLUDE_FROM_ALL ON)
+endif()
 
 add_executable(vdbmarch_make_sample tools/make_sample/main.cpp)
 target_compile_options(vdbmarch_make_sample PRIVATE ${VDBMARCH_WARNINGS})

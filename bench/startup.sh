@@ -13,7 +13,8 @@ for bin in "$build/vdbmarch" "$@"; do
   for args in "--version" "info $out/sample.vdb" "render $out/sample.vdb -o $out/o.exr --res 16x9" \
               "render $out/sample.vdb -o $out/p.exr --preview $out/p.png --res 16x9"; do
     hyperfine -N -w 3 -r 20 --export-json "$out/h.json" "$bin $args" >/dev/null 2>&1
-    rss=$( { /usr/bin/time -f %M "$bin" $args >/dev/null 2>/dev/null; } 2>&1 | tail -1)
+    /usr/bin/time -f %M -o "$out/rss" "$bin" $args >/dev/null 2>&1 || true
+    rss=$(tail -1 "$out/rss")
     python3 - "$out/h.json" "$args" "$rss" <<'PY'
 import json, statistics, sys
 t = json.load(open(sys.argv[1]))["results"][0]["times"]

@@ -47,13 +47,34 @@ set(VDBMARCH_TEST_TIMEOUT 300 CACHE STRING "ctest TIMEOUT of each test, in secon
 # flags): -O1 compiles them in 60 % of -O3's time (VdbLayout_test: 71 s -> 45 s).
 set(VDBMARCH_TEST_OPT_FLAGS -O1 CACHE STRING "optimisation flags of the test sources")
 
-function(vdbmarch_test_executable name)
-  add_executable(${name} ${ARGN} ${CMAKE_CURRENT_SOURCE_DIR}/support/TestVolumes.cpp)
+# Most test sources include OpenVDB and GoogleTest, the bulk of their compile time: each
+# executable parses them once, as a precompiled header (VDBMARCH_TEST_PCH=OFF to compare).
+option(VDBMARCH_TEST_PCH "Precompile OpenVDB's and GoogleTest's headers for the tests" ON)
+set(_test_pch <gtest/gtest.h> <openvdb/openvdb.h> <string> <vector> <functional>)
+
+function(vdbmarch_test_target name)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${VDBMARCH_WARNINGS} ${VDBMARCH_TEST_OPT_FLAGS})
   target_compile_definitions(${name} PRIVATE ${VDBMARCH_TEST_DEFINITIONS})
-  target_link_libraries(${name} PRIVATE vdbmarch_lib OpenVDB::openvdb TBB::tbb GTest::gtest GTest::gtest_main)
-  add_dependencies(${name} vdbmarch vdbmarch_make_sample vdbmarch_preview)
+  if(VDBMARCH_TEST_PCH)
+    target_precompile_headers(${name} PRIVATE ${_test_pch})
+  endif()
+endfunction()
+
+# The test volumes and helpers, compiled once for the three executables.
+add_library(vdbmarch_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/TestVolumes.cpp)
+vdbmarch_test_target(vdbmarch_test_support)
+target_link_libraries(vdbmarch_test_support PUBLIC vdbmarch_lib OpenVDB::openvdb TBB::tbb GTest::gtest)
+
+function(vdbmarch_test_executable name)
+  add_executable(${name} ${ARGN})
+  vdbmarch_test_target(${name})
+  target_link_libraries(${name} PRIVATE vdbmarch_test_support vdbmarch_lib OpenVDB::openvdb TBB::tbb GTest::gtest
+                        GTest::gtest_main)
+  add_dependencies(${name} vdbmarch_make_sample vdbmarch_preview)
+  if(VDBMARCH_CLI_TESTS)
+    add_dependencies(${name} vdbmarch)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "OCIO=" TIMEOUT ${VDBMARCH_TEST_TIMEOUT})
 endfunction()
