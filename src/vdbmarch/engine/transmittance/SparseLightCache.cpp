@@ -1,13 +1,7 @@
 #include "vdbmarch/engine/transmittance/SparseLightCache.h"
 #include "vdbmarch/engine/transmittance/LightRefinement.h"
 
-#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-
-#include <atomic>
-#include <cmath>
-#include <limits>
-#include <stdexcept>
 
 namespace vdbmarch {
 
