@@ -47,6 +47,28 @@ endif()
 file(GLOB_RECURSE VDBMARCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/vdbmarch/*.cpp)
 # The preview module is its own shared object (pipeline/io/preview/module/PreviewModuleApi.h).
 list(FILTER VDBMARCH_SOURCES EXCLUDE REGEX "/io/preview/module/")
+
+# OpenVDB's Grid and Tree classes instantiated once, a file per type Grids.h lists
+# (core/openvdb/Grids.h says why). -O1 and no sanitizers: it is OpenVDB's I/O and topology
+# code, not the render's hot path, and at -O3 the eight types took 208 s to compile.
+file(READ src/vdbmarch/core/openvdb/Grids.h _grids_h)
+string(REGEX MATCHALL "X\\(openvdb::[A-Za-z0-9]+Grid\\)" _grid_entries "${_grids_h}")
+set(_grid_sources "")
+foreach(_entry IN LISTS _grid_entries)
+  string(REGEX REPLACE "X\\(openvdb::([A-Za-z0-9]+)\\)" "\\1" _name "${_entry}")
+  set(VDBMARCH_GRID openvdb::${_name})
+  configure_file(src/vdbmarch/core/openvdb/GridInstance.cpp.in ${CMAKE_BINARY_DIR}/openvdb_grids/${_name}.cpp @ONLY)
+  list(APPEND _grid_sources ${CMAKE_BINARY_DIR}/openvdb_grids/${_name}.cpp)
+endforeach()
+if(NOT _grid_sources)
+  message(FATAL_ERROR "no grid types found in src/vdbmarch/core/openvdb/Grids.h")
+endif()
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/vdbmarch/core/openvdb/Grids.h)
+add_library(vdbmarch_openvdb_grids STATIC ${_grid_sources})
+target_include_directories(vdbmarch_openvdb_grids PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_compile_options(vdbmarch_openvdb_grids PRIVATE -O1 -fno-sanitize=all)
+target_link_libraries(vdbmarch_openvdb_grids PUBLIC OpenVDB::openvdb)
+
 add_library(vdbmarch_lib STATIC ${VDBMARCH_SOURCES})
 target_include_directories(vdbmarch_lib PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(vdbmarch_lib PRIVATE ${VDBMARCH_WARNINGS})
@@ -63,7 +85,8 @@ endif()
 # preview module, loaded when a preview is asked for: start-up stays in milliseconds.
 target_link_libraries(vdbmarch_lib
   PUBLIC fmt::fmt nlohmann_json::nlohmann_json
-  PRIVATE OpenVDB::openvdb TBB::tbb PkgConfig::OPENEXR PkgConfig::LOG4CPLUS ${CMAKE_DL_LIBS})
+  PRIVATE vdbmarch_openvdb_grids OpenVDB::openvdb TBB::tbb PkgConfig::OPENEXR PkgConfig::LOG4CPLUS
+          ${CMAKE_DL_LIBS})
 
 add_library(vdbmarch_preview MODULE src/vdbmarch/pipeline/io/preview/module/OcioPreview.cpp)
 set_target_properties(vdbmarch_preview PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden
@@ -88,8 +111,9 @@ endif()
 
 add_executable(vdbmarch_make_sample tools/make_sample/main.cpp)
 target_compile_options(vdbmarch_make_sample PRIVATE ${VDBMARCH_WARNINGS})
+target_include_directories(vdbmarch_make_sample PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_include_directories(vdbmarch_make_sample SYSTEM PRIVATE ${_ovdb_inc})
-target_link_libraries(vdbmarch_make_sample PRIVATE OpenVDB::openvdb TBB::tbb)
+target_link_libraries(vdbmarch_make_sample PRIVATE vdbmarch_openvdb_grids OpenVDB::openvdb TBB::tbb)
 
 include(GNUInstallDirs)
 install(TARGETS vdbmarch RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -47,17 +47,21 @@ set(VDBMARCH_TEST_TIMEOUT 300 CACHE STRING "ctest TIMEOUT of each test, in secon
 # flags): -O1 compiles them in 60 % of -O3's time (VdbLayout_test: 71 s -> 45 s).
 set(VDBMARCH_TEST_OPT_FLAGS -O1 CACHE STRING "optimisation flags of the test sources")
 
-# Most test sources include OpenVDB and GoogleTest, the bulk of their compile time: each
-# executable parses them once, as a precompiled header (VDBMARCH_TEST_PCH=OFF to compare).
+# Most test sources include OpenVDB and GoogleTest, the bulk of their compile time: they
+# are parsed once, as a precompiled header that the test support builds and the three
+# executables reuse (VDBMARCH_TEST_PCH=OFF to compare).
 option(VDBMARCH_TEST_PCH "Precompile OpenVDB's and GoogleTest's headers for the tests" ON)
-set(_test_pch <gtest/gtest.h> <openvdb/openvdb.h> <string> <vector> <functional>)
+set(_test_pch "${PROJECT_SOURCE_DIR}/src/vdbmarch/core/openvdb/Grids.h" <gtest/gtest.h> <string> <vector> <functional>)
 
 function(vdbmarch_test_target name)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${VDBMARCH_WARNINGS} ${VDBMARCH_TEST_OPT_FLAGS})
   target_compile_definitions(${name} PRIVATE ${VDBMARCH_TEST_DEFINITIONS})
-  if(VDBMARCH_TEST_PCH)
+  if(NOT VDBMARCH_TEST_PCH)
+  elseif(name STREQUAL vdbmarch_test_support)
     target_precompile_headers(${name} PRIVATE ${_test_pch})
+  else()
+    target_precompile_headers(${name} REUSE_FROM vdbmarch_test_support)
   endif()
 endfunction()
 

@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <system_error>
 
-#include <openvdb/openvdb.h>
+#include "vdbmarch/core/openvdb/Grids.h"
 
 #include "vdbmarch/engine/field/openvdb/Densify.h"
 #include "vdbmarch/pipeline/io/openvdb/VdbFile.h"

@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <string>
 
-#include <openvdb/openvdb.h>
+#include "vdbmarch/core/openvdb/Grids.h"
 
 #include "cli/CliTestSupport.h"
 #include "support/TestVolumes.h"

@@ -4,7 +4,7 @@
 /// medium moves and grows, and EXRs read back raw (pixels in the file's own type, windows
 /// and the scene header) for bit-for-bit comparisons.
 #include <OpenImageIO/imageio.h>
-#include <openvdb/openvdb.h>
+#include "vdbmarch/core/openvdb/Grids.h"
 
 #include <string>
 #include <vector>

@@ -14,7 +14,7 @@
 
 #include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
-#include <openvdb/openvdb.h>
+#include "vdbmarch/core/openvdb/Grids.h"
 
 #include "cli/CliTestSupport.h"
 #include "support/TestVolumes.h"

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <string>
 
-#include <openvdb/openvdb.h>
+#include "vdbmarch/core/openvdb/Grids.h"
 #include <openvdb/io/Stream.h>
 
 using namespace openvdb;

@@ -4,7 +4,7 @@
 /// voxels and every active tile's box, each dilated by one voxel, and M itself.
 #include <vector>
 
-#include <openvdb/openvdb.h>
+#include "vdbmarch/core/openvdb/Grids.h"
 
 #include "vdbmarch/core/Vec3.h"
 

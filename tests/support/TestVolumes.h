@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include <openvdb/openvdb.h>
+#include "vdbmarch/core/openvdb/Grids.h"
 
 #include "vdbmarch/pipeline/io/openvdb/VolumeLoader.h"
 

@@ -1,6 +1,6 @@
 // vdbmarch_make_sample: writes the deterministic cumulus-like fog volume that the docs,
 // examples and benchmarks render, so the repository needs no binary sample checked in.
-#include <openvdb/openvdb.h>
+#include "vdbmarch/core/openvdb/Grids.h"
 #include <openvdb/tools/Prune.h>
 
 #include <algorithm>

@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <openvdb/io/File.h>
-#include <openvdb/openvdb.h>
+#include "vdbmarch/core/openvdb/Grids.h"
 #include <openvdb/tools/ChangeBackground.h>
 #include <openvdb/tools/Interpolation.h>
 

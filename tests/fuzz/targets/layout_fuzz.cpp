@@ -12,7 +12,7 @@
 #include <fstream>
 #include <string>
 
-#include <openvdb/openvdb.h>
+#include "vdbmarch/core/openvdb/Grids.h"
 
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/pipeline/io/openvdb/VdbLayout.h"

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include <openvdb/math/Transform.h>
-#include <openvdb/openvdb.h>
+#include "vdbmarch/core/openvdb/Grids.h"
 
 #include "support/TestVolumes.h"
 #include "vdbmarch/core/Error.h"

@@ -16,7 +16,7 @@
 #include <string>
 
 #include <openvdb/io/Stream.h>
-#include <openvdb/openvdb.h>
+#include "vdbmarch/core/openvdb/Grids.h"
 
 #include "cli/CliTestSupport.h"
 #include "support/TestVolumes.h"

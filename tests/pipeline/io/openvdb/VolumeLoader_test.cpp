@@ -13,7 +13,7 @@
 
 #include <openvdb/math/Maps.h>
 #include <openvdb/math/Transform.h>
-#include <openvdb/openvdb.h>
+#include "vdbmarch/core/openvdb/Grids.h"
 
 #include "support/TestVolumes.h"
 #include "vdbmarch/core/Error.h"

@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <vector>
 
-#include <openvdb/openvdb.h>
+#include "vdbmarch/core/openvdb/Grids.h"
 
 #include "vdbmarch/core/Brick.h"
 #include "vdbmarch/engine/majorant/BrickMap.h"

@@ -10,7 +10,7 @@
 #include <optional>
 #include <vector>
 
-#include <openvdb/openvdb.h>
+#include "vdbmarch/core/openvdb/Grids.h"
 
 #include "vdbmarch/core/Brick.h"
 #include "vdbmarch/engine/field/MediumGeometry.h"

@@ -2,7 +2,7 @@
 /// @file LeafBounds.h
 /// Where a leaf holds density: the bounding box of its non-zero active voxels. Both the
 /// HDDA's spans and the light cache's bricks are built from it.
-#include <openvdb/openvdb.h>
+#include "vdbmarch/core/openvdb/Grids.h"
 
 namespace vdbmarch {
 

@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include <nlohmann/json.hpp>
-#include <openvdb/openvdb.h>
+#include "vdbmarch/core/openvdb/Grids.h"
 
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/pipeline/io/openvdb/IsolatedRead.h"

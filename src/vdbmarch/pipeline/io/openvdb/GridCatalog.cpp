@@ -4,7 +4,7 @@
 
 #include <map>
 
-#include <openvdb/openvdb.h>
+#include "vdbmarch/core/openvdb/Grids.h"
 
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/pipeline/io/openvdb/IsolatedRead.h"

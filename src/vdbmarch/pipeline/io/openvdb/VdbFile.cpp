@@ -7,7 +7,7 @@
 
 #include <log4cplus/logger.h>
 #include <nlohmann/json.hpp>
-#include <openvdb/openvdb.h>
+#include "vdbmarch/core/openvdb/Grids.h"
 
 #include "vdbmarch/core/Error.h"
 
