@@ -6,7 +6,7 @@
 # The sanitizer build is -O1 with line tables and runs every in-process test; the tests
 # that run the vdbmarch binary (tests/cli, tests/cluster, the corpus) run in the release
 # suite only. Build and test times are printed; on the 2-core reference machine a
-# fresh clone takes about 30 minutes in all (docs/testing.md).
+# fresh clone takes about 25 minutes in all (docs/testing.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
