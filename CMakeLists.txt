@@ -49,8 +49,11 @@ file(GLOB_RECURSE VDBMARCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/v
 list(FILTER VDBMARCH_SOURCES EXCLUDE REGEX "/io/preview/module/")
 
 # OpenVDB's Grid and Tree classes instantiated once, a file per type Grids.h lists
-# (core/openvdb/Grids.h says why). -O1 and no sanitizers: it is OpenVDB's I/O and topology
-# code, not the render's hot path, and at -O3 the eight types took 208 s to compile.
+# (core/openvdb/Grids.h says why). -O1: it is OpenVDB's I/O and topology code, not the
+# render's hot path, and at -O3 the eight types took 208 s to compile. No sanitizers in
+# the ASan build (it checks our code; libopenvdb itself is not instrumented either), but
+# the fuzz build keeps them: its layout target exists to run OpenVDB's tree readers under
+# ASan on every input the pre-read accepts (docs/robustness.md).
 file(READ src/vdbmarch/core/openvdb/Grids.h _grids_h)
 string(REGEX MATCHALL "X\\(openvdb::[A-Za-z0-9]+Grid\\)" _grid_entries "${_grids_h}")
 set(_grid_sources "")
@@ -66,7 +69,10 @@ endif()
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/vdbmarch/core/openvdb/Grids.h)
 add_library(vdbmarch_openvdb_grids STATIC ${_grid_sources})
 target_include_directories(vdbmarch_openvdb_grids PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_compile_options(vdbmarch_openvdb_grids PRIVATE -O1 -fno-sanitize=all)
+target_compile_options(vdbmarch_openvdb_grids PRIVATE -O1)
+if(NOT VDBMARCH_FUZZ)
+  target_compile_options(vdbmarch_openvdb_grids PRIVATE -fno-sanitize=all)
+endif()
 target_link_libraries(vdbmarch_openvdb_grids PUBLIC OpenVDB::openvdb)
 
 add_library(vdbmarch_lib STATIC ${VDBMARCH_SOURCES})

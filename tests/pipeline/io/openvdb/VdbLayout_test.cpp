@@ -9,10 +9,12 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <string>
 
 #include <openvdb/io/Stream.h>
@@ -73,6 +75,19 @@ std::size_t treeOffset(const std::string& b) {
     return at + std::strlen("UniformScaleMap") + 120;
 }
 
+/// The pre-read's active-voxel count and bounds against OpenVDB's own, from the tree
+/// OpenVDB built from the same bytes.
+void expectActiveLikeOpenVdb(const VdbGridLayout& g, const openvdb::GridBase& grid) {
+    SCOPED_TRACE(g.name);
+    EXPECT_EQ(g.activeVoxels, grid.activeVoxelCount());
+    const openvdb::CoordBBox box = grid.evalActiveVoxelBoundingBox();
+    if (grid.activeVoxelCount() == 0) return;
+    for (int a = 0; a < 3; ++a) {
+        EXPECT_EQ(g.activeMin[a], box.min()[a]) << a;
+        EXPECT_EQ(g.activeMax[a], box.max()[a]) << a;
+    }
+}
+
 TEST(VdbLayout, EveryLayoutOpenVdbWritesPasses) {
     using namespace openvdb;
     auto f = smallGrid();
@@ -95,7 +110,12 @@ TEST(VdbLayout, EveryLayoutOpenVdbWritesPasses) {
     b->tree().setValue(Coord(1, 2, 3), true);
     auto m = MaskGrid::create();
     m->tree().setValueOn(Coord(-9, 2, 3));
-    const GridPtrVec grids{f, h, tiles, d, i, v, b, m};
+    // Scattered voxels: leaves with arbitrary value-mask bits, for the active bounds.
+    auto scatter = FloatGrid::create();
+    std::mt19937 rng(7);
+    std::uniform_int_distribution<int> coord(-300, 300);
+    for (int k = 0; k < 3000; ++k) scatter->tree().setValue(Coord(coord(rng), coord(rng), coord(rng) / 7), 1.0f);
+    const GridPtrVec grids{f, h, tiles, d, i, v, b, m, scatter};
     const std::uint32_t none = io::COMPRESS_NONE, zip = io::COMPRESS_ZIP, mask = io::COMPRESS_ACTIVE_MASK,
                         blosc = io::COMPRESS_BLOSC;
     for (std::uint32_t c : {none, zip, mask, blosc | mask, zip | mask}) {
@@ -107,6 +127,7 @@ TEST(VdbLayout, EveryLayoutOpenVdbWritesPasses) {
             EXPECT_TRUE(layout.grids[k].treeChecked) << k;
             // The bound covers the tree OpenVDB builds.
             EXPECT_GE(layout.gridMemoryBound(k), grids[k]->memUsage()) << k;
+            expectActiveLikeOpenVdb(layout.grids[k], *grids[k]);
         }
         EXPECT_TRUE(layout.grids[1].halfFloat);
         EXPECT_EQ(layout.grids[0].leafCount, f->tree().leafCount());
@@ -125,6 +146,8 @@ TEST(VdbLayout, EveryLayoutOpenVdbWritesPasses) {
 
 TEST(VdbLayout, RealFilesPassQuickly) {
     if (!fs::is_directory(VDBMARCH_SHARED_VDB_DIR)) VDBMARCH_SKIP_WITHOUT_SHARED() << "shared data folder not found";
+    openvdb::initialize();
+    std::size_t files = 0, compared = 0;
     for (const auto& e : fs::directory_iterator(VDBMARCH_SHARED_VDB_DIR)) {
         if (e.path().extension() != ".vdb") continue;
         SCOPED_TRACE(e.path().string());
@@ -133,7 +156,25 @@ TEST(VdbLayout, RealFilesPassQuickly) {
         EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 0.5);
         EXPECT_FALSE(layout.grids.empty());
         for (const auto& g : layout.grids) EXPECT_TRUE(g.treeChecked) << g.name;
+        // Every grid's active voxels as OpenVDB counts them in the tree it reads. getGrids()
+        // lists a file's grids by name (a multimap), same names in file order.
+        openvdb::io::File file(e.path().string());
+        file.open(false);
+        const openvdb::GridPtrVecPtr read = file.getGrids();
+        ASSERT_EQ(read->size(), layout.grids.size());
+        std::vector<VdbGridLayout> byName = layout.grids;
+        if (layout.hasGridOffsets)
+            std::stable_sort(byName.begin(), byName.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
+        for (std::size_t k = 0; k < read->size(); ++k) {
+            ASSERT_EQ(byName[k].name, (*read)[k]->getName());
+            if (!byName[k].instance) expectActiveLikeOpenVdb(byName[k], *(*read)[k]);
+            compared += byName[k].instance ? 0 : 1;
+        }
+        ++files;
     }
+    // The shared folder holds 10 files with 35 grids that are not instances (Blender: 24).
+    EXPECT_GE(files, 10u);
+    EXPECT_GE(compared, 35u);
 }
 
 TEST(VdbLayout, FileVersionsOutside222To224AreRefused) {

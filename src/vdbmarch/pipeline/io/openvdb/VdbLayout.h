@@ -26,6 +26,11 @@ struct VdbGridLayout {
     std::uint64_t streamBytes = 0;     ///< bytes of the grid's stream in the file
     std::uint64_t leafCount = 0, internalCount = 0;
     std::uint64_t memoryBytes = 0;     ///< upper bound of the tree OpenVDB will build
+    /// Active voxels of the tree's topology (an active tile counts its whole box), and
+    /// their index bounding box, inclusive (when activeVoxels > 0): what OpenVDB's
+    /// activeVoxelCount() and evalActiveVoxelBoundingBox() give, from the masks alone.
+    std::uint64_t activeVoxels = 0;
+    std::int32_t activeMin[3] = {0, 0, 0}, activeMax[3] = {0, 0, 0};
 };
 
 struct VdbLayout {

@@ -6,6 +6,7 @@
 /// tree::RootNode, InternalNode and LeafNode read them.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <map>
 #include <set>
@@ -85,6 +86,7 @@ public:
             readValue("root tile value");
             const auto active = mIn.get<std::uint8_t>("root tile state");
             if (active > 1) mIn.fail(fmt::format("root tile at ({}, {}, {}) has state byte {}", key.x, key.y, key.z, active));
+            if (active) addActiveBox(key, 4096);
         }
         for (std::uint32_t i = 0; i < numChildren; ++i) {
             const Coord3 key = rootKey("root child origin", keys);
@@ -133,6 +135,62 @@ private:
         mOut.memoryBytes += bytes;
     }
 
+    /// Grows the active bounds by the inclusive box [lo, hi].
+    void addActiveBounds(const Coord3& lo, const Coord3& hi) {
+        const std::int32_t l[3] = {lo.x, lo.y, lo.z}, h[3] = {hi.x, hi.y, hi.z};
+        for (int a = 0; a < 3; ++a) {
+            if (mOut.activeVoxels == 0 || l[a] < mOut.activeMin[a]) mOut.activeMin[a] = l[a];
+            if (mOut.activeVoxels == 0 || h[a] > mOut.activeMax[a]) mOut.activeMax[a] = h[a];
+        }
+    }
+
+    /// An active tile: a cube of `size` voxels at `origin`.
+    void addActiveBox(const Coord3& origin, std::int32_t size) {
+        addActiveBounds(origin, {origin.x + size - 1, origin.y + size - 1, origin.z + size - 1});
+        mOut.activeVoxels += std::uint64_t(size) * std::uint64_t(size) * std::uint64_t(size);
+    }
+
+    /// The active voxels of a leaf's value mask. Bit i is voxel (i >> 6, (i >> 3) & 7, i & 7):
+    /// word w holds x = w, byte b of a word y = b, bit k of a byte z = k, so the bounds come
+    /// from which words, bytes and bits are set anywhere (O(1) per word, not per voxel: the
+    /// pre-read runs before every render).
+    void addActiveLeaf(const Coord3& origin, const std::uint64_t (&valueMask)[8]) {
+        std::uint64_t count = 0, anyX = 0;
+        int xLo = 8, xHi = -1;
+        for (int w = 0; w < 8; ++w) {
+            if (!valueMask[w]) continue;
+            count += std::uint64_t(__builtin_popcountll(valueMask[w]));
+            xLo = std::min(xLo, w);
+            xHi = w;
+            anyX |= valueMask[w];
+        }
+        if (!count) return;
+        int yLo = 8, yHi = -1;
+        unsigned zBits = 0;
+        for (int y = 0; y < 8; ++y) {
+            const unsigned row = unsigned(anyX >> (8 * y)) & 0xffu;
+            if (!row) continue;
+            yLo = std::min(yLo, y);
+            yHi = y;
+            zBits |= row;
+        }
+        const int zLo = __builtin_ctz(zBits), zHi = 31 - __builtin_clz(zBits);
+        addActiveBounds({origin.x + xLo, origin.y + yLo, origin.z + zLo}, {origin.x + xHi, origin.y + yHi, origin.z + zHi});
+        mOut.activeVoxels += count;
+    }
+
+    /// The active tiles of an internal node: value-mask bits (never also child bits).
+    void addActiveTiles(const Coord3& origin, int dim, int childLog2, const std::vector<std::uint64_t>& valueMask) {
+        for (std::size_t w = 0; w < valueMask.size(); ++w) {
+            for (std::uint64_t bits = valueMask[w]; bits; bits &= bits - 1) {
+                const int i = int(w * 64) + __builtin_ctzll(bits);
+                addActiveBox({origin.x + ((i / (dim * dim)) << childLog2), origin.y + (((i / dim) % dim) << childLog2),
+                              origin.z + ((i % dim) << childLog2)},
+                             1 << childLog2);
+            }
+        }
+    }
+
     /// io::readCompressedValues for `count` values under `valueMask`.
     void compressedValues(std::uint64_t count, std::uint64_t activeCount, std::size_t maskBytes, const char* what) {
         const bool maskCompressed = mCompression & kCompressMask;
@@ -172,6 +230,7 @@ private:
                                  origin.y, origin.z, children, children * childMin, mIn.remaining()));
         const int childLog2 = log2 == 5 ? 7 : 3;  // child node sizes: 128 and 8 voxels
         const int dim = log2 == 5 ? 32 : 16;
+        addActiveTiles(origin, dim, childLog2, valueMask);
         for (std::size_t w = 0; w < childMask.size(); ++w) {
             for (std::uint64_t bits = childMask[w]; bits; bits &= bits - 1) {
                 const int i = int(w * 64) + __builtin_ctzll(bits);
@@ -181,7 +240,9 @@ private:
                     internalTopology(4, child, leaves);
                 } else {
                     // LeafNode<T>::readTopology: the value mask (a mask leaf: its buffer).
-                    mIn.skip(64, "leaf topology");
+                    std::uint64_t valueMask[8];
+                    mIn.bytes(valueMask, sizeof valueMask, "leaf topology");
+                    addActiveLeaf(child, valueMask);
                     leaves.push_back(child);
                     ++mOut.leafCount;
                     addMemory(mLeafBytes);
