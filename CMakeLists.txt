@@ -55,10 +55,10 @@ list(FILTER VDBMARCH_SOURCES EXCLUDE REGEX "/io/preview/module/")
 # the fuzz build keeps them: its layout target exists to run OpenVDB's tree readers under
 # ASan on every input the pre-read accepts (docs/robustness.md).
 file(READ src/vdbmarch/core/openvdb/Grids.h _grids_h)
-string(REGEX MATCHALL "X\\(openvdb::[A-Za-z0-9]+Grid\\)" _grid_entries "${_grids_h}")
+string(REGEX MATCHALL "VDBMARCH_LINKED_GRID\\(openvdb::[A-Za-z0-9]+Grid\\)" _grid_entries "${_grids_h}")
 set(_grid_sources "")
 foreach(_entry IN LISTS _grid_entries)
-  string(REGEX REPLACE "X\\(openvdb::([A-Za-z0-9]+)\\)" "\\1" _name "${_entry}")
+  string(REGEX REPLACE "VDBMARCH_LINKED_GRID\\(openvdb::([A-Za-z0-9]+)\\)" "\\1" _name "${_entry}")
   set(VDBMARCH_GRID openvdb::${_name})
   configure_file(src/vdbmarch/core/openvdb/GridInstance.cpp.in ${CMAKE_BINARY_DIR}/openvdb_grids/${_name}.cpp @ONLY)
   list(APPEND _grid_sources ${CMAKE_BINARY_DIR}/openvdb_grids/${_name}.cpp)

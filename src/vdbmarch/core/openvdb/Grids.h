@@ -9,25 +9,24 @@
 // members are still inlined where they are called, so the hot paths (accessors,
 // samplers, node iteration) compile as before.
 //
-// Include this instead of <openvdb/openvdb.h>, before other OpenVDB headers, and link
-// vdbmarch_openvdb_grids (vdbmarch_lib does).
+// Include this instead of <openvdb/openvdb.h> wherever a grid type is named, and link
+// vdbmarch_openvdb_grids (vdbmarch_lib does). Other OpenVDB headers may come first: they
+// only declare templates, and nothing may instantiate a grid before these lines. CMake
+// reads the VDBMARCH_LINKED_GRID lines below to generate one instantiation per type.
 
 #include <openvdb/openvdb.h>
 
-#define VDBMARCH_FOR_EACH_GRID(X) \
-    X(openvdb::FloatGrid)         \
-    X(openvdb::DoubleGrid)        \
-    X(openvdb::Int32Grid)         \
-    X(openvdb::Int64Grid)         \
-    X(openvdb::BoolGrid)          \
-    X(openvdb::MaskGrid)          \
-    X(openvdb::Vec3SGrid)         \
-    X(openvdb::Vec3DGrid)
-
-#define VDBMARCH_EXTERN_GRID(GridT)                       \
+#define VDBMARCH_LINKED_GRID(GridT)                       \
     extern template class openvdb::Grid<GridT::TreeType>; \
-    extern template class openvdb::tree::Tree<GridT::TreeType::RootNodeType>;
+    extern template class openvdb::tree::Tree<GridT::TreeType::RootNodeType>
 
-VDBMARCH_FOR_EACH_GRID(VDBMARCH_EXTERN_GRID)
+VDBMARCH_LINKED_GRID(openvdb::FloatGrid);
+VDBMARCH_LINKED_GRID(openvdb::DoubleGrid);
+VDBMARCH_LINKED_GRID(openvdb::Int32Grid);
+VDBMARCH_LINKED_GRID(openvdb::Int64Grid);
+VDBMARCH_LINKED_GRID(openvdb::BoolGrid);
+VDBMARCH_LINKED_GRID(openvdb::MaskGrid);
+VDBMARCH_LINKED_GRID(openvdb::Vec3SGrid);
+VDBMARCH_LINKED_GRID(openvdb::Vec3DGrid);
 
-#undef VDBMARCH_EXTERN_GRID
+#undef VDBMARCH_LINKED_GRID
