@@ -135,7 +135,15 @@ private:
         mOut.memoryBytes += bytes;
     }
 
-    /// Grows the active bounds by the inclusive box [lo, hi].
+    /// Origin of slot `i` of an internal node at `origin` with `dim`³ slots of 2^childLog2
+    /// voxels (InternalNode::offsetToLocalCoord: x major, z minor).
+    static Coord3 slotOrigin(const Coord3& origin, int i, int dim, int childLog2) {
+        return {origin.x + ((i / (dim * dim)) << childLog2), origin.y + (((i / dim) % dim) << childLog2),
+                origin.z + ((i % dim) << childLog2)};
+    }
+
+    /// Grows the active bounds by the inclusive box [lo, hi]; call it before adding the
+    /// box's voxels (activeVoxels == 0 marks the first box).
     void addActiveBounds(const Coord3& lo, const Coord3& hi) {
         const std::int32_t l[3] = {lo.x, lo.y, lo.z}, h[3] = {hi.x, hi.y, hi.z};
         for (int a = 0; a < 3; ++a) {
@@ -184,9 +192,7 @@ private:
         for (std::size_t w = 0; w < valueMask.size(); ++w) {
             for (std::uint64_t bits = valueMask[w]; bits; bits &= bits - 1) {
                 const int i = int(w * 64) + __builtin_ctzll(bits);
-                addActiveBox({origin.x + ((i / (dim * dim)) << childLog2), origin.y + (((i / dim) % dim) << childLog2),
-                              origin.z + ((i % dim) << childLog2)},
-                             1 << childLog2);
+                addActiveBox(slotOrigin(origin, i, dim, childLog2), 1 << childLog2);
             }
         }
     }
@@ -234,8 +240,7 @@ private:
         for (std::size_t w = 0; w < childMask.size(); ++w) {
             for (std::uint64_t bits = childMask[w]; bits; bits &= bits - 1) {
                 const int i = int(w * 64) + __builtin_ctzll(bits);
-                const Coord3 child{origin.x + ((i / (dim * dim)) << childLog2), origin.y + (((i / dim) % dim) << childLog2),
-                                   origin.z + ((i % dim) << childLog2)};
+                const Coord3 child = slotOrigin(origin, i, dim, childLog2);
                 if (log2 == 5) {
                     internalTopology(4, child, leaves);
                 } else {
