@@ -45,8 +45,19 @@ if(VDBMARCH_FUZZ)
 endif()
 
 file(GLOB_RECURSE VDBMARCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/vdbmarch/*.cpp)
+# The volume side (the engine, OpenVDB reading, and the render and info commands on them)
+# is the volume module, opened by the commands that read voxels; the rest is the
+# executable, whose start-up then loads no OpenVDB (pipeline/modules/VolumeModule.h).
+set(_volume_regex "/engine/|/io/openvdb/(VdbFile|VolumeLoader|IsolatedRead|OpenVdbInspect)\\.cpp$|/commands/(RenderCommand|RenderLimits|RenderRun|EngineMessages|SequenceRun)\\.cpp$|/modules/volume/")
+set(VDBMARCH_VOLUME_SOURCES ${VDBMARCH_SOURCES})
+list(FILTER VDBMARCH_VOLUME_SOURCES INCLUDE REGEX "${_volume_regex}")
+# Engine files the front uses too: the option names (the scene's words) and pixel windows
+# (--crop, --tile, --skip-existing's check).
+list(FILTER VDBMARCH_VOLUME_SOURCES EXCLUDE REGEX "/engine/(Options|film/PixelWindow)\\.cpp$")
+set(VDBMARCH_FRONT_SOURCES ${VDBMARCH_SOURCES})
+list(REMOVE_ITEM VDBMARCH_FRONT_SOURCES ${VDBMARCH_VOLUME_SOURCES})
 # The preview module is its own shared object (pipeline/io/preview/module/PreviewModuleApi.h).
-list(FILTER VDBMARCH_SOURCES EXCLUDE REGEX "/io/preview/module/")
+list(FILTER VDBMARCH_FRONT_SOURCES EXCLUDE REGEX "/io/preview/module/")
 
 # OpenVDB's Grid and Tree classes instantiated once, a file per type Grids.h lists
 # (core/openvdb/Grids.h says why). -O1: it is OpenVDB's I/O and topology code, not the
@@ -68,6 +79,7 @@ if(NOT _grid_sources)
 endif()
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/vdbmarch/core/openvdb/Grids.h)
 add_library(vdbmarch_openvdb_grids STATIC ${_grid_sources})
+set_target_properties(vdbmarch_openvdb_grids PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(vdbmarch_openvdb_grids PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(vdbmarch_openvdb_grids PRIVATE -O1)
 if(NOT VDBMARCH_FUZZ)
@@ -75,24 +87,44 @@ if(NOT VDBMARCH_FUZZ)
 endif()
 target_link_libraries(vdbmarch_openvdb_grids PUBLIC OpenVDB::openvdb)
 
-add_library(vdbmarch_lib STATIC ${VDBMARCH_SOURCES})
+# Compiled once: the objects go into the executable (front), the volume module, and the
+# static library the tests and benchmarks link (both).
+get_target_property(_ovdb_inc OpenVDB::openvdb INTERFACE_INCLUDE_DIRECTORIES)
+foreach(_part front volume)
+  set(_t vdbmarch_${_part}_objects)
+  string(TOUPPER ${_part} _upper)
+  add_library(${_t} OBJECT ${VDBMARCH_${_upper}_SOURCES})
+  target_include_directories(${_t} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  # OpenVDB headers warn under -Wextra; mark them as system headers.
+  target_include_directories(${_t} SYSTEM PRIVATE ${_ovdb_inc})
+  target_compile_options(${_t} PRIVATE ${VDBMARCH_WARNINGS})
+  target_compile_definitions(${_t} PUBLIC VDBMARCH_VERSION="${PROJECT_VERSION}")
+  target_link_libraries(${_t} PUBLIC fmt::fmt nlohmann_json::nlohmann_json TBB::tbb PkgConfig::OPENEXR ${CMAKE_DL_LIBS})
+endforeach()
+# A module's code: position independent, and calls inside it bound inside it (the
+# compiler may inline across its functions as it does in an executable).
+set_target_properties(vdbmarch_volume_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_options(vdbmarch_volume_objects PRIVATE -fno-semantic-interposition)
+target_link_libraries(vdbmarch_volume_objects PUBLIC OpenVDB::openvdb PkgConfig::LOG4CPLUS)
+
+add_library(vdbmarch_lib STATIC $<TARGET_OBJECTS:vdbmarch_front_objects> $<TARGET_OBJECTS:vdbmarch_volume_objects>)
 target_include_directories(vdbmarch_lib PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_compile_options(vdbmarch_lib PRIVATE ${VDBMARCH_WARNINGS})
 target_compile_definitions(vdbmarch_lib PUBLIC VDBMARCH_VERSION="${PROJECT_VERSION}")
 # The bundled OCIO config is found relative to the executable (Preview.h), never by a
 # compiled-in path: here in the build tree, and under any prefix once installed.
 configure_file(data/ocio/config.ocio ${CMAKE_BINARY_DIR}/share/vdbmarch/ocio/config.ocio COPYONLY)
-# OpenVDB headers warn under -Wextra; mark them as system headers.
-get_target_property(_ovdb_inc OpenVDB::openvdb INTERFACE_INCLUDE_DIRECTORIES)
-if(_ovdb_inc)
-  target_include_directories(vdbmarch_lib SYSTEM PRIVATE ${_ovdb_inc})
-endif()
 # EXR through OpenEXR itself; OCIO and OpenImageIO (some 260 shared libraries) only in the
 # preview module, loaded when a preview is asked for: start-up stays in milliseconds.
 target_link_libraries(vdbmarch_lib
   PUBLIC fmt::fmt nlohmann_json::nlohmann_json
   PRIVATE vdbmarch_openvdb_grids OpenVDB::openvdb TBB::tbb PkgConfig::OPENEXR PkgConfig::LOG4CPLUS
           ${CMAKE_DL_LIBS})
+
+# The volume module: its undefined symbols are the executable's (ENABLE_EXPORTS below).
+add_library(vdbmarch_volume MODULE $<TARGET_OBJECTS:vdbmarch_volume_objects>)
+set_target_properties(vdbmarch_volume PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/vdbmarch)
+target_link_libraries(vdbmarch_volume PRIVATE vdbmarch_openvdb_grids OpenVDB::openvdb TBB::tbb PkgConfig::LOG4CPLUS)
+target_link_options(vdbmarch_volume PRIVATE -Wl,-Bsymbolic-functions)
 
 add_library(vdbmarch_preview MODULE src/vdbmarch/pipeline/io/preview/module/OcioPreview.cpp)
 set_target_properties(vdbmarch_preview PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden
@@ -105,14 +137,16 @@ target_link_libraries(vdbmarch_preview PRIVATE PkgConfig::OIIO PkgConfig::OCIO)
 file(GLOB VDBMARCH_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/vdbmarch/*.cpp)
 add_executable(vdbmarch ${VDBMARCH_CLI_SOURCES})
 target_compile_options(vdbmarch PRIVATE ${VDBMARCH_WARNINGS})
-target_link_libraries(vdbmarch PRIVATE vdbmarch_lib CLI11::CLI11)
+# Every front object, exported: the volume module resolves to them (one copy of each).
+target_link_libraries(vdbmarch PRIVATE vdbmarch_front_objects CLI11::CLI11)
+set_target_properties(vdbmarch PROPERTIES ENABLE_EXPORTS ON)
 # CLI11 is header-only and heavy: its subcommand files parse it once.
 target_precompile_headers(vdbmarch PRIVATE <CLI/CLI.hpp>)
-add_dependencies(vdbmarch vdbmarch_preview)
+add_dependencies(vdbmarch vdbmarch_preview vdbmarch_volume)
 if(VDBMARCH_SANITIZE)
   # The sanitizer build runs the in-process tests only (tests/CMakeLists.txt): the CLI's
-  # binary is built there only when something asks for it (VDBMARCH_CLI_TESTS=ON).
-  set_target_properties(vdbmarch PROPERTIES EXCLUDE_FROM_ALL ON)
+  # binary and modules are built there only when something asks for them (VDBMARCH_CLI_TESTS=ON).
+  set_target_properties(vdbmarch vdbmarch_volume PROPERTIES EXCLUDE_FROM_ALL ON)
 endif()
 
 add_executable(vdbmarch_make_sample tools/make_sample/main.cpp)
@@ -124,7 +158,7 @@ target_link_libraries(vdbmarch_make_sample PRIVATE vdbmarch_openvdb_grids OpenVD
 include(GNUInstallDirs)
 install(TARGETS vdbmarch RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # Found as <bin>/../lib/vdbmarch (Preview.h), so the folder is fixed, not the multiarch libdir.
-install(TARGETS vdbmarch_preview LIBRARY DESTINATION lib/vdbmarch)
+install(TARGETS vdbmarch_preview vdbmarch_volume LIBRARY DESTINATION lib/vdbmarch)
 install(FILES data/ocio/config.ocio DESTINATION ${CMAKE_INSTALL_DATADIR}/vdbmarch/ocio)
 install(FILES README.md docs/cli.md docs/scene.md docs/model.md docs/pipeline.md
         DESTINATION ${CMAKE_INSTALL_DOCDIR})

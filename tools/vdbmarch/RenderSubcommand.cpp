@@ -9,12 +9,12 @@
 #include "CliLog.h"
 #include "SceneFlagTable.h"
 #include "Subcommand.h"
-#include "vdbmarch/pipeline/commands/RenderCommand.h"
 #include "vdbmarch/pipeline/commands/SequenceCommand.h"
 #include "vdbmarch/pipeline/commands/WindowFlags.h"
 #include "vdbmarch/pipeline/io/PendingFile.h"
 #include "vdbmarch/pipeline/io/preview/Preview.h"
 #include "vdbmarch/pipeline/log/Progress.h"
+#include "vdbmarch/pipeline/modules/VolumeModule.h"
 #include "vdbmarch/pipeline/scene/SceneFlags.h"
 #include "vdbmarch/pipeline/scene/SceneJson.h"
 
@@ -150,23 +150,7 @@ int RenderSubcommand::run() {
     const LogFormat format = parseLogFormat(mLogFormat, "--log-format");
     const ProgressStyle style = openLog(terminal, format);
     SequenceRequest seq = request(terminal, format, style);
-    EventLog& log = *CliLog::instance().log();
-    const SequenceLog events = log.sequenceLog();
-    log.start("render");
-    if (isSequence(seq)) {
-        const SequenceResult result = runSequence(std::move(seq), events);
-        log.summary(&result, result.exitCode(), result.seconds);
-        return result.exitCode();
-    }
-    if (seq.skipExisting) checkRenderRequest(seq.render);  // bad flags fail even when nothing is left to do
-    if (seq.skipExisting && outputsComplete(seq.render)) {
-        log.info(fmt::format("{} is complete; skipped (--skip-existing)", seq.render.output));
-        log.summary(nullptr, 0, 0);
-        return 0;
-    }
-    const RenderSummary done = runRender(std::move(seq.render), events.render);
-    log.summary(nullptr, 0, done.seconds);
-    return 0;
+    return volumeModule().render(std::move(seq), *CliLog::instance().log());
 }
 
 }  // namespace

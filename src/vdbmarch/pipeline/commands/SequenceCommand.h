@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "vdbmarch/pipeline/commands/RenderCommand.h"
+#include "vdbmarch/pipeline/sequence/FramePattern.h"
 
 namespace vdbmarch {
 
@@ -64,6 +65,12 @@ struct SequenceResult {
     std::string summary() const;
 };
 
+/// @brief The frame fields of a request's input, output and preview paths.
+struct SequencePatterns {
+    FramePattern input, output, preview;
+};
+SequencePatterns patternsOf(const SequenceRequest& request);
+
 /// @brief Whether `request`'s EXR is complete on disk and its preview, if asked, exists:
 /// what --skip-existing leaves alone.
 bool outputsComplete(const RenderRequest& request);
@@ -78,7 +85,7 @@ bool isSequence(const SequenceRequest& request);
 /// are no frames.
 std::vector<int> planFrames(const SequenceRequest& request, const SequenceLog& log);
 
-/// @brief Renders the frames; usage errors common to every frame are thrown before the
+/// @brief Renders the frames (SequenceRun.cpp, in the volume module); usage errors common to every frame are thrown before the
 /// first (flags, paths, scene checks), a frame's own failure is its outcome.
 SequenceResult runSequence(SequenceRequest request, const SequenceLog& log);
 

@@ -15,6 +15,7 @@
 #include "support/TestVolumes.h"
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/pipeline/io/openvdb/GridCatalog.h"
+#include "vdbmarch/pipeline/io/openvdb/VdbFile.h"
 #include "support/SharedData.h"
 
 namespace {

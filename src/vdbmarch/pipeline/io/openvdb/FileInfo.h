@@ -1,13 +1,17 @@
 #pragma once
 /// @file FileInfo.h
 /// `vdbmarch info`: what each grid of a file really holds (read from the trees, not from
-/// metadata that can lie), as text or JSON.
+/// metadata that can lie), as text or JSON. The pre-read (VdbLayout.h) describes files as
+/// OpenVDB writes them; OpenVdbInspect.h reads the rest, and decodes every buffer for
+/// `info --verify`.
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "vdbmarch/pipeline/io/openvdb/GridCatalog.h"
+#include "vdbmarch/pipeline/io/openvdb/VdbLayout.h"
 
 namespace vdbmarch {
 
@@ -21,8 +25,13 @@ struct GridReport {
     std::string transform;                           ///< OpenVDB map type
 };
 
-/// @brief Reads every grid of `path`, one at a time; throws an Input error if it cannot.
-std::vector<GridReport> inspectFile(const std::string& path);
+/// @brief The reports from the pre-read alone (no OpenVDB, no voxel values decoded): the
+/// topology's active voxels and bounds, the metadata and the linear transform, as
+/// OpenVDB would report them (OpenVdbInspect.h); nullopt when a grid holds what only
+/// OpenVDB can say (an instance, a tree layout the pre-read does not know, a frustum map,
+/// a name or half flag of an unusual type, a matrix OpenVDB refuses). Throws an Input
+/// error for a transform that cannot place voxels.
+std::optional<std::vector<GridReport>> reportsFromLayout(const std::string& path, const VdbLayout& layout);
 
 std::string infoText(const std::string& path, const std::vector<GridReport>& grids);
 std::string infoJson(const std::string& path, const std::vector<GridReport>& grids);

@@ -4,11 +4,7 @@
 
 #include <map>
 
-#include "vdbmarch/core/openvdb/Grids.h"
-
-#include "vdbmarch/core/Error.h"
-#include "vdbmarch/pipeline/io/openvdb/IsolatedRead.h"
-#include "vdbmarch/pipeline/io/openvdb/VdbFile.h"
+#include "vdbmarch/pipeline/io/openvdb/VdbLayout.h"
 
 namespace vdbmarch {
 
@@ -33,29 +29,32 @@ std::string describeGrids(const std::vector<GridEntry>& grids) {
     return out;
 }
 
-std::vector<GridEntry> catalogFromMetadata(const openvdb::GridPtrVec& grids) {
+std::vector<GridEntry> catalogFromLayout(const VdbLayout& layout) {
     std::vector<GridEntry> out;
     std::map<std::string, int> seen;
-    for (const auto& grid : grids) {
+    for (const VdbGridLayout& g : layout.grids) {
         GridEntry e;
-        e.name = grid->getName();
+        e.name = g.metaName;
         e.nameIndex = seen[e.name]++;
-        e.valueType = grid->valueType();
-        e.gridClass = openvdb::GridBase::gridClassToString(grid->getGridClass());
-        e.halfStored = grid->saveFloatAsHalf();
-        e.linearTransform = grid->transform().isLinear();
+        e.valueType = valueTypeOfTree(g.treeType);
+        e.gridClass = g.gridClass;
+        e.halfStored = g.savedAsHalf;
+        e.linearTransform = g.mapType != "NonlinearFrustumMap";
         out.push_back(e);
     }
     for (auto& e : out) e.sameNameCount = seen[e.name];
     return out;
 }
 
-std::vector<GridEntry> readGridCatalog(const std::string& path) {
-    const VdbLayout layout = readVdbLayout(path);
-    return catalogFromJson(runIsolated(path, readLimitsFor(layout, 0), [&] {
-        VdbFile vdb = openVdbFile(path, layout);
-        return catalogToJson(catalogFromMetadata(readAllMetadata(vdb)));
-    }));
+std::string valueTypeOfTree(const std::string& treeType) {
+    // TreeBase::treeType(): "Tree_" + the value type's name + "_" + each level's log2 size.
+    std::string t = treeType.rfind("Tree_", 0) == 0 ? treeType.substr(5) : treeType;
+    while (!t.empty()) {
+        const std::size_t cut = t.find_last_of('_');
+        if (cut == std::string::npos || t.find_first_not_of("0123456789", cut + 1) != std::string::npos) break;
+        t.resize(cut);
+    }
+    return t;
 }
 
 int findGrid(const std::vector<GridEntry>& grids, const std::string& request) {

@@ -25,8 +25,15 @@ struct GridEntry {
     std::string describe() const;
 };
 
-/// @brief Reads the grid list of a .vdb file; throws an Input error if it cannot.
-std::vector<GridEntry> readGridCatalog(const std::string& path);
+struct VdbLayout;
+
+/// @brief The grids of a file from its pre-read alone (no OpenVDB), in file order: what
+/// catalogFromMetadata (VdbFile.h) gives when each grid's "name" metadata is the name
+/// its descriptor stores (VdbGridLayout::metaName == name), as OpenVDB writes them.
+std::vector<GridEntry> catalogFromLayout(const VdbLayout& layout);
+
+/// @brief The value type's name in an OpenVDB tree type: "float" of "Tree_float_5_4_3".
+std::string valueTypeOfTree(const std::string& treeType);
 
 /// @brief "a (float, fog volume), b (vec3s, unknown)" — for one-line error messages.
 std::string describeGrids(const std::vector<GridEntry>& grids);

@@ -2,7 +2,8 @@
 
 #include <fmt/format.h>
 
-#include <cmath>
+#include <array>
+#include <map>
 #include <mutex>
 
 #include <log4cplus/logger.h>
@@ -10,6 +11,8 @@
 #include "vdbmarch/core/openvdb/Grids.h"
 
 #include "vdbmarch/core/Error.h"
+#include "vdbmarch/pipeline/io/openvdb/IsolatedRead.h"
+#include "vdbmarch/pipeline/io/openvdb/layout/LinearMap.h"
 
 namespace vdbmarch {
 
@@ -62,6 +65,31 @@ openvdb::GridPtrVec readAllMetadata(VdbFile& vdb) {
     return out.size() == sorted->size() ? out : *sorted;
 }
 
+std::vector<GridEntry> catalogFromMetadata(const openvdb::GridPtrVec& grids) {
+    std::vector<GridEntry> out;
+    std::map<std::string, int> seen;
+    for (const auto& grid : grids) {
+        GridEntry e;
+        e.name = grid->getName();
+        e.nameIndex = seen[e.name]++;
+        e.valueType = grid->valueType();
+        e.gridClass = openvdb::GridBase::gridClassToString(grid->getGridClass());
+        e.halfStored = grid->saveFloatAsHalf();
+        e.linearTransform = grid->transform().isLinear();
+        out.push_back(e);
+    }
+    for (auto& e : out) e.sameNameCount = seen[e.name];
+    return out;
+}
+
+std::vector<GridEntry> readGridCatalog(const std::string& path) {
+    const VdbLayout layout = readVdbLayout(path);
+    return catalogFromJson(runIsolated(path, readLimitsFor(layout, 0), [&] {
+        VdbFile vdb = openVdbFile(path, layout);
+        return catalogToJson(catalogFromMetadata(readAllMetadata(vdb)));
+    }));
+}
+
 std::string catalogToJson(const std::vector<GridEntry>& grids) {
     nlohmann::json j = nlohmann::json::array();
     for (const auto& g : grids)
@@ -91,21 +119,11 @@ std::vector<GridEntry> catalogFromJson(const std::string& json) {
 void checkTransform(const std::string& path, const std::string& label, const openvdb::math::Transform& xf) {
     if (!xf.isLinear()) return;  // frustum maps are refused where it matters (the loader)
     const openvdb::Mat4d m = xf.baseMap()->getAffineMap()->getMat4();
-    auto fail = [&](const std::string& why) {
-        throw inputError(fmt::format("{}: grid '{}' has an unusable transform: {}", path, label, why));
-    };
+    std::array<std::array<double, 4>, 4> rows{};
     for (int r = 0; r < 4; ++r)
-        for (int c = 0; c < 4; ++c)
-            if (!std::isfinite(m(r, c)) || std::abs(m(r, c)) > 1e15)
-                fail(fmt::format("matrix entry ({}, {}) is {:g} (finite and at most 1e15 expected)", r, c, m(r, c)));
-    double len[3];
-    for (int a = 0; a < 3; ++a) {
-        len[a] = std::sqrt(m(a, 0) * m(a, 0) + m(a, 1) * m(a, 1) + m(a, 2) * m(a, 2));
-        if (!(len[a] >= 1e-15)) fail(fmt::format("voxel size {:g} along axis {}", len[a], a));
-    }
-    const double det = m.getMat3().det();
-    if (!(std::abs(det) >= 1e-9 * len[0] * len[1] * len[2]))
-        fail(fmt::format("it is (nearly) singular (determinant {:g})", det));
+        for (int c = 0; c < 4; ++c) rows[r][c] = m(r, c);
+    if (const std::string why = vdbfile::transformProblem(rows); !why.empty())
+        throw inputError(fmt::format("{}: grid '{}' has an unusable transform: {}", path, label, why));
 }
 
 namespace {

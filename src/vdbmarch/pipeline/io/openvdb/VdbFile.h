@@ -32,6 +32,10 @@ VdbFile openVdbFile(const std::string& path, VdbLayout layout);
 /// @brief The grids' metadata and transforms, in file order (OpenVDB sorts by name).
 openvdb::GridPtrVec readAllMetadata(VdbFile& vdb);
 
+/// @brief Reads the grid list of a .vdb file with OpenVDB, in an isolated reader; throws
+/// an Input error if it cannot.
+std::vector<GridEntry> readGridCatalog(const std::string& path);
+
 /// @brief Catalog entries (names, N of name[N], types, classes) of `grids`, in order.
 std::vector<GridEntry> catalogFromMetadata(const openvdb::GridPtrVec& grids);
 

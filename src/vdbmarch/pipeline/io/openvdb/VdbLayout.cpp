@@ -30,18 +30,51 @@ namespace {
 
 using namespace vdbfile;
 
-/// MetaMap::readMeta: a count, then (name, type name, size, value) per item.
-void metadata(Reader& in, const char* where) {
+/// GridBase::stringToGridClass: the name trimmed and lower-cased, else "unknown".
+std::string gridClassOf(std::string s) {
+    const auto space = [](char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; };
+    while (!s.empty() && space(s.back())) s.pop_back();
+    s.erase(s.begin(), std::find_if_not(s.begin(), s.end(), space));
+    for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return s == "level set" || s == "fog volume" || s == "staggered" ? s : "unknown";
+}
+
+/// The items GridBase reports back (VdbGridLayout's metadata fields). A later item of a
+/// name replaces an earlier one, as MetaMap::insertMeta does.
+void gridMetadata(Reader& in, const std::string& name, const std::string& type, std::uint32_t size, VdbGridLayout& g) {
+    auto value = [&] {
+        std::string v(size, '\0');
+        in.bytes(v.data(), size, "metadata value");
+        return v;
+    };
+    if (name == "name") {
+        if (type == "string") g.metaName = value();
+        g.plainMetadata = g.plainMetadata && type == "string";
+    } else if (name == "class") {
+        g.gridClass = gridClassOf(type == "string" ? value() : std::string());  // another type: no class
+    } else if (name == "is_saved_as_half_float") {
+        if (type == "bool") g.savedAsHalf = in.get<std::uint8_t>("metadata value") != 0;
+        g.plainMetadata = g.plainMetadata && type == "bool";
+    }
+}
+
+/// MetaMap::readMeta: a count, then (name, type name, size, value) per item; a grid's
+/// items that GridBase reports are noted in `grid`.
+void metadata(Reader& in, const char* where, VdbGridLayout* grid = nullptr) {
     const auto count = in.get<std::uint32_t>("metadata count");
     if (count > VdbLayoutLimits::maxMetadataItems || std::uint64_t(count) * 12 > in.remaining())
         in.fail(fmt::format("{} metadata count {} (at most {}, and 12 bytes each)", where, count,
                             VdbLayoutLimits::maxMetadataItems));
     for (std::uint32_t i = 0; i < count; ++i) {
-        in.string("metadata name");
+        const std::string name = in.string("metadata name");
         const std::string type = in.string("metadata type name");
         const auto size = in.get<std::uint32_t>("metadata size");
         in.need(size, "metadata value");
         const std::uint64_t start = in.pos();
+        if (grid) {
+            gridMetadata(in, name, type, size, *grid);
+            in.seek(start);
+        }
         if (const std::uint32_t fixed = fixedMetadataSize(type); fixed > 0) {
             if (size != fixed)
                 in.fail(fmt::format("metadata of type {} declares {} bytes, its type has {}", singleLine(type, 40), size, fixed));
@@ -95,20 +128,23 @@ void checkMapFields(Reader& in, const std::string& type, const double* d) {
         in.fail(fmt::format("{} has unequal scales ({:g}, {:g}, {:g})", type, s[0], s[1], s[2]));
 }
 
-/// math::Transform::read: the map type name, then the map's own fields.
-void transform(Reader& in, bool nested = false) {
+/// math::Transform::read: the map type name, then the map's own fields (kept in `grid`
+/// for a linear map).
+void transform(Reader& in, VdbGridLayout& grid, bool nested = false) {
     static const std::map<std::string, std::uint64_t> mapBytes = {
         {"AffineMap", 128},          {"UnitaryMap", 128},       {"ScaleMap", 120},
         {"UniformScaleMap", 120},    {"TranslationMap", 24},    {"ScaleTranslateMap", 144},
         {"UniformScaleTranslateMap", 144}};
     const std::string type = in.string("transform map type", 64);
+    if (!nested) grid.mapType = type;
     if (const auto it = mapBytes.find(type); it != mapBytes.end()) {
         double d[18];
         in.bytes(d, it->second, "transform");
         checkMapFields(in, type, d);
+        if (!nested) std::copy(d, d + it->second / 8, grid.mapFields.begin());
     } else if (type == "NonlinearFrustumMap" && !nested) {
         in.skip(48 + 8 + 8, "frustum transform");
-        transform(in, true);  // its linear part
+        transform(in, grid, true);  // its linear part
     } else {
         in.fail(fmt::format("unknown transform map type '{}'", singleLine(type, 64)));
     }
@@ -205,8 +241,8 @@ void gridStream(Reader& in, const VdbLayout& layout, const GridPositions& at, Vd
     const auto compression = in.get<std::uint32_t>("grid compression flags");
     if (compression & ~(kCompressZip | kCompressMask | kCompressBlosc))
         in.fail(fmt::format("unknown compression flags 0x{:x}", compression));
-    metadata(in, "grid");
-    transform(in);
+    metadata(in, "grid", &grid);
+    transform(in, grid);
     TreeKind kind;
     if (!grid.instance && treeKind(grid.treeType, kind)) {
         TreeWalk tree(in, kind, grid.halfFloat, compression, grid);

@@ -8,6 +8,7 @@
 /// transform, tree topology and leaf buffers) and checks every declared length, count
 /// and position against the bytes that remain, so that what OpenVDB then allocates is
 /// bounded by the file's size (docs/robustness.md).
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -31,6 +32,19 @@ struct VdbGridLayout {
     /// activeVoxelCount() and evalActiveVoxelBoundingBox() give, from the masks alone.
     std::uint64_t activeVoxels = 0;
     std::int32_t activeMin[3] = {0, 0, 0}, activeMax[3] = {0, 0, 0};
+
+    /// What OpenVDB's GridBase reports from the grid's metadata: getName() (the "name"
+    /// item), getGridClass() (a "class" string, trimmed and lower-cased, else unknown)
+    /// and saveFloatAsHalf() (the "is_saved_as_half_float" bool). `plainMetadata` is false
+    /// when "name" or the half flag is stored under another type, whose reading only
+    /// OpenVDB can say.
+    std::string metaName;
+    std::string gridClass = "unknown";
+    bool savedAsHalf = false;
+    bool plainMetadata = true;
+    /// The transform: its map type, and for a linear map its stored fields (LinearMap.h).
+    std::string mapType;
+    std::array<double, 18> mapFields{};
 };
 
 struct VdbLayout {

@@ -7,65 +7,19 @@
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/pipeline/io/GuardedFile.h"
 #include "vdbmarch/pipeline/io/preview/module/PreviewModuleApi.h"
-
-#include <dlfcn.h>
+#include "vdbmarch/pipeline/modules/ModuleLoader.h"
 
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
 #include <filesystem>
-#include <mutex>
 
 namespace vdbmarch {
 namespace {
 
-/// The folder of the running executable (never a compiled-in path, so an install can move).
-std::filesystem::path executableFolder() {
-    std::error_code ec;
-    const std::filesystem::path exe = std::filesystem::canonical("/proc/self/exe", ec);
-    return ec ? std::filesystem::path() : exe.parent_path();
-}
-
-/// `relative` under `<bin>/..` (an install under any prefix) or `<bin>` (the build tree).
-std::string besideExecutable(const char* relative) {
-    const std::filesystem::path bin = executableFolder();
-    if (bin.empty()) return "";
-    std::error_code ec;
-    for (const auto& root : {bin.parent_path(), bin}) {
-        const std::filesystem::path p = root / relative;
-        if (std::filesystem::is_regular_file(p, ec)) return p.string();
-    }
-    return "";
-}
-
 const PreviewModuleApi& loadModule() {
-    static std::once_flag once;
-    static const PreviewModuleApi* api = nullptr;
-    static std::string failure;
-    std::call_once(once, [] {
-        const std::string path = besideExecutable(kPreviewModule);
-        if (path.empty()) {
-            failure = std::string("vdbmarch's preview module is not beside the executable (") + kPreviewModule +
-                      " next to or above its folder); reinstall vdbmarch";
-            return;
-        }
-        void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
-        if (!handle) {
-            const char* why = dlerror();
-            failure = "cannot load vdbmarch's preview module '" + path + "': " + singleLine(why ? why : "unknown");
-            return;
-        }
-        using Entry = const PreviewModuleApi* (*)();
-        const auto entry = reinterpret_cast<Entry>(dlsym(handle, "vdbmarch_preview_module"));
-        const PreviewModuleApi* table = entry ? entry() : nullptr;
-        if (!table || table->abi != kPreviewModuleAbi) {
-            failure = "vdbmarch's preview module '" + path + "' is of another vdbmarch build; reinstall vdbmarch";
-            return;
-        }
-        api = table;  // kept loaded for the process's life
-    });
-    if (!api) throw Error(ErrorKind::Other, failure);
-    return *api;
+    return *static_cast<const PreviewModuleApi*>(
+        openModuleTable(kPreviewModule, "vdbmarch_preview_module", "preview module", kPreviewModuleAbi));
 }
 
 /// Every config OCIO would open passes the file guard first: a FIFO or a device named as
