@@ -47,14 +47,16 @@ std::vector<GridEntry> catalogFromLayout(const VdbLayout& layout) {
 }
 
 std::string valueTypeOfTree(const std::string& treeType) {
-    // TreeBase::treeType(): "Tree_" + the value type's name + "_" + each level's log2 size.
+    // Tree::treeType(): "Tree_" + the build type's name + "_" + each level's log2 size;
+    // GridBase::valueType() names the value type.
     std::string t = treeType.rfind("Tree_", 0) == 0 ? treeType.substr(5) : treeType;
     while (!t.empty()) {
         const std::size_t cut = t.find_last_of('_');
         if (cut == std::string::npos || t.find_first_not_of("0123456789", cut + 1) != std::string::npos) break;
         t.resize(cut);
     }
-    return t;
+    // A mask tree is named for its build type (ValueMask) but holds bool values.
+    return t == "mask" ? "bool" : t;
 }
 
 int findGrid(const std::vector<GridEntry>& grids, const std::string& request) {

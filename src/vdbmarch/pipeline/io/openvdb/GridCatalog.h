@@ -32,7 +32,8 @@ struct VdbLayout;
 /// its descriptor stores (VdbGridLayout::metaName == name), as OpenVDB writes them.
 std::vector<GridEntry> catalogFromLayout(const VdbLayout& layout);
 
-/// @brief The value type's name in an OpenVDB tree type: "float" of "Tree_float_5_4_3".
+/// @brief GridBase::valueType() of a grid of tree type `treeType`: "float" for
+/// "Tree_float_5_4_3", "bool" for a mask tree.
 std::string valueTypeOfTree(const std::string& treeType);
 
 /// @brief "a (float, fog volume), b (vec3s, unknown)" — for one-line error messages.
