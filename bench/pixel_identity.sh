@@ -4,7 +4,10 @@
 #   bench/pixel_identity.sh BASELINE_BIN NEW_BIN [OUT_DIR]
 # The cases: the project's sample and the shared real files, at defaults, with the light
 # cache off, each traversal, the lattice estimator, nearest interpolation, several lights
-# and a background, half output, 2 threads against all cores.
+# and a background, half output, 2 threads against all cores. The new binary gets the
+# camera the baseline resolved (read from its EXR header): the default framing is the
+# contract's to change (model.md §4 rev 3) and Camera_test's to check; this script checks
+# that the same camera gives the same pixels.
 set -euo pipefail
 base=$1 new=$2 out=${3:-bench/out/identity}
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -38,8 +41,16 @@ for c in "${cases[@]}"; do
   [ -f "$vdb" ] || { echo "skip $name: no $vdb"; continue; }
   # shellcheck disable=SC2086
   "$base" render "$vdb" -o "$out/$name.base.exr" $flags >/dev/null 2>"$out/$name.base.log" || echo "baseline $name: exit $?"
+  camera=""
+  [ -f "$out/$name.base.exr" ] && camera=$(oiiotool --info -v "$out/$name.base.exr" | python3 -c '
+import json, sys
+text = sys.stdin.read()
+start = text.index("vdbmarch:scene: \"") + len("vdbmarch:scene: \"")
+scene = json.loads(text[start:text.rindex("}") + 1].replace("\\\"", "\""))
+c = scene["camera"]
+print("--eye %r,%r,%r --lookat %r,%r,%r" % (*c["eye"], *c["lookat"]))')
   # shellcheck disable=SC2086
-  "$new" render "$vdb" -o "$out/$name.new.exr" $flags >/dev/null 2>"$out/$name.new.log" || echo "new $name: exit $?"
+  "$new" render "$vdb" -o "$out/$name.new.exr" $flags $camera >/dev/null 2>"$out/$name.new.log" || echo "new $name: exit $?"
   if [ ! -f "$out/$name.base.exr" ] && [ ! -f "$out/$name.new.exr" ]; then
     if cmp -s "$out/$name.base.log" "$out/$name.new.log"; then echo "same error  $name"; else echo "DIFFERENT ERROR $name"; fail=1; fi
   elif idiff -fail 0 -warn 0 "$out/$name.base.exr" "$out/$name.new.exr" >/dev/null 2>&1; then

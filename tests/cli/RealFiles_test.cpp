@@ -4,6 +4,8 @@
 /// and whose default camera frames that grid's M (model.md §1, §4); the others are refused
 /// with exit 3 and a message naming why. Renders are 48x32.
 #include <gtest/gtest.h>
+#include <OpenEXR/ImfStringAttribute.h>
+#include <OpenEXR/ImfRgbaFile.h>
 
 #include <algorithm>
 #include <cmath>
@@ -60,10 +62,12 @@ DefaultView defaultView(const std::string& path, const std::string& openvdbName,
     DefaultView v;
     v.lookat = (wlo + whi) * 0.5;
     v.diagonal = (whi - wlo).length();
-    const double r = 0.5 * v.diagonal;
-    const double fovX = 40.0 * M_PI / 180.0;
-    const double fovY = 2.0 * std::atan(std::tan(fovX / 2) * double(height) / double(width));
-    v.eye = v.lookat + openvdb::Vec3d(0, 0, r / std::sin(std::min(fovX, fovY) / 2));
+    // model.md §4 rev 3, up (0, 1, 0): from +z, the nearest distance that keeps every
+    // corner inside the central 90 % of the frame (right = x, up = y).
+    const double tanX = std::tan(20.0 * M_PI / 180.0), tanY = tanX * double(height) / double(width);
+    const openvdb::Vec3d half = (whi - wlo) * 0.5;
+    const double d = half.z() + std::max(half.x() / (0.9 * tanX), half.y() / (0.9 * tanY));
+    v.eye = v.lookat + openvdb::Vec3d(0, 0, d);
     return v;
 }
 
@@ -207,11 +211,8 @@ INSTANTIATE_TEST_SUITE_P(
                       RefusalCase{"houdini18.5_velocity_vec3s_dense.vdb", "", "no scalar grid"},
                       RefusalCase{"houdini18.5_velocity_vec3s_dense.vdb", "vel", "vec3s"},
                       RefusalCase{"houdini16.5_Cd_vec3s_nonzero_background.vdb", "", "no scalar grid"},
-                      RefusalCase{"crafted_oiio_bad_bbox_bomb_lib13.vdb", "", "empty"},
-                      RefusalCase{"crafted_oiio_bad_bbox_bomb_lib13.vdb", "bomb", "empty"},
                       RefusalCase{"blender_mantaflow_smoke_lib8_24grids_0001.vdb", "flags", "int32"},
                       RefusalCase{"blender_mantaflow_smoke_lib8_24grids_0001.vdb", "velocity", "vec3s"},
-                      RefusalCase{"blender_mantaflow_smoke_lib8_24grids_0001.vdb", "flame", "empty"},
                       RefusalCase{"blender_mantaflow_smoke_lib8_24grids_0001.vdb", "phi_obstacle", "level set"},
                       RefusalCase{"blender_mantaflow_smoke_lib8_24grids_0001.vdb", "smoke",
                                   "density (float as half, fog volume)"},
@@ -222,6 +223,52 @@ INSTANTIATE_TEST_SUITE_P(
             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
         return n;
     });
+
+// model.md §1 rev 3: an empty density grid renders as the background, with a warning
+// naming it, exit 0 — even where bounding-box metadata claims a huge box (the bomb).
+TEST(RealFiles, EmptyGridsRenderAsTheBackground) {
+    struct Case {
+        const char* file;
+        const char* grid;
+        const char* label;
+    };
+    for (const Case c : {Case{"crafted_oiio_bad_bbox_bomb_lib13.vdb", "", "bomb"},
+                         Case{"crafted_oiio_bad_bbox_bomb_lib13.vdb", "bomb", "bomb"},
+                         Case{"blender_mantaflow_smoke_lib8_24grids_0001.vdb", "flame", "flame"}}) {
+        const std::string path = test::sharedVdb(c.file);
+        REQUIRE_SHARED_FILE(path);
+        for (const std::string background : {"", "0.25,0.5,2"}) {
+            SCOPED_TRACE(std::string(c.file) + " --grid '" + c.grid + "' --background '" + background + "'");
+            CliScratch dir;
+            std::string args = "render " + q(path) + " -o " + q(dir.file("out.exr")) + " --res 24x16";
+            if (*c.grid) args += std::string(" --grid ") + c.grid;
+            if (!background.empty()) args += " --background " + background;
+            const test::CliRun r = test::runGuarded(args, 60);
+            ASSERT_EQ(r.code, 0) << r.err;
+            EXPECT_LT(r.seconds, 20.0);
+            EXPECT_TRUE(contains(r.err, std::string("warning: grid '") + c.label + "' is empty")) << r.err;
+            EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+            // Read back by OpenEXR itself: every pixel T(0,∞) · background, A = 0 or 1 (model.md §5).
+            Imf::RgbaInputFile exr(dir.file("out.exr").c_str());
+            const Imath::Box2i dw = exr.dataWindow();
+            const int w = dw.max.x - dw.min.x + 1, h = dw.max.y - dw.min.y + 1;
+            ASSERT_EQ(w, 24);
+            ASSERT_EQ(h, 16);
+            std::vector<Imf::Rgba> px(std::size_t(w) * h);
+            exr.setFrameBuffer(px.data() - dw.min.x - std::size_t(dw.min.y) * w, 1, std::size_t(w));
+            exr.readPixels(dw.min.y, dw.max.y);
+            const float bg[3] = {background.empty() ? 0.f : 0.25f, background.empty() ? 0.f : 0.5f,
+                                 background.empty() ? 0.f : 2.f};
+            for (const Imf::Rgba& p : px) {
+                ASSERT_EQ(float(p.r), bg[0]);
+                ASSERT_EQ(float(p.g), bg[1]);
+                ASSERT_EQ(float(p.b), bg[2]);
+                ASSERT_EQ(float(p.a), background.empty() ? 0.f : 1.f);
+            }
+            EXPECT_NE(exr.header().findTypedAttribute<Imf::StringAttribute>("vdbmarch:medium"), nullptr);
+        }
+    }
+}
 
 TEST(RealFiles, BboxBombInfoSaysEmptyQuickly) {
     const std::string path = test::sharedVdb("crafted_oiio_bad_bbox_bomb_lib13.vdb");

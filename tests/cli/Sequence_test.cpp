@@ -6,7 +6,9 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <thread>
 
 #include "cli/PipelineTestSupport.h"
@@ -102,6 +104,57 @@ TEST(Sequence, FramingOnANamedFrameGivesEveryChunkTheSameCamera) {
                            nullptr, &err),
               3);
     EXPECT_TRUE(contains(err, "blob.0009.vdb")) << err;
+}
+
+/// Frame `f` of the sequence as a file whose density grid is empty (a simulation's start).
+void writeEmptyFrame(const std::string& path) {
+    openvdb::initialize();
+    auto grid = openvdb::FloatGrid::create();
+    grid->setName("density");
+    grid->setGridClass(openvdb::GRID_FOG_VOLUME);
+    openvdb::io::File(path).write({grid});
+}
+
+TEST(Sequence, EmptyFirstFramesRenderAsTheBackgroundAndTheFirstMediumFramesTheRest) {
+    // model.md §1 rev 3: exit 0, each empty frame the background with a warning, and the
+    // camera of the first non-empty frame kept — also on resume and with --framing N.
+    Sequence s({3, 4});
+    writeEmptyFrame(s.vdb(1));
+    writeEmptyFrame(s.vdb(2));
+    std::string err;
+    ASSERT_EQ(test::runCli("render " + s.pattern() + " -o " + s.outPattern() + " --res 48x27", nullptr, &err), 0) << err;
+    EXPECT_TRUE(contains(err, "4 frames: 4 rendered")) << err;
+    EXPECT_TRUE(contains(err, "grid 'density' is empty")) << err;
+    EXPECT_TRUE(contains(err, "camera framed on frame 3's medium")) << err;
+    const auto third = headerScene(s.exr(3))["camera"];
+    EXPECT_EQ(headerScene(s.exr(4))["camera"]["eye"], third["eye"]);
+    for (int f : {1, 2}) {
+        const test::RawExr e = test::readRawExr(s.exr(f));
+        ASSERT_TRUE(e.ok) << f;
+        EXPECT_TRUE(std::all_of(e.pixels.begin(), e.pixels.end(), [](unsigned char b) { return b == 0; })) << f;
+    }
+    // A still of frame 3 frames alike: the sequence's camera is frame 3's own default.
+    const std::string still = s.dir.file("still.exr");
+    ASSERT_EQ(test::runCli("render " + q(s.vdb(3)) + " -o " + q(still) + " --res 48x27"), 0);
+    EXPECT_EQ(test::readRawExr(s.exr(4)).scene.empty(), false);
+    EXPECT_EQ(headerScene(still)["camera"]["eye"], third["eye"]);
+    // Resumed: the finished empty frames are skipped and do not frame the rest.
+    std::filesystem::remove(s.exr(3));
+    std::filesystem::remove(s.exr(4));
+    ASSERT_EQ(test::runCli("render " + s.pattern() + " -o " + s.outPattern() + " --res 48x27 --skip-existing", nullptr,
+                           &err),
+              0)
+        << err;
+    EXPECT_EQ(headerScene(s.exr(4))["camera"]["eye"], third["eye"]) << err;
+    // A farm task framing on an empty frame frames on the first later frame with a medium.
+    test::CliScratch task;
+    ASSERT_EQ(test::runCli("render " + s.pattern() + " -o " + q(task.file("o.####.exr")) +
+                               " --res 48x27 --framing 1 --frames 4",
+                           nullptr, &err),
+              0)
+        << err;
+    EXPECT_TRUE(contains(err, "camera framed on frame 3's medium (--framing 1, whose grid is empty)")) << err;
+    EXPECT_EQ(test::readRawExr(task.file("o.0004.exr")).pixels, test::readRawExr(s.exr(4)).pixels);
 }
 
 TEST(Sequence, AMissingOrCorruptFrameFailsAloneAndSetsTheExitCode) {

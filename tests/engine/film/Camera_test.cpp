@@ -1,6 +1,10 @@
 // The pinhole camera of model.md §4: defaults, pixel directions, strata and matrices.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
+
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/engine/field/MediumGeometry.h"
 #include "vdbmarch/engine/film/Camera.h"
@@ -21,16 +25,58 @@ MediumGeometry unitGeometry() {
     return g;
 }
 
-TEST(Camera, DefaultsFrameTheMedium) {
+/// Where world point p lands in the frame, in units of the half-frame: (−1, −1) to (1, 1)
+/// (a pinhole written here: camera axes from eye, lookat and up as model.md §4 says).
+std::array<double, 2> frameCoords(const Vec3& eye, const Vec3& lookat, const Vec3& up, double fov, int w, int h,
+                                  const Vec3& p) {
+    const Vec3 f = normalize(lookat - eye), r = normalize(cross(f, up)), u = cross(r, f);
+    const Vec3 d = p - eye;
+    const double tanX = std::tan(fov * kPi / 360), tanY = tanX * h / w;
+    return {dot(d, r) / dot(d, f) / tanX, dot(d, u) / dot(d, f) / tanY};
+}
+
+/// The largest |frame coordinate| of B's 8 corners: 0.9 when the medium fills the central 90 %.
+double widestCorner(const CameraSpec& spec, const Vec3& lo, const Vec3& hi) {
+    double widest = 0;
+    for (int c = 0; c < 8; ++c) {
+        const Vec3 p((c & 1) ? hi.x : lo.x, (c & 2) ? hi.y : lo.y, (c & 4) ? hi.z : lo.z);
+        const auto xy = frameCoords(*spec.eye, *spec.lookat, spec.up, spec.fov, spec.width, spec.height, p);
+        widest = std::max({widest, std::abs(xy[0]), std::abs(xy[1])});
+    }
+    return widest;
+}
+
+TEST(Camera, DefaultsFrameTheMediumInTheCentral90Percent) {
     CameraSpec spec;
     const Camera cam = Camera::resolve(spec, unitGeometry());
-    // B = [0.5, 5.5] x [1.5, 4.5] x [2.5, 4.5]: centre (3, 3, 3.5), r = |(5, 3, 2)| / 2.
+    // B = [0.5, 5.5] x [1.5, 4.5] x [2.5, 4.5]: centre (3, 3, 3.5), half sizes (2.5, 1.5, 1).
     EXPECT_EQ(*spec.lookat, Vec3(3, 3, 3.5));
-    const double r = 0.5 * std::sqrt(25.0 + 9 + 4);
-    const double fovY = 2 * std::atan(std::tan(20 * kPi / 180) * 360 / 640);
-    EXPECT_NEAR(spec.eye->z - 3.5, r / std::sin(fovY / 2), 1e-12);
+    const double tanX = std::tan(20 * kPi / 180), tanY = tanX * 360 / 640;
+    // model.md §4 rev 3: D = max over corners of z + |x| / (0.9 tan) per axis; here the
+    // height binds (1.5 / tanY > 2.5 / tanX).
+    EXPECT_NEAR(spec.eye->z - 3.5, 1 + 1.5 / (0.9 * tanY), 1e-12);
     EXPECT_EQ(spec.eye->x, 3);
+    EXPECT_EQ(spec.eye->y, 3);
+    EXPECT_NEAR(widestCorner(spec, Vec3(0.5, 1.5, 2.5), Vec3(5.5, 4.5, 4.5)), 0.9, 1e-12);
     EXPECT_EQ(cam.width(), 640);
+}
+
+TEST(Camera, ZUpScenesAreSeenFromTheFront) {
+    // |up_z| > 0.9 |up|: the view-from axis is −y, and up (0, 0, 1) is no longer refused.
+    for (const Vec3 up : {Vec3(0, 0, 1), Vec3(0.1, 0, -1)}) {
+        CameraSpec spec;
+        spec.up = up;
+        Camera::resolve(spec, unitGeometry());
+        EXPECT_EQ(spec.eye->x, 3);
+        EXPECT_EQ(spec.eye->z, 3.5);
+        EXPECT_LT(spec.eye->y, 3);
+        EXPECT_NEAR(widestCorner(spec, Vec3(0.5, 1.5, 2.5), Vec3(5.5, 4.5, 4.5)), 0.9, 1e-12);
+    }
+    CameraSpec tilted;
+    tilted.up = Vec3(0, 1, 2);  // |up_z| = 0.894 |up|: still from +z
+    Camera::resolve(tilted, unitGeometry());
+    EXPECT_GT(tilted.eye->z, 4.5);
+    EXPECT_EQ(tilted.eye->y, 3);
 }
 
 TEST(Camera, GivenFieldsReplaceOnlyTheirDefault) {
@@ -40,13 +86,13 @@ TEST(Camera, GivenFieldsReplaceOnlyTheirDefault) {
     spec.width = 100;
     spec.height = 100;
     Camera::resolve(spec, unitGeometry());
-    const double r = 0.5 * std::sqrt(25.0 + 9 + 4);
     // The default eye stays c + D·(0, 0, 1) around the box centre c = (3, 3, 3.5), whatever
-    // lookat says (model.md §4: a given field replaces only its own default).
+    // lookat says (model.md §4: a given field replaces only its own default); the width
+    // binds at a square frame.
     EXPECT_EQ(*spec.lookat, Vec3(0, 0, 0));
     EXPECT_EQ(spec.eye->x, 3);
     EXPECT_EQ(spec.eye->y, 3);
-    EXPECT_NEAR(spec.eye->z, 3.5 + r / std::sin(30 * kPi / 180), 1e-12);
+    EXPECT_NEAR(spec.eye->z, 3.5 + 1 + 2.5 / (0.9 * std::tan(30 * kPi / 180)), 1e-12);
 }
 
 TEST(Camera, GivenEyeKeepsTheDefaultLookat) {
@@ -62,9 +108,8 @@ TEST(Camera, LookatOnlyWithUpAlongTheDerivedViewIsAUsageError) {
     // is: an up along it must still be refused, by the resolved camera.
     CameraSpec spec;
     spec.lookat = Vec3(3, -100, 3.5);
-    const double r = 0.5 * std::sqrt(25.0 + 9 + 4);
-    const double fovY = 2 * std::atan(std::tan(20 * kPi / 180) * 360 / 640);
-    const Vec3 eye(3, 3, 3.5 + r / std::sin(fovY / 2));
+    const double tanY = std::tan(20 * kPi / 180) * 360 / 640;
+    const Vec3 eye(3, 3, 3.5 + 1 + 1.5 / (0.9 * tanY));
     spec.up = *spec.lookat - eye;
     try {
         Camera::resolve(spec, unitGeometry());

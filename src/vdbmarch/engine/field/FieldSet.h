@@ -12,8 +12,10 @@ class SparseField;
 struct FieldSet {
     /// One density field is a field set (the single-grid renders of model.md §1).
     FieldSet(const SparseField& densityField) : density(&densityField) {}  // NOLINT: implicit on purpose
+    /// No medium: an empty density grid (model.md §1 rev 3), whose frame is the background.
+    FieldSet() = default;
 
-    const SparseField* density;  ///< never null
+    const SparseField* density = nullptr;  ///< null only for an empty medium
 };
 
 }  // namespace vdbmarch

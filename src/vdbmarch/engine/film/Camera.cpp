@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "vdbmarch/core/Error.h"
@@ -41,19 +42,40 @@ Mat4 viewMatrix(const Vec3& right, const Vec3& up, const Vec3& forward, const Ve
 }
 }  // namespace
 
+Vec3 defaultViewAxis(const Vec3& up) {
+    return std::abs(up.z) > 0.9 * length(up) ? Vec3(0, -1, 0) : Vec3(0, 0, 1);
+}
+
+double framingDistance(const Vec3& lo, const Vec3& hi, const Vec3& axis, const Vec3& up, double fovDegrees, int width,
+                       int height) {
+    const Vec3 right = normalize(cross(axis * -1.0, up));
+    const Vec3 trueUp = cross(right, axis * -1.0);
+    const double tanX = std::tan(fovDegrees * kPi / 360.0), tanY = tanX * height / width;
+    const Vec3 centre = (lo + hi) * 0.5;
+    double d = 0;
+    for (int c = 0; c < 8; ++c) {
+        const Vec3 corner((c & 1) ? hi.x : lo.x, (c & 2) ? hi.y : lo.y, (c & 4) ? hi.z : lo.z);
+        const Vec3 o = corner - centre;
+        const double x = dot(o, right), y = dot(o, trueUp), z = dot(o, axis);
+        d = std::max({d, z + std::abs(x) / (0.9 * tanX), z + std::abs(y) / (0.9 * tanY)});
+    }
+    return d;
+}
+
 Camera Camera::resolve(CameraSpec& spec, const MediumGeometry& geometry) {
     Vec3 lo, hi;
     geometry.worldBounds(lo, hi);
+    return resolve(spec, lo, hi);
+}
+
+Camera Camera::resolve(CameraSpec& spec, const Vec3& lo, const Vec3& hi) {
     // model.md §4: each default is derived from the medium alone, so a given lookat moves
-    // only the aim, never the default eye (which stays on +z of the box centre).
+    // only the aim, never the default eye (which stays on the view axis of the box centre).
     const Vec3 centre = (lo + hi) * 0.5;
     if (!spec.lookat) spec.lookat = centre;
     if (!spec.eye) {
-        const double r = 0.5 * length(hi - lo);
-        const double tanX = std::tan(spec.fov * kPi / 360.0);
-        const double fovY = 2 * std::atan(tanX * spec.height / spec.width);
-        const double fovMin = std::min(spec.fov * kPi / 180.0, fovY);
-        spec.eye = centre + Vec3(0, 0, 1) * (r / std::sin(fovMin / 2));
+        const Vec3 axis = defaultViewAxis(spec.up);
+        spec.eye = centre + axis * framingDistance(lo, hi, axis, spec.up, spec.fov, spec.width, spec.height);
     }
     return Camera(*spec.eye, *spec.lookat, spec.up, spec.fov, spec.width, spec.height);
 }

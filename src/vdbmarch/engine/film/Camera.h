@@ -10,11 +10,25 @@ namespace vdbmarch {
 
 struct MediumGeometry;
 
+/// @brief model.md §4's view-from axis b: +z, or −y for a Z-up scene (|up_z| > 0.9 |up|).
+Vec3 defaultViewAxis(const Vec3& up);
+
+/// @brief model.md §4 (rev 3): the smallest distance along `axis` from the centre of the
+/// box [lo, hi] at which its 8 corners project inside the central 90 % of the frame's
+/// width and height, for a camera looking back along `axis` with `up`.
+double framingDistance(const Vec3& lo, const Vec3& hi, const Vec3& axis, const Vec3& up, double fovDegrees, int width,
+                       int height);
+
 class Camera {
 public:
     /// @brief Fills the unset eye/lookat of `spec` from the medium's world box and builds
     /// the camera; eye = lookat or up ∥ view is a usage error.
     static Camera resolve(CameraSpec& spec, const MediumGeometry& geometry);
+    /// @brief The same for the world box [lo, hi].
+    static Camera resolve(CameraSpec& spec, const Vec3& lo, const Vec3& hi);
+    /// @brief The same with no medium (an empty grid, model.md §1 rev 3): the defaults frame
+    /// the unit cube centred at the origin.
+    static Camera resolveEmpty(CameraSpec& spec) { return resolve(spec, Vec3(-0.5, -0.5, -0.5), Vec3(0.5, 0.5, 0.5)); }
 
     Camera(const Vec3& eye, const Vec3& lookat, const Vec3& up, double fovDegrees, int width, int height);
 

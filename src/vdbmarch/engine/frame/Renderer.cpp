@@ -86,7 +86,23 @@ void strata(int spp, int& rows, int& columns) {
     columns = spp / rows;
 }
 
+/// model.md §1 rev 3: no medium (an empty density grid), so every ray sees the background
+/// (T = 1: A = 0 over a background of 0, else an opaque background).
+RenderOutput renderEmpty(RenderSettings& settings, const RenderOptions& options) {
+    RenderOutput out;
+    const Camera camera = Camera::resolveEmpty(settings.camera);
+    out.worldToCamera = camera.worldToCamera();
+    out.worldToNDC = camera.worldToNDC();
+    const PixelWindow window = options.window.resolve(camera.width(), camera.height());
+    out.image = Image(window.x0, window.y0, window.width(), window.height(), camera.width(), camera.height());
+    const Rgb& bg = settings.background;
+    const float pixel[4] = {float(bg[0]), float(bg[1]), float(bg[2]), maxComponent(bg) > 0 ? 1.0f : 0.0f};
+    for (std::size_t i = 0; i < out.image.values.size(); ++i) out.image.values[i] = pixel[i % 4];
+    return out;
+}
+
 RenderOutput renderImage(RenderSettings& settings, const FieldSet& fields, const RenderOptions& options) {
+    if (!fields.density) return renderEmpty(settings, options);
     const SparseField& density = *fields.density;
     RenderOutput out;
     const Camera camera = Camera::resolve(settings.camera, density.geometry());

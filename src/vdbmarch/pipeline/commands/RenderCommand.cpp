@@ -66,11 +66,15 @@ static std::optional<DisplayConfig> checkRequest(const RenderRequest& request) {
     return resolveDisplayConfig(d);
 }
 
-CameraSpec defaultCameraOf(const RenderRequest& request) {
+CameraSpec defaultCameraOf(const RenderRequest& request, bool* empty) {
     Scene scene = request.scene;
     validateScene(scene);
     const LoadedVolume volume = loadVolume(scene.vdb, scene.grid, scene.render.interpolation);
-    Camera::resolve(scene.camera, volume.medium->geometry());
+    if (empty) *empty = !volume.medium;
+    if (volume.medium)
+        Camera::resolve(scene.camera, volume.medium->geometry());
+    else
+        Camera::resolveEmpty(scene.camera);
     return scene.camera;
 }
 
@@ -91,17 +95,18 @@ static RenderSummary renderRequest(RenderRequest request, const RenderLog& log) 
     const LoadReport& report = volume.report;
     for (const auto& w : report.warnings) log.warning(w);
     scene.grid = report.gridLabel;
-    const MediumGeometry& geom = volume.medium->geometry();
-    if (log.verbose) {
-        log.verbose(fmt::format("loaded grid '{}' ({}) in {:.3f} s: {} active voxels, {} in memory, voxel size {:g}",
-                                report.gridLabel, report.grid.describe(), report.seconds, geom.activeVoxels,
-                                mib(double(report.memoryBytes)), geom.voxelSize));
-        if (report.negative > 0) log.verbose(fmt::format("{} negative values read as 0", report.negative));
+    if (volume.medium) {
+        const MediumGeometry& geom = volume.medium->geometry();
+        if (log.verbose) {
+            log.verbose(fmt::format("loaded grid '{}' ({}) in {:.3f} s: {} active voxels, {} in memory, voxel size {:g}",
+                                    report.gridLabel, report.grid.describe(), report.seconds, geom.activeVoxels,
+                                    mib(double(report.memoryBytes)), geom.voxelSize));
+            if (report.negative > 0) log.verbose(fmt::format("{} negative values read as 0", report.negative));
+        }
+        checkMediumLimits(scene, geom);
     }
 
-    checkMediumLimits(scene, geom);
-
-    RenderOutput out = renderImage(scene, *volume.medium, request.options);
+    RenderOutput out = renderImage(scene, volume.medium ? FieldSet(*volume.medium) : FieldSet(), request.options);
     checkPixels(out.image, request.exr);
     const RenderStats& st = out.stats;
     if (log.verbose) {
@@ -129,6 +134,7 @@ static RenderSummary renderRequest(RenderRequest request, const RenderLog& log) 
     meta.worldToCamera = out.worldToCamera;
     meta.worldToNDC = out.worldToNDC;
     meta.renderSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    meta.emptyMedium = !volume.medium;
 
     // Both temporaries are written first and then committed together: all or none.
     PendingFile exr(request.output);
@@ -145,6 +151,7 @@ static RenderSummary renderRequest(RenderRequest request, const RenderLog& log) 
     RenderSummary summary;
     summary.scene = std::move(scene);
     summary.stats = st;
+    summary.emptyMedium = !volume.medium;
     summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return summary;
 }

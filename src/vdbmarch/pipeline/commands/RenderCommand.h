@@ -34,6 +34,7 @@ struct RenderSummary {
     Scene scene;
     RenderStats stats;
     double seconds = 0;
+    bool emptyMedium = false;  ///< the grid was empty: the image is the background
 };
 
 /// @brief The checks runRender makes before it reads the volume (paths, formats, scene
@@ -42,8 +43,9 @@ struct RenderSummary {
 std::optional<DisplayConfig> checkRenderRequest(const RenderRequest& request);
 
 /// @brief The camera runRender would use: the request's, its defaults filled from the
-/// medium of request.scene.vdb (which is loaded for it). Throws as runRender would.
-CameraSpec defaultCameraOf(const RenderRequest& request);
+/// medium of request.scene.vdb (which is loaded for it; `empty`, if given, says whether
+/// its grid was empty). Throws as runRender would.
+CameraSpec defaultCameraOf(const RenderRequest& request, bool* empty = nullptr);
 
 /// @brief Validates, loads, renders and writes. Throws Error with the right kind; on any
 /// failure no output (and no temporary) is left behind.

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <optional>
 #include <unordered_set>
+#include <utility>
 
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/pipeline/io/exr/ExrCheck.h"
@@ -37,6 +38,21 @@ std::optional<CameraSpec> headerCamera(const std::string& exr) {
     return std::nullopt;
 }
 
+/// --framing N: frame N's default camera, or when its grid is empty that of the first
+/// later frame on disk with a medium (every task of a farm sequence finds the same one).
+std::pair<int, CameraSpec> framingFrame(const SequenceRequest& request, const SequencePatterns& patterns) {
+    const int first = request.framing.frame;
+    bool empty = false;
+    const CameraSpec camera = defaultCameraOf(frameRequest(request.render, patterns, first), &empty);
+    if (!empty || !patterns.input.hasField()) return {first, camera};
+    for (const int frame : patterns.input.framesOnDisk("input")) {
+        if (frame <= first) continue;
+        const CameraSpec later = defaultCameraOf(frameRequest(request.render, patterns, frame), &empty);
+        if (!empty) return {frame, later};
+    }
+    return {first, camera};
+}
+
 }  // namespace
 
 SequenceResult runSequence(SequenceRequest request, const SequenceLog& log) {
@@ -52,13 +68,13 @@ SequenceResult runSequence(SequenceRequest request, const SequenceLog& log) {
     const bool defaultCamera = !request.render.scene.camera.eye || !request.render.scene.camera.lookat;
     bool framed = false;
     if (defaultCamera && request.framing.kind == Framing::Kind::Frame) {
-        const CameraSpec camera = defaultCameraOf(frameRequest(request.render, patterns, request.framing.frame));
+        const auto [frame, camera] = framingFrame(request, patterns);
         request.render.scene.camera.eye = camera.eye;
         request.render.scene.camera.lookat = camera.lookat;
         framed = true;
         if (log.info)
-            log.info(fmt::format("camera framed on frame {}'s medium (--framing {}) and kept for the sequence",
-                                 request.framing.frame, request.framing.frame));
+            log.info(fmt::format("camera framed on frame {}'s medium (--framing {}{}) and kept for the sequence",
+                                 frame, request.framing.frame, frame != request.framing.frame ? ", whose grid is empty" : ""));
     }
     for (std::size_t i = 0; i < frames.size(); ++i) {
         const RenderRequest r = frameRequest(request.render, patterns, frames[i]);
@@ -90,9 +106,10 @@ SequenceResult runSequence(SequenceRequest request, const SequenceLog& log) {
             // The medium moves and grows over a sequence; a camera reframed each frame would
             // jump. A resumed run takes the camera from the first finished frame's header,
             // so it frames as the interrupted run did.
+            // An empty frame (the first of a simulation) frames nothing: the next one decides.
             std::optional<CameraSpec> camera;
-            if (o.status == FrameOutcome::Status::Rendered) camera = o.summary.scene.camera;
-            if (o.status == FrameOutcome::Status::Skipped) camera = headerCamera(r.output);
+            if (o.status == FrameOutcome::Status::Rendered && !o.summary.emptyMedium) camera = o.summary.scene.camera;
+            if (o.status == FrameOutcome::Status::Skipped && !exrMediumIsEmpty(r.output)) camera = headerCamera(r.output);
             if (camera) {
                 request.render.scene.camera.eye = camera->eye;
                 request.render.scene.camera.lookat = camera->lookat;

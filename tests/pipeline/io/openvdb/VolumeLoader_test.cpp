@@ -496,23 +496,32 @@ TEST(VolumeLoader, NonScalarGridsAreRefusedNamingTheirType) {
     EXPECT_TRUE(contains(md, "flags (int32, unknown)")) << md;
 }
 
-TEST(VolumeLoader, EmptyGridsAreRefused) {
+TEST(VolumeLoader, EmptyGridsLoadAsNoMediumWithAWarning) {
+    // model.md §1 rev 3: an empty density grid is no error; an absent one still is.
     auto empty = emptyFloat("density");
     // Emptiness comes from the tree: an inactive value does not make a grid non-empty.
     empty->tree().setValueOff(Coord(3), 1.0f);
     const std::string path = test::writeVdb("empty.vdb", {empty});
     for (const char* request : {"", "density"}) {
-        const std::string m = inputError([&] { loadVolume(path, request, Interpolation::Trilinear); });
-        EXPECT_TRUE(contains(m, "empty")) << "request '" << request << "': " << m;
+        const LoadedVolume v = loadVolume(path, request, Interpolation::Trilinear);
+        EXPECT_FALSE(v.medium) << request;
+        EXPECT_EQ(v.report.gridLabel, "density");
+        ASSERT_EQ(v.report.warnings.size(), 1u);
+        EXPECT_TRUE(contains(v.report.warnings[0], "grid 'density' is empty")) << v.report.warnings[0];
+        EXPECT_TRUE(contains(v.report.warnings[0], "the image is the background")) << v.report.warnings[0];
     }
+    EXPECT_TRUE(contains(inputError([&] { loadVolume(path, "smoke", Interpolation::Trilinear); }), "no grid named"));
     // With no density grid the default skips empty grids and takes the first non-empty one...
     const std::string skip = test::writeVdb(
         "skip-empty.vdb", {emptyFloat("a"), test::makeBox(Coord(0), Coord(1), 2.0f, "b")});
-    EXPECT_EQ(loadVolume(skip, "", Interpolation::Trilinear).report.gridLabel, "b");
-    // ... and refuses when all of them are empty.
+    const LoadedVolume b = loadVolume(skip, "", Interpolation::Trilinear);
+    EXPECT_EQ(b.report.gridLabel, "b");
+    EXPECT_TRUE(b.medium);
+    // ... and when all of them are empty, the first: its frame is the background.
     const std::string none = test::writeVdb("all-empty.vdb", {emptyFloat("a"), emptyFloat("b")});
-    const std::string m = inputError([&] { loadVolume(none, "", Interpolation::Trilinear); });
-    EXPECT_TRUE(contains(m, "empty")) << m;
+    const LoadedVolume a = loadVolume(none, "", Interpolation::Trilinear);
+    EXPECT_EQ(a.report.gridLabel, "a");
+    EXPECT_FALSE(a.medium);
 }
 
 TEST(VolumeLoader, MissingAndUnreadableFilesAreInputErrors) {

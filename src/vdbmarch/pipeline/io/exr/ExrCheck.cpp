@@ -11,6 +11,7 @@
 #include <ImfTestFile.h>
 
 #include <algorithm>
+#include <optional>
 #include <vector>
 
 namespace vdbmarch {
@@ -55,19 +56,35 @@ bool isCompleteExr(const std::string& path, const ExrWindows& w) {
     }
 }
 
-std::string exrSceneJson(const std::string& path) {
+namespace {
+
+/// The header of the EXR at `path`, read through the file guard; nullopt when it cannot be.
+std::optional<Imf::Header> headerOf(const std::string& path) {
     try {
         GuardedInput file(path);
-        if (!file.ok()) return "";
+        if (!file.ok()) return std::nullopt;
         ExrInputStream stream(file, path);
-        if (!Imf::isOpenExrFile(stream)) return "";
+        if (!Imf::isOpenExrFile(stream)) return std::nullopt;
         stream.seekg(0);
         Imf::InputFile in(stream);
-        const auto* scene = in.header().findTypedAttribute<Imf::StringAttribute>("vdbmarch:scene");
-        return scene ? scene->value() : "";
+        return in.header();
     } catch (...) {
-        return "";
+        return std::nullopt;
     }
+}
+
+}  // namespace
+
+std::string exrSceneJson(const std::string& path) {
+    const std::optional<Imf::Header> header = headerOf(path);
+    const auto* scene = header ? header->findTypedAttribute<Imf::StringAttribute>("vdbmarch:scene") : nullptr;
+    return scene ? scene->value() : "";
+}
+
+bool exrMediumIsEmpty(const std::string& path) {
+    const std::optional<Imf::Header> header = headerOf(path);
+    const auto* medium = header ? header->findTypedAttribute<Imf::StringAttribute>("vdbmarch:medium") : nullptr;
+    return medium && medium->value() == "empty";
 }
 
 }  // namespace vdbmarch

@@ -20,4 +20,8 @@ bool isCompleteExr(const std::string& path, const ExrWindows& windows);
 /// cannot be read. Never throws.
 std::string exrSceneJson(const std::string& path);
 
+/// @brief Whether the EXR at `path` says its grid was empty (`vdbmarch:medium` "empty": its
+/// camera framed no medium). Never throws.
+bool exrMediumIsEmpty(const std::string& path);
+
 }  // namespace vdbmarch

@@ -53,6 +53,7 @@ Imf::Header headerFor(const Image& image, const ExrOptions& options, const ExrMe
     header.insert("capDate", Imf::StringAttribute(captureDate()));
     header.insert("vdbmarch:scene", Imf::StringAttribute(metadata.sceneJson));
     header.insert("vdbmarch:renderSeconds", Imf::FloatAttribute(static_cast<float>(metadata.renderSeconds)));
+    if (metadata.emptyMedium) header.insert("vdbmarch:medium", Imf::StringAttribute("empty"));
     header.insert("worldToCamera", Imf::M44fAttribute(matrixOf(metadata.worldToCamera)));
     header.insert("worldToNDC", Imf::M44fAttribute(matrixOf(metadata.worldToNDC)));
     header.insert("chromaticities", Imf::ChromaticitiesAttribute(kRec709));

@@ -24,6 +24,7 @@ struct ExrMetadata {
     std::array<float, 16> worldToCamera = kIdentity4x4;
     std::array<float, 16> worldToNDC = kIdentity4x4;  ///< same convention
     double renderSeconds = 0;  ///< wall time, stored as "vdbmarch:renderSeconds"
+    bool emptyMedium = false;  ///< the grid was empty: stored as "vdbmarch:medium" = "empty"
 };
 
 /// @brief The compression names OpenEXR supports, in its own order.

@@ -104,7 +104,8 @@ int chooseDefault(const std::string& path, const std::vector<GridEntry>& grids, 
                   openvdb::GridBase::Ptr& read) {
     const int density = findGrid(grids, "density");
     if (density >= 0) return density;
-    bool sawLevelSet = false, sawEmpty = false;
+    bool sawLevelSet = false;
+    int firstEmpty = -1;
     for (std::size_t i = 0; i < grids.size(); ++i) {
         const auto& g = grids[i];
         if (!g.isScalar()) continue;
@@ -116,16 +117,14 @@ int chooseDefault(const std::string& path, const std::vector<GridEntry>& grids, 
         // Emptiness needs the tree: metadata such as file_bbox can lie.
         auto grid = file.readGrid(uniqueReadName(g));
         if (grid->activeVoxelCount() == 0) {
-            sawEmpty = true;
+            if (firstEmpty < 0) firstEmpty = static_cast<int>(i);
             continue;
         }
         read = grid;
         return static_cast<int>(i);
     }
     if (grids.empty()) throw inputError(fmt::format("{}: the file holds no grids", path));
-    if (sawEmpty)
-        throw inputError(fmt::format("{}: every scalar grid is empty (0 active voxels); grids: {}", path,
-                                     describeGrids(grids)));
+    if (firstEmpty >= 0) return firstEmpty;  // every fog grid empty: the first one, rendered as the background
     if (sawLevelSet)
         throw inputError(fmt::format("{}: no fog volume to render, only level set grids (use a fog volume, "
                                      "e.g. convert with vdb_tool); grids: {}", path, describeGrids(grids)));
@@ -213,9 +212,6 @@ std::string readChosenGrid(const std::string& path, const VdbLayout& layout, con
             throw inputError(fmt::format("{}: grid '{}' {}; grids: {}", path, entry.label(), why, describeGrids(grids)));
 
         if (!base) base = file->readGrid(uniqueReadName(entry));
-        if (base->activeVoxelCount() == 0)
-            throw inputError(fmt::format("{}: grid '{}' is empty (0 active voxels; bounding-box metadata is not "
-                                         "trusted); grids: {}", path, entry.label(), describeGrids(grids)));
         checkTransform(path, entry.label(), base->transform());
         checkTopology(path, entry.label(), *base);
 
@@ -314,7 +310,8 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
         base.reset();
         if (counts.inconsistent)
             throw inputError(fmt::format("{}: corrupt VDB file: grid '{}' has an inconsistent tree", path, entry.label()));
-        const MediumGeometry geom = geometryOf(path, entry.label(), *grid, interp);
+        // model.md §1 rev 3: an empty grid (the first frames of a simulation) is no error.
+        const bool empty = grid->activeVoxelCount() == 0;
 
         report.grid = entry;
         report.gridLabel = entry.label();
@@ -326,10 +323,14 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
         if (report.background != 0)
             report.warnings.push_back(fmt::format("grid '{}': non-zero background {} ignored (inactive space reads as 0)",
                                                   entry.label(), report.background));
+        if (empty)
+            report.warnings.push_back(fmt::format("grid '{}' is empty (no active voxels or tiles; bounding-box "
+                                                  "metadata is not trusted): the image is the background",
+                                                  entry.label()));
         report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
         LoadedVolume out;
-        out.medium = std::make_shared<SparseField>(grid, geom);
+        if (!empty) out.medium = std::make_shared<SparseField>(grid, geometryOf(path, entry.label(), *grid, interp));
         out.report = std::move(report);
         return out;
     } catch (const Error&) {

@@ -26,12 +26,12 @@ struct LoadReport {
 };
 
 struct LoadedVolume {
-    std::shared_ptr<const SparseField> medium;
+    std::shared_ptr<const SparseField> medium;  ///< null when the grid is empty (a warning says so)
     LoadReport report;
 };
 
 /// @brief Opens `path`, picks the grid (empty request = scene.md's default), reads only
-/// that grid and validates it. Throws an Input error naming the file, the problem and
+/// that grid and validates it. An empty grid loads as no medium (model.md §1 rev 3). Throws an Input error naming the file, the problem and
 /// the file's grids when it cannot be rendered.
 LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest, Interpolation interp);
 
