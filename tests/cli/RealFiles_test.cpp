@@ -205,9 +205,9 @@ TEST_P(RealFileRefusals, ExitThreeNamingWhy) {
 
 INSTANTIATE_TEST_SUITE_P(
     Shared, RealFileRefusals,
-    ::testing::Values(RefusalCase{"openvdb_sample_cube_levelset_lib1.1.vdb", "", "level set"},
-                      RefusalCase{"openvdb_sample_cube_levelset_lib1.1.vdb", "ls_cube", "level set"},
-                      RefusalCase{"zeno_levelset_sphere_unnamed_grid.vdb", "", "level set"},
+    ::testing::Values(RefusalCase{"openvdb_sample_cube_levelset_lib1.1.vdb", "", "--levelset fog"},
+                      RefusalCase{"openvdb_sample_cube_levelset_lib1.1.vdb", "ls_cube", "--levelset fog"},
+                      RefusalCase{"zeno_levelset_sphere_unnamed_grid.vdb", "", "--levelset fog"},
                       RefusalCase{"houdini18.5_velocity_vec3s_dense.vdb", "", "no scalar grid"},
                       RefusalCase{"houdini18.5_velocity_vec3s_dense.vdb", "vel", "vec3s"},
                       RefusalCase{"houdini16.5_Cd_vec3s_nonzero_background.vdb", "", "no scalar grid"},
@@ -267,6 +267,30 @@ TEST(RealFiles, EmptyGridsRenderAsTheBackground) {
             }
             EXPECT_NE(exr.header().findTypedAttribute<Imf::StringAttribute>("vdbmarch:medium"), nullptr);
         }
+    }
+}
+
+// model.md §8: the two shared level sets render as fog with --levelset fog: an opaque
+// core (a solid cube or sphere once converted) in the middle of the frame, empty corners.
+TEST(RealFiles, LevelSetsRenderAsFog) {
+    for (const char* file : {"openvdb_sample_cube_levelset_lib1.1.vdb", "zeno_levelset_sphere_unnamed_grid.vdb"}) {
+        SCOPED_TRACE(file);
+        const std::string path = test::sharedVdb(file);
+        REQUIRE_SHARED_FILE(path);
+        CliScratch dir;
+        const test::CliRun r = test::runGuarded("render " + q(path) + " -o " + q(dir.file("out.exr")) +
+                                                    " --res 48x32 --levelset fog --sigma-s 50",
+                                                60);
+        ASSERT_EQ(r.code, 0) << r.err;
+        Imf::RgbaInputFile exr(dir.file("out.exr").c_str());
+        const Imath::Box2i dw = exr.dataWindow();
+        std::vector<Imf::Rgba> px(48 * 32);
+        exr.setFrameBuffer(px.data() - dw.min.x - std::size_t(dw.min.y) * 48, 1, 48);
+        exr.readPixels(dw.min.y, dw.max.y);
+        EXPECT_GT(float(px[16 * 48 + 24].a), 0.99f) << "the centre sees the solid interior";
+        EXPECT_EQ(float(px[0].a), 0.f) << "a corner sees nothing";
+        const std::string scene = exr.header().typedAttribute<Imf::StringAttribute>("vdbmarch:scene").value();
+        EXPECT_TRUE(contains(scene, "\"levelset\": \"fog\"")) << scene;
     }
 }
 

@@ -20,6 +20,9 @@ void SceneFlagTable::add(CLI::App& render) {
     addOne(render, "--sigma-s", "scattering R,G,B or one value, 1/world unit per unit density (default: 1)");
     addOne(render, "--g", "Henyey-Greenstein asymmetry in (-1, 1) (default: 0)");
     addOne(render, "--density-scale", "multiplies the density (default: 1)");
+    addOne(render, "--levelset", "refuse or fog: render a level-set grid as fog, converted with OpenVDB's "
+                                 "sdfToFogVolume (0 outside, 1 inside, a ramp over the interior half of the band) "
+                                 "(default: refuse)");
     addOne(render, "--background", "background radiance R,G,B or one value (default: 0)");
     addOne(render, "--step", "camera-ray step in voxels of the smallest voxel edge (default: 0.5)");
     addOne(render, "--shadow-step", "shadow-ray step in voxels, lattice estimator only (default: 1)");
@@ -56,6 +59,7 @@ void SceneFlagTable::apply(const CLI::App& app, Scene& s) const {
     if (has("--sigma-s")) s.medium.sigma_s = parseRgbFlag("--sigma-s", text("--sigma-s"));
     if (has("--g")) s.medium.g = num("--g");
     if (has("--density-scale")) s.medium.density_scale = num("--density-scale");
+    if (has("--levelset")) s.levelset = parseLevelSetMode(text("--levelset"), "--levelset");
     if (has("--background")) s.background = parseRgbFlag("--background", text("--background"));
     if (has("--step")) s.render.step = num("--step");
     if (has("--shadow-step")) s.render.shadow_step = num("--shadow-step");

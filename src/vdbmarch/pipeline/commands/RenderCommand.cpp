@@ -69,7 +69,7 @@ static std::optional<DisplayConfig> checkRequest(const RenderRequest& request) {
 CameraSpec defaultCameraOf(const RenderRequest& request, bool* empty) {
     Scene scene = request.scene;
     validateScene(scene);
-    const LoadedVolume volume = loadVolume(scene.vdb, scene.grid, scene.render.interpolation);
+    const LoadedVolume volume = loadVolume(scene.vdb, scene.grid, scene.render.interpolation, scene.levelset);
     if (empty) *empty = !volume.medium;
     if (volume.medium)
         Camera::resolve(scene.camera, volume.medium->geometry());
@@ -91,7 +91,7 @@ static RenderSummary renderRequest(RenderRequest request, const RenderLog& log) 
     const auto absolute = std::filesystem::absolute(scene.vdb, ec);
     if (!ec) scene.vdb = absolute.lexically_normal().string();
 
-    const LoadedVolume volume = loadVolume(scene.vdb, scene.grid, scene.render.interpolation);
+    const LoadedVolume volume = loadVolume(scene.vdb, scene.grid, scene.render.interpolation, scene.levelset);
     const LoadReport& report = volume.report;
     for (const auto& w : report.warnings) log.warning(w);
     scene.grid = report.gridLabel;

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "vdbmarch/engine/RenderSettings.h"
+#include "vdbmarch/pipeline/io/openvdb/GridCatalog.h"
 
 namespace vdbmarch {
 
@@ -14,6 +15,7 @@ struct Scene : RenderSettings {
     /// resolved scene has none: its `vdb` names that frame's file.
     std::string frames;
     std::string grid;  ///< empty = the default choice of scene.md
+    LevelSetMode levelset = LevelSetMode::Refuse;  ///< medium.levelset: how a level-set grid is read
 };
 
 }  // namespace vdbmarch

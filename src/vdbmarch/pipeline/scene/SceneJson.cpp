@@ -132,7 +132,7 @@ void readCamera(const Reader& r, const json& j, CameraSpec& c) {
 }
 
 void readMedium(const Reader& r, const json& j, MediumSpec& m) {
-    r.object(j, "medium", {"sigma_a", "sigma_s", "g", "density_scale"});
+    r.object(j, "medium", {"sigma_a", "sigma_s", "g", "density_scale", "levelset"});
     if (auto v = field(j, "sigma_a")) m.sigma_a = r.rgb(*v, "medium.sigma_a");
     if (auto v = field(j, "sigma_s")) m.sigma_s = r.rgb(*v, "medium.sigma_s");
     if (auto v = field(j, "g")) m.g = r.number(*v, "medium.g");
@@ -299,7 +299,11 @@ Scene sceneFromJson(const std::string& text, const std::string& sceneDir, const 
     }
     if (auto v = field(j, "grid")) s.grid = r.string(*v, "grid");
     if (auto v = field(j, "camera")) readCamera(r, *v, s.camera);
-    if (auto v = field(j, "medium")) readMedium(r, *v, s.medium);
+    if (auto v = field(j, "medium")) {
+        readMedium(r, *v, s.medium);
+        if (auto l = field(*v, "levelset"))
+            s.levelset = parseLevelSetMode(r.string(*l, "medium.levelset"), prefix + "medium.levelset");
+    }
     if (auto v = field(j, "lights")) readLights(r, *v, s.lights);
     if (auto v = field(j, "background")) s.background = r.rgb(*v, "background");
     if (auto v = field(j, "render")) readRender(r, *v, s.render);
@@ -360,6 +364,7 @@ std::string sceneToJson(const Scene& s) {
     // An option beyond scene.md: written unless off, so headers of renders without it
     // match scene.md.
     if (s.render.light_cache != LightCacheMode::Off) j["render"]["light_cache"] = toString(s.render.light_cache);
+    if (s.levelset != LevelSetMode::Refuse) j["medium"]["levelset"] = toString(s.levelset);
     std::string out;
     write(j, "", false, out);
     return out + "\n";

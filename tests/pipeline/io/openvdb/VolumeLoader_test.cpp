@@ -6,6 +6,8 @@
 /// exact; elsewhere the tolerance is stated beside the check.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -14,6 +16,7 @@
 #include <openvdb/math/Maps.h>
 #include <openvdb/math/Transform.h>
 #include "vdbmarch/core/openvdb/Grids.h"
+#include <openvdb/tools/LevelSetSphere.h>
 
 #include "support/TestVolumes.h"
 #include "vdbmarch/core/Error.h"
@@ -522,6 +525,38 @@ TEST(VolumeLoader, EmptyGridsLoadAsNoMediumWithAWarning) {
     const LoadedVolume a = loadVolume(none, "", Interpolation::Trilinear);
     EXPECT_EQ(a.report.gridLabel, "a");
     EXPECT_FALSE(a.medium);
+}
+
+TEST(VolumeLoader, ALevelSetReadAsFogFollowsItsSignedDistance) {
+    // A sphere level set made by OpenVDB: radius 2, centre (0.5, 0, 0), voxel 0.1, half
+    // band 3 voxels (background 0.3). model.md §8: as fog, d = clamp(−sdf / w, 0, 1) with w
+    // the interior half band, sdf = |x − c| − R analytically.
+    auto ls = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(2.0f, openvdb::Vec3f(0.5f, 0, 0), 0.1f, 3.0f);
+    ls->setName("surface");
+    const std::string path = test::writeVdb("sphere-ls.vdb", {ls});
+    for (const char* request : {"", "surface"})
+        EXPECT_TRUE(contains(inputError([&] { loadVolume(path, request, Interpolation::Trilinear); }), "--levelset fog"))
+            << request;
+    const LoadedVolume v = loadVolume(path, "", Interpolation::Trilinear, LevelSetMode::Fog);
+    ASSERT_TRUE(v.medium);
+    auto sampler = v.medium->sampler();
+    const double w = 0.3;
+    int ramp = 0;
+    for (int i = -30; i <= 30; ++i) {
+        for (int j : {0, 7, -13}) {
+            const openvdb::Vec3d x = ls->indexToWorld(openvdb::Vec3d(i + 5, j, 0));  // centre at index x = 5
+            const double sdf = (x - openvdb::Vec3d(0.5, 0, 0)).length() - 2.0;
+            const double expected = std::clamp(-sdf / w, 0.0, 1.0);
+            EXPECT_NEAR(sampler.voxel(i + 5, j, 0), expected, 2e-3) << "voxel " << i + 5 << ", " << j << ", sdf " << sdf;
+            ramp += expected > 0 && expected < 1;
+        }
+    }
+    EXPECT_GE(ramp, 10) << "the points cross the ramp";
+    // The medium spans the sphere: ±20 voxels around index (5, 0, 0), and one voxel more at most.
+    const MediumGeometry& g = v.medium->geometry();
+    EXPECT_GE(g.activeLo[0], 5 - 21);
+    EXPECT_LE(g.activeHi[0], 5 + 21);
+    EXPECT_EQ(v.report.grid.gridClass, "level set");
 }
 
 TEST(VolumeLoader, MissingAndUnreadableFilesAreInputErrors) {

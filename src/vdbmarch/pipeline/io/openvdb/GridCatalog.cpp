@@ -4,6 +4,7 @@
 
 #include <map>
 
+#include "vdbmarch/core/Error.h"
 #include "vdbmarch/pipeline/io/openvdb/VdbLayout.h"
 
 namespace vdbmarch {
@@ -58,6 +59,14 @@ std::string valueTypeOfTree(const std::string& treeType) {
     // A mask tree is named for its build type (ValueMask) but holds bool values.
     return t == "mask" ? "bool" : t;
 }
+
+LevelSetMode parseLevelSetMode(const std::string& text, const std::string& what) {
+    if (text == "refuse") return LevelSetMode::Refuse;
+    if (text == "fog") return LevelSetMode::Fog;
+    throw usageError(fmt::format("{} '{}': expected refuse or fog", what, singleLine(text, 80)));
+}
+
+const char* toString(LevelSetMode mode) { return mode == LevelSetMode::Fog ? "fog" : "refuse"; }
 
 int findGrid(const std::vector<GridEntry>& grids, const std::string& request) {
     std::string name = request;

@@ -25,6 +25,14 @@ struct GridEntry {
     std::string describe() const;
 };
 
+/// What a level-set grid is to a render (scene.md medium.levelset): refused, or read as
+/// fog, converted on load by OpenVDB's sdfToFogVolume (model.md §8).
+enum class LevelSetMode { Refuse, Fog };
+
+/// @brief "refuse" or "fog", else a usage error naming `what`.
+LevelSetMode parseLevelSetMode(const std::string& text, const std::string& what);
+const char* toString(LevelSetMode mode);
+
 struct VdbLayout;
 
 /// @brief The grids of a file from its pre-read alone (no OpenVDB), in file order: what

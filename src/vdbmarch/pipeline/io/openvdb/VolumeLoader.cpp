@@ -8,11 +8,13 @@
 #include <map>
 
 #include <cstring>
+#include <type_traits>
 #include <istream>
 #include <ostream>
 #include <streambuf>
 
 #include <openvdb/io/Stream.h>
+#include <openvdb/tools/LevelSetUtil.h>
 #include <openvdb/tree/LeafManager.h>
 
 #include "vdbmarch/core/Error.h"
@@ -29,9 +31,11 @@ using openvdb::FloatTree;
 
 
 /// A usable grid: the default choice may skip what a named request must refuse.
-std::string unusableReason(const GridEntry& g) {
+std::string unusableReason(const GridEntry& g, LevelSetMode levelSets) {
     if (!g.isScalar()) return fmt::format("is {}, not a scalar float or double grid", g.valueType);
-    if (g.isLevelSet()) return "is a level set (a signed distance field), not a fog volume";
+    if (g.isLevelSet() && levelSets == LevelSetMode::Refuse)
+        return "is a level set (a signed distance field), not a fog volume: render it as fog with --levelset fog "
+               "(scene: medium.levelset)";
     if (!g.linearTransform) return "has a non-linear (frustum) transform, which vdbmarch does not support";
     return {};
 }
@@ -101,7 +105,7 @@ Affine affineOf(const openvdb::math::Transform& xf) {
 /// The default grid of scene.md; when it had to read a grid to see it is non-empty, that
 /// grid comes back in `read` so it is not read twice.
 int chooseDefault(const std::string& path, const std::vector<GridEntry>& grids, openvdb::io::File& file,
-                  openvdb::GridBase::Ptr& read) {
+                  LevelSetMode levelSets, openvdb::GridBase::Ptr& read) {
     const int density = findGrid(grids, "density");
     if (density >= 0) return density;
     bool sawLevelSet = false;
@@ -109,11 +113,11 @@ int chooseDefault(const std::string& path, const std::vector<GridEntry>& grids, 
     for (std::size_t i = 0; i < grids.size(); ++i) {
         const auto& g = grids[i];
         if (!g.isScalar()) continue;
-        if (g.isLevelSet()) {
+        if (g.isLevelSet() && levelSets == LevelSetMode::Refuse) {
             sawLevelSet = true;
             continue;
         }
-        if (g.gridClass != "fog volume" && g.gridClass != "unknown") continue;
+        if (g.gridClass != "fog volume" && g.gridClass != "unknown" && !g.isLevelSet()) continue;
         // Emptiness needs the tree: metadata such as file_bbox can lie.
         auto grid = file.readGrid(uniqueReadName(g));
         if (grid->activeVoxelCount() == 0) {
@@ -126,8 +130,8 @@ int chooseDefault(const std::string& path, const std::vector<GridEntry>& grids, 
     if (grids.empty()) throw inputError(fmt::format("{}: the file holds no grids", path));
     if (firstEmpty >= 0) return firstEmpty;  // every fog grid empty: the first one, rendered as the background
     if (sawLevelSet)
-        throw inputError(fmt::format("{}: no fog volume to render, only level set grids (use a fog volume, "
-                                     "e.g. convert with vdb_tool); grids: {}", path, describeGrids(grids)));
+        throw inputError(fmt::format("{}: no fog volume to render, only level set grids (render them as fog with "
+                                     "--levelset fog, scene: medium.levelset); grids: {}", path, describeGrids(grids)));
     throw inputError(fmt::format("{}: no scalar grid (float or double fog volume) to render; grids: {}", path,
                                  describeGrids(grids)));
 }
@@ -193,7 +197,18 @@ protected:
 /// The part of loading that parses the file (inside the isolated reader): the catalog,
 /// the grid choice, and the chosen grid as read, handed back as
 /// [u64 catalog size][catalog][i32 index][OpenVDB stream of the grid, uncompressed].
-std::string readChosenGrid(const std::string& path, const VdbLayout& layout, const std::string& gridRequest) {
+/// model.md §8: a level set read as fog, converted by OpenVDB (0 outside, a linear ramp
+/// over the interior half of the narrow band, 1 inside).
+struct ToFog {
+    template <class GridT>
+    void operator()(GridT& grid) const {
+        if constexpr (std::is_floating_point_v<typename GridT::ValueType>)
+            openvdb::tools::sdfToFogVolume(grid);
+    }
+};
+
+std::string readChosenGrid(const std::string& path, const VdbLayout& layout, const std::string& gridRequest,
+                           LevelSetMode levelSets) {
     VdbFile vdb = openVdbFile(path, layout);
     openvdb::io::File* file = vdb.file.get();
     try {
@@ -201,19 +216,20 @@ std::string readChosenGrid(const std::string& path, const VdbLayout& layout, con
         int index;
         openvdb::GridBase::Ptr base;
         if (gridRequest.empty()) {
-            index = chooseDefault(path, grids, *file, base);
+            index = chooseDefault(path, grids, *file, levelSets, base);
         } else {
             index = findGrid(grids, gridRequest);
             if (index < 0)
                 throw inputError(fmt::format("{}: no grid named '{}'; grids: {}", path, gridRequest, describeGrids(grids)));
         }
         const GridEntry& entry = grids[index];
-        if (const std::string why = unusableReason(entry); !why.empty())
+        if (const std::string why = unusableReason(entry, levelSets); !why.empty())
             throw inputError(fmt::format("{}: grid '{}' {}; grids: {}", path, entry.label(), why, describeGrids(grids)));
 
         if (!base) base = file->readGrid(uniqueReadName(entry));
         checkTransform(path, entry.label(), base->transform());
         checkTopology(path, entry.label(), *base);
+        if (entry.isLevelSet()) base->apply<openvdb::TypeList<openvdb::FloatGrid, openvdb::DoubleGrid>>(ToFog{});
 
         std::string out;
         const std::string catalog = catalogToJson(grids);
@@ -279,14 +295,15 @@ MediumGeometry geometryOf(const std::string& path, const std::string& label, con
 
 }  // namespace
 
-LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest, Interpolation interp) {
+LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest, Interpolation interp,
+                        LevelSetMode levelSets) {
     const auto start = std::chrono::steady_clock::now();
     const VdbLayout layout = readVdbLayout(path);
     // The default choice may read several grids one after another; bound by the largest.
     std::uint64_t bound = 0;
     for (std::size_t i = 0; i < layout.grids.size(); ++i) bound = std::max(bound, layout.gridMemoryBound(i));
     const std::string reply = runIsolated(path, readLimitsFor(layout, bound),
-                                          [&] { return readChosenGrid(path, layout, gridRequest); });
+                                          [&] { return readChosenGrid(path, layout, gridRequest, levelSets); });
     initOpenVdb();
     try {
         std::vector<GridEntry> grids;

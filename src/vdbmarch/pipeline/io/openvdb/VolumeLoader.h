@@ -33,6 +33,7 @@ struct LoadedVolume {
 /// @brief Opens `path`, picks the grid (empty request = scene.md's default), reads only
 /// that grid and validates it. An empty grid loads as no medium (model.md §1 rev 3). Throws an Input error naming the file, the problem and
 /// the file's grids when it cannot be rendered.
-LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest, Interpolation interp);
+LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest, Interpolation interp,
+                        LevelSetMode levelSets = LevelSetMode::Refuse);
 
 }  // namespace vdbmarch
