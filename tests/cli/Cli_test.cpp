@@ -341,6 +341,17 @@ TEST(Cli, InfoReportsEmptyAndNonScalarGrids) {
     EXPECT_EQ(empties, 5);  // flame, fuel, fuel_inflow, react, react_inflow (PROVENANCE.md)
 }
 
+TEST(Cli, ExposureOutsideItsRangeIsAUsageError) {
+    for (const char* value : {"65", "-70", "nan", "x"}) {
+        std::string err;
+        EXPECT_EQ(test::runCli(std::string("render in.vdb -o o.exr --preview p.png --exposure ") + value, nullptr, &err),
+                  2)
+            << value;
+        EXPECT_TRUE(test::isOneErrorLine(err)) << err;
+        EXPECT_TRUE(contains(err, "--exposure")) << err;
+    }
+}
+
 TEST(Cli, InfoOnMissingFileIsInputError) {
     std::string err;
     EXPECT_EQ(test::runCli("info " + q(test::tempDir() + "/nope.vdb"), nullptr, &err), 3);

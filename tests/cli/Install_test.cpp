@@ -59,11 +59,16 @@ TEST(Install, DisplayAndViewAreChosenByNameAndCheckedAgainstTheConfig) {
     ASSERT_EQ(test::runCli(base + "--preview " + q(dir.file("std.png")), nullptr, &err), 0) << err;
     ASSERT_EQ(test::runCli(base + "--preview " + q(dir.file("raw.png")) + " --view Raw", nullptr, &err), 0) << err;
     EXPECT_NE(test::readFile(dir.file("std.png")), test::readFile(dir.file("raw.png")));
+    ASSERT_EQ(test::runCli(base + "--preview " + q(dir.file("aces.png")) + " --view 'ACES 1.0 SDR-video' --exposure 1",
+                           nullptr, &err),
+              0)
+        << err;
+    EXPECT_NE(test::readFile(dir.file("std.png")), test::readFile(dir.file("aces.png")));
     EXPECT_EQ(test::runCli(base + "--preview " + q(dir.file("x.png")) + " --display Cinema", nullptr, &err), 2);
     EXPECT_TRUE(test::isOneErrorLine(err));
     EXPECT_TRUE(contains(err, "no such display; it has 'sRGB'")) << err;
     EXPECT_EQ(test::runCli(base + "--preview " + q(dir.file("x.png")) + " --view Filmic", nullptr, &err), 2);
-    EXPECT_TRUE(contains(err, "no such view; it has 'Standard', 'Raw'")) << err;
+    EXPECT_TRUE(contains(err, "no such view; it has 'Standard', 'ACES 1.0 SDR-video', 'Raw'")) << err;
     EXPECT_EQ(test::runCli(base + "--view Filmic", nullptr, &err), 2) << "checked without a preview too";
     EXPECT_EQ(test::runCli(base + "--preview " + q(dir.file("x.png")) + " --ocio " + q(dir.file("none.ocio")), nullptr,
                            &err),

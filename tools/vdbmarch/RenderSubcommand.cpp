@@ -3,12 +3,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
 
 #include "CliLog.h"
 #include "SceneFlagTable.h"
 #include "Subcommand.h"
+#include "vdbmarch/core/Error.h"
 #include "vdbmarch/pipeline/commands/SequenceCommand.h"
 #include "vdbmarch/pipeline/commands/WindowFlags.h"
 #include "vdbmarch/pipeline/io/PendingFile.h"
@@ -40,6 +42,7 @@ private:
     SceneFlagTable mScene;
     std::string mInput, mScenePath, mPreview, mCompression = "zip", mThreads = "0";
     std::string mFrames, mFraming = "first", mCrop, mTile, mLogFormat = "text", mLogFile, mProgress = "auto";
+    std::string mExposure;
     bool mVerbose = false, mSkipExisting = false, mFailFast = false, mListDisplays = false;
 };
 
@@ -90,7 +93,11 @@ void RenderSubcommand::addDisplayAndLogFlags() {
     mApp->add_option("--ocio", mRequest.display.config, "OCIO config for --preview (default: $OCIO, else the one "
                                                         "installed with vdbmarch)");
     mApp->add_option("--display", mRequest.display.display, "OCIO display for --preview (default: the config's)");
-    mApp->add_option("--view", mRequest.display.view, "OCIO view for --preview (default: the display's)");
+    mApp->add_option("--view", mRequest.display.view, "OCIO view for --preview (default: the display's); the "
+                                                      "bundled config has Standard, ACES 1.0 SDR-video (filmic: "
+                                                      "highlights roll off, for fire) and Raw");
+    mApp->add_option("--exposure", mExposure, "stops of exposure for --preview: its linear values times 2^STOPS "
+                                              "before the view, in [-64, 64] (default: 0; the EXR is never scaled)");
     mApp->add_flag("--list-displays", mListDisplays, "print the displays and views of the OCIO config and exit");
     mApp->add_option("--progress", mProgress, "auto (a line on a terminal or with -v, events in a JSON log), line, "
                                               "alfred (ALF_PROGRESS n% lines on stdout, for Tractor, OpenCue, "
@@ -117,6 +124,11 @@ SequenceRequest RenderSubcommand::request(bool terminal, LogFormat format, Progr
     mScene.apply(*mApp, mRequest.scene);
     if (!mInput.empty()) mRequest.scene.vdb = mInput;
     mRequest.preview = mPreview;
+    if (!mExposure.empty()) {
+        const double stops = parseNumberFlag("--exposure", mExposure);
+        if (!(std::abs(stops) <= 64)) throw usageError(fmt::format("--exposure {}: expected stops in [-64, 64]", mExposure));
+        mRequest.display.exposure = stops;
+    }
     mRequest.exr.compression = mCompression;
     mRequest.options.threads = int(parseIntegerFlag("--threads", mThreads, 0, 4096));
     if (!mCrop.empty()) mRequest.options.window = parseCrop(mCrop, "--crop");

@@ -118,6 +118,80 @@ TEST(Preview, ColouredRowEqualsOcioProcessorAndTheSrgbCurve) {
     }
 }
 
+/// What OCIO's own processor makes of `rgb` for `dc`'s display and view, as 8-bit codes.
+std::vector<int> ocioCodes(const DisplayConfig& dc, std::vector<float> rgb) {
+    namespace OCIO = OCIO_NAMESPACE;
+    OCIO::ConstConfigRcPtr config = OCIO::Config::CreateFromFile(dc.configPath.c_str());
+    OCIO::DisplayViewTransformRcPtr t = OCIO::DisplayViewTransform::Create();
+    t->setSrc(OCIO::ROLE_SCENE_LINEAR);
+    t->setDisplay(dc.display.c_str());
+    t->setView(dc.view.c_str());
+    OCIO::ConstCPUProcessorRcPtr cpu = config->getProcessor(t)->getDefaultCPUProcessor();
+    std::vector<int> out;
+    for (std::size_t i = 0; i + 2 < rgb.size(); i += 3) {
+        cpu->applyRGB(&rgb[i]);
+        for (int c = 0; c < 3; ++c) out.push_back(int(std::lround(std::clamp(rgb[i + c], 0.0f, 1.0f) * 255.0f)));
+    }
+    return out;
+}
+
+// --exposure: the view sees the linear values times 2^stops (OCIO applied here to the
+// scaled values); the image itself is not changed.
+TEST(Preview, ExposureScalesWhatTheViewSees) {
+    ScopedEnv env("OCIO", std::nullopt);
+    ScratchDir dir;
+    const std::vector<float> rgb = {0.02f, 0.05f, 0.1f, 0.18f, 0.3f, 0.45f, 0.6f, 0.01f, 0.2f};
+    Image image(3, 1);
+    for (int i = 0; i < 3; ++i) {
+        for (int c = 0; c < 3; ++c) image.pixel(i, 0)[c] = rgb[std::size_t(i) * 3 + c];
+        image.pixel(i, 0)[3] = 1;
+    }
+    const Image before = image;
+    for (const double stops : {1.0, -2.0, 0.5}) {
+        DisplayChoice choice;
+        choice.exposure = stops;
+        const DisplayConfig dc = resolveDisplayConfig(choice);
+        EXPECT_EQ(dc.exposure, stops);
+        writePreview(dir.file("e.png"), image, dc);
+        std::vector<float> scaled = rgb;
+        for (float& v : scaled) v = float(std::exp2(stops)) * v;
+        const Preview8 got = readPreview(dir.file("e.png"));
+        const std::vector<int> want = ocioCodes(dc, scaled);
+        for (std::size_t k = 0; k < want.size(); ++k) EXPECT_EQ(int(got.bytes[k]), want[k]) << stops << " " << k;
+    }
+    EXPECT_EQ(image.values, before.values);
+}
+
+// The bundled filmic view: OCIO's ACES 1.0 SDR-video output transform. Highlights roll
+// off (display white lands at 207, 4× white at 244, where the Standard view clips both at
+// 255; only about 16× white reaches 255), mid grey lands where ACES puts it (0.18 at
+// about 10 % of display luminance: sRGB code 91), and the codes are OCIO's own.
+TEST(Preview, TheAcesViewRollsHighlightsOff) {
+    ScopedEnv env("OCIO", std::nullopt);
+    ScratchDir dir;
+    const std::vector<float> ramp = {0.18f, 1.0f, 4.0f};
+    Image image(int(ramp.size()), 1);
+    std::vector<float> rgb;
+    for (std::size_t i = 0; i < ramp.size(); ++i) {
+        for (int c = 0; c < 3; ++c) {
+            image.pixel(int(i), 0)[c] = ramp[i];
+            rgb.push_back(ramp[i]);
+        }
+        image.pixel(int(i), 0)[3] = 1;
+    }
+    DisplayChoice choice;
+    choice.view = "ACES 1.0 SDR-video";
+    const DisplayConfig dc = resolveDisplayConfig(choice);
+    writePreview(dir.file("aces.png"), image, dc);
+    const Preview8 got = readPreview(dir.file("aces.png"));
+    const std::vector<int> want = ocioCodes(dc, rgb);
+    for (std::size_t k = 0; k < want.size(); ++k) EXPECT_EQ(int(got.bytes[k]), want[k]) << k;
+    EXPECT_NEAR(code(got, 0), 90, 10) << "mid grey";
+    EXPECT_LT(code(got, 1), 230) << "display white is rolled off (the Standard view: 255)";
+    EXPECT_LT(code(got, 2), 255) << "4x display white is not clipped yet";
+    for (int i = 1; i < 3; ++i) EXPECT_GT(code(got, i), code(got, i - 1)) << "brighter stays brighter at " << i;
+}
+
 TEST(Preview, SrgbCodeValuesPremultipliedAndNoAlpha) {
     ScopedEnv env("OCIO", std::nullopt);
     ScratchDir dir;

@@ -86,6 +86,7 @@ DisplayConfig resolveDisplayConfig(const DisplayChoice& choice) {
     guardConfig(choice);
     loadModule().resolve(choice, bundledConfigPath(), out, status);
     check(status);
+    out.exposure = choice.exposure;
     return out;
 }
 

@@ -13,6 +13,7 @@ struct DisplayConfig {
     std::string configPath;  ///< the .ocio file
     std::string display;     ///< e.g. "sRGB"
     std::string view;        ///< e.g. "Standard"
+    double exposure = 0;     ///< stops: the linear RGB is scaled by 2^exposure before the view
 };
 
 /// What the user asked for; empty fields take the defaults.
@@ -20,6 +21,7 @@ struct DisplayChoice {
     std::string config;   ///< --ocio: a config file (else $OCIO, else the bundled config)
     std::string display;  ///< --display (else the config's default display)
     std::string view;     ///< --view (else the display's default view)
+    double exposure = 0;  ///< --exposure, in stops (the preview only; the EXR is never scaled)
 };
 
 /// Where the bundled config lies relative to the executable: `<bin>/../share/vdbmarch`

@@ -154,8 +154,10 @@ void write(const std::string& path, const Image& image, const DisplayConfig& dc,
     // The beauty's R, G, B wherever the film keeps them; the display transform sees no alpha.
     std::vector<float> rgb(pixels * 3);
     const std::size_t stride = image.channels.size();
+    // --exposure scales the scene-linear values the view sees (a power of two: exact).
+    const float gain = dc.exposure == 0 ? 1.0f : float(std::exp2(dc.exposure));
     for (std::size_t i = 0; i < pixels; ++i) {
-        for (int c = 0; c < 3; ++c) rgb[i * 3 + c] = image.values[i * stride + std::size_t(channel[c])];
+        for (int c = 0; c < 3; ++c) rgb[i * 3 + c] = gain * image.values[i * stride + std::size_t(channel[c])];
     }
     try {
         OCIO::DisplayViewTransformRcPtr transform = OCIO::DisplayViewTransform::Create();

@@ -21,7 +21,7 @@ struct PreviewStatus {
 };
 
 /// Bumped whenever a field below changes meaning, so a stale module is refused.
-inline constexpr int kPreviewModuleAbi = 1;
+inline constexpr int kPreviewModuleAbi = 2;  // 2: DisplayConfig::exposure
 
 struct PreviewModuleApi {
     int abi = kPreviewModuleAbi;
