@@ -43,6 +43,12 @@ void SceneFlagTable::add(CLI::App& render) {
                       "default light normalize(0.3,0.8,0.52) with irradiance 3")
         ->allow_extra_args(false)
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+    render.add_option("--point-light", mPointLights,
+                      "point light X,Y,Z,R,G,B or X,Y,Z,I: world position and radiant intensity in W/sr, lighting "
+                      "I/r^2 (r at least half a voxel); repeatable, with --light replaces the default light (the "
+                      "--light lights first, then these)")
+        ->allow_extra_args(false)
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
 }
 
 void SceneFlagTable::apply(const CLI::App& app, Scene& s) const {
@@ -71,9 +77,10 @@ void SceneFlagTable::apply(const CLI::App& app, Scene& s) const {
         s.render.shadow_estimator = parseShadowEstimator(text("--shadow-estimator"), "--shadow-estimator");
     if (has("--min-transmittance")) s.render.min_transmittance = num("--min-transmittance");
     if (has("--light-cache")) s.render.light_cache = parseLightCacheMode(text("--light-cache"), "--light-cache");
-    if (!mLights.empty()) {
+    if (!mLights.empty() || !mPointLights.empty()) {
         s.lights.clear();
         for (const auto& l : mLights) s.lights.push_back(parseLightFlag("--light", l));
+        for (const auto& l : mPointLights) s.lights.push_back(parsePointLightFlag("--point-light", l));
     }
 }
 

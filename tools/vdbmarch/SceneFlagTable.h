@@ -24,7 +24,7 @@ private:
     }
 
     std::map<std::string, std::string> mValues;  // flag -> text, for the flags given
-    std::vector<std::string> mLights;
+    std::vector<std::string> mLights, mPointLights;
 };
 
 }  // namespace vdbmarch::cli

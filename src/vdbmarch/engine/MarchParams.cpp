@@ -23,9 +23,16 @@ MarchParams MarchParams::fromSettings(const RenderSettings& scene, const MediumG
     p.seed = scene.render.seed;
     for (const auto& l : scene.lights) {
         Light m;
-        m.dirWorld = normalize(l.dir);
-        m.dirIndex = geometry.worldToIndex.applyLinear(m.dirWorld);
-        m.irradiance = l.irradiance;
+        if (l.isPoint()) {
+            m.point = true;
+            m.position = l.position;
+            m.intensity = l.intensity;
+            m.minDistance = 0.5 * geometry.voxelSize;
+        } else {
+            m.dirWorld = normalize(l.dir);
+            m.dirIndex = geometry.worldToIndex.applyLinear(m.dirWorld);
+            m.irradiance = l.irradiance;
+        }
         p.lights.push_back(m);
     }
     return p;

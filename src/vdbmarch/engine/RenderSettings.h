@@ -49,9 +49,12 @@ inline Vec3 normalizeLightDir(const Vec3& dir) {
 inline Vec3 defaultLightDir() { return normalize(Vec3(0.3, 0.8, 0.52)); }
 
 struct LightSpec {
-    std::string type = "directional";
-    Vec3 dir = defaultLightDir();  ///< from the volume toward the light; normalised
-    Rgb irradiance{3.0};
+    std::string type = "directional";  ///< or "point"
+    Vec3 dir = defaultLightDir();  ///< directional: from the volume toward the light; normalised
+    Rgb irradiance{3.0};           ///< directional: W / m², perpendicular to dir
+    Vec3 position{0.0};            ///< point: world position
+    Rgb intensity{0.0};            ///< point: radiant intensity, W / sr
+    bool isPoint() const { return type == "point"; }
 };
 
 struct RenderSpec {

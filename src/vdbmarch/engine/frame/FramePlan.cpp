@@ -45,7 +45,12 @@ FramePlan planFrame(const RenderSettings& settings, const SparseField& density, 
     std::uint64_t cacheBytes = 0;
     plan.cacheSettings.sigmaTMax = maxComponent(params.sigmaT);
     plan.cacheSettings.budgetBytes = memoryBudgetBytes();
-    if (mode != LightCacheMode::Off && !params.lights.empty() && params.shadowEstimator == ShadowEstimator::Exact) {
+    // The cache holds directional lights' depths: a point light's shadow rays end at it.
+    const bool pointLight = std::any_of(params.lights.begin(), params.lights.end(), [](const Light& l) { return l.point; });
+    if (mode != LightCacheMode::Off && pointLight)
+        plan.lightCacheNote = "light cache not used: a point light's shadow rays end at the light";
+    if (mode != LightCacheMode::Off && !pointLight && !params.lights.empty() &&
+        params.shadowEstimator == ShadowEstimator::Exact) {
         const std::uint64_t bound = density.brickBound();
         // A brick's list entry and a light's coarsest grid (8 values) per brick and light.
         cacheBytes = saturatingMul(bound, saturatingAdd(sizeof(BrickOrigin) + 8, saturatingMul(params.lights.size(), 48)));

@@ -1,4 +1,5 @@
 #pragma once
+#include <string>
 /// @file FramePlan.h
 /// What a frame will do, decided once before any pixel and never per sample: the
 /// traversal (sparse HDDA or dense DDA), whether a light cache is built and how, and so
@@ -19,6 +20,7 @@ struct MarchParams;
 struct FramePlan {
     TraversalChoice traversal;
     bool lightCache = false;                  ///< build one and look shadow depths up in it
+    std::string lightCacheNote;               ///< why a cache asked for is not used ("" if none)
     SparseLightCache::Settings cacheSettings;  ///< how, if lightCache
 };
 

@@ -114,6 +114,7 @@ RenderOutput renderImage(RenderSettings& settings, const FieldSet& fields, const
 
     const FramePlan plan = planFrame(settings, density, params, camera);
     out.stats.traversal = plan.traversal;
+    out.stats.lightCacheNote = plan.lightCacheNote;
     std::vector<BrickOrigin> bricks;
     if (plan.lightCache) arenaFor(options).execute([&] { bricks = density.bricks(); });
     const int spp = settings.render.spp;

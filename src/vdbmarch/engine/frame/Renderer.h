@@ -34,6 +34,7 @@ struct RenderStats {
     double renderSeconds = 0;  ///< the tile loop
     double lightCacheSeconds = 0;          ///< building --light-cache, if on
     SparseLightCache::Stats lightCache;    ///< its size, levels and shadow rays
+    std::string lightCacheNote;            ///< why a cache asked for was not used
     std::uint64_t cameraRays = 0;
     std::uint64_t samples = 0;        ///< camera-ray density samples
     std::uint64_t shadowSamples = 0;  ///< shadow-ray density samples

@@ -54,6 +54,7 @@ public:
 
 private:
     Rgb inscatter(const Vec3& x, const SampleKey& key, std::int64_t k);
+    Rgb pointLight(const Vec3& x, const Light& light, const SampleKey& key, std::int64_t k, int l);
     Rgb transmittanceOf(double opticalDepthPerSigma) const;
 
     const FieldT& mField;
@@ -61,7 +62,8 @@ private:
     typename FieldT::Sampler mSampler;
     ShadowTracer<FieldT, Estimator> mShadow;
     SpanList mSpans;
-    std::vector<Rgb> mPhaseE;  // p(cosθ_l)·E_l of the current camera ray
+    std::vector<Rgb> mPhaseE;  // p(cosθ_l)·E_l of the current camera ray (directional lights)
+    Vec3 mDir;                 // the current camera ray's world direction
     SparseLightCache::Cursor mCacheCursor;
     std::uint64_t mSamples = 0;
 };
@@ -77,9 +79,11 @@ Radiance RayMarcher<FieldT, Estimator, Cached>::radiance(const Vec3& eye, const 
     mField.spans(ray, t0, t1, mSpans);
     if (mSpans.empty()) return out;
 
-    // The phase function depends only on the ray and the light: once per ray.
+    // The phase function depends only on the ray and a directional light: once per ray
+    // (a point light's, per sample: inscatter).
+    mDir = dir;
     for (std::size_t l = 0; l < p.lights.size(); ++l)
-        mPhaseE[l] = p.lights[l].irradiance * henyeyGreenstein(p.g, dot(p.lights[l].dirWorld, dir));
+        if (!p.lights[l].point) mPhaseE[l] = p.lights[l].irradiance * henyeyGreenstein(p.g, dot(p.lights[l].dirWorld, dir));
 
     const double u = hashUniform(p.seed, key.pixel, key.sample, 0);
     const double h = p.h;
@@ -117,6 +121,10 @@ Rgb RayMarcher<FieldT, Estimator, Cached>::inscatter(const Vec3& x, const Sample
     const MarchParams& p = mParams;
     Rgb sum(0.0);
     for (std::size_t l = 0; l < p.lights.size(); ++l) {
+        if (p.lights[l].point) {
+            sum += pointLight(x, p.lights[l], key, k, int(l));
+            continue;
+        }
         // Negative: no cache, or none here (a brick it left to exact shadow rays).
         double depth = -1.0;
         if constexpr (Cached)
@@ -132,6 +140,20 @@ Rgb RayMarcher<FieldT, Estimator, Cached>::inscatter(const Vec3& x, const Sample
         sum += mPhaseE[l] * transmittanceOf(depth);
     }
     return sum;
+}
+
+/// p(cos θ)·E·T_l from a point light at the sample x (index space): its direction and
+/// I / r² at x's world position, and a shadow ray that ends at the light (model.md §2).
+/// The frame plan keeps the light cache off when a point light is present.
+template <class FieldT, ShadowEstimator Estimator, bool Cached>
+Rgb RayMarcher<FieldT, Estimator, Cached>::pointLight(const Vec3& x, const Light& light, const SampleKey& key,
+                                                     std::int64_t k, int l) {
+    const MarchParams& p = mParams;
+    const Light::Arrival a = light.at(p.geometry.indexToWorld.apply(x));
+    double ul = 0.0;
+    if constexpr (Estimator == ShadowEstimator::Lattice) ul = hashUniform(p.seed, key.pixel, key.sample, shadowStream(k, l));
+    const double depth = mShadow.depthToward(x, p.geometry.worldToIndex.applyLinear(a.dir), a.distance, ul);
+    return a.irradiance * henyeyGreenstein(p.g, dot(a.dir, mDir)) * transmittanceOf(depth);
 }
 
 template <class FieldT, ShadowEstimator Estimator, bool Cached>

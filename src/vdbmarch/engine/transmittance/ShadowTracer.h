@@ -5,6 +5,7 @@
 /// `exact` (cell by cell, ExactOpticalDepth.h) or `lattice` (fixed steps h_s, StepLoop.h).
 /// Camera rays and the light cache's build both trace through this; the estimator is a
 /// template argument, so no sample branches on it.
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 
@@ -35,10 +36,33 @@ public:
     /// @brief τ_l from index point x toward `light`; `u` is the `lattice` offset (unused
     /// by `exact`). Stops once exp(−σt,min·τ) < min_transmittance.
     double depth(const Vec3& x, const Light& light, double u) {
+        return depthAlong(Ray{x, light.dirIndex}, std::numeric_limits<double>::infinity(), u);
+    }
+
+    /// @brief τ from index point x along `dirIndex` (a unit world direction in index
+    /// space) for at most `distance` world units: toward a point light.
+    double depthToward(const Vec3& x, const Vec3& dirIndex, double distance, double u) {
+        return depthAlong(Ray{x, dirIndex}, distance, u);
+    }
+
+    /// @brief The light cache's near field: τ_l across x's own lattice cell and where
+    /// the ray leaves it (CellDepth.h).
+    double nearField(const Vec3& x, const Light& light, Vec3& exit) {
+        return cellDepth(mSampler, x, light.dirIndex, mParams.densityScale, exit);
+    }
+
+    /// Shadow samples (lattice) or cells (exact) read so far.
+    std::uint64_t samples() const { return mSamples; }
+
+private:
+    double depthAlong(const Ray& ray, double sMax, double u) {
         const MediumGeometry& g = mParams.geometry;
-        const Ray ray{x, light.dirIndex};
         double s0 = 0, s1 = std::numeric_limits<double>::infinity();
         if (!clipToBox(ray, g.boxLo, g.boxHi, s0, s1)) return 0.0;
+        if (sMax < s1) {  // a point light inside or before the box
+            s1 = sMax;
+            if (!(s1 > s0)) return 0.0;
+        }
         // Coarse spans (whole bricks) are a superset of the fine ones and cost far less
         // to find: an extra sample or cell there reads only zeros, which neither
         // estimator adds, so the depth is the same bits.
@@ -52,16 +76,6 @@ public:
         }
     }
 
-    /// @brief The light cache's near field: τ_l across x's own lattice cell and where
-    /// the ray leaves it (CellDepth.h).
-    double nearField(const Vec3& x, const Light& light, Vec3& exit) {
-        return cellDepth(mSampler, x, light.dirIndex, mParams.densityScale, exit);
-    }
-
-    /// Shadow samples (lattice) or cells (exact) read so far.
-    std::uint64_t samples() const { return mSamples; }
-
-private:
     double latticeDepth(const Ray& ray, double s1, double u) {
         const MarchParams& p = mParams;
         // Σ d·h_s instead of a product of exponentials: the same T_l up to rounding, one

@@ -114,6 +114,7 @@ static RenderSummary renderRequest(RenderRequest request, const RenderLog& log) 
                                 100.0 * st.traversal.occupancy, mib(double(st.traversal.denseBytes)),
                                 mib(double(st.traversal.budgetBytes))));
         if (st.traversal.dense) log.verbose(fmt::format("dense copy built in {:.3f} s", st.setupSeconds));
+        if (!st.lightCacheNote.empty()) log.verbose(st.lightCacheNote);
         if (st.lightCache.bricks > 0) {
             const auto& c = st.lightCache;
             log.verbose(fmt::format("light cache ({}) built in {:.3f} s: {} bricks x lights at 8/4/2/1 voxels "

@@ -172,14 +172,23 @@ void checkScene(const Scene& sc, const std::string& prefix, bool flags) {
     if (sc.lights.size() > kMaxLights)
         throw usageError(fmt::format("{}{} lights are over the limit of {}", flags ? "" : prefix, sc.lights.size(),
                                      kMaxLights));
-    for (size_t i = 0; i < sc.lights.size(); ++i) {
+    for (size_t i = 0, directional = 0; i < sc.lights.size(); ++i) {
         const LightSpec& l = sc.lights[i];
-        const std::string path = fmt::format("lights[{}].", i), flag = fmt::format("--light #{} ", i + 1);
-        if (l.type != "directional")
-            throw usageError(fmt::format("{} is not one of: directional",
+        // Flags list the --light lights first, then the --point-light ones.
+        directional += l.isPoint() ? 0 : 1;
+        const std::string path = fmt::format("lights[{}].", i),
+                          flag = l.isPoint() ? fmt::format("--point-light #{} ", i + 1 - directional)
+                                             : fmt::format("--light #{} ", directional);
+        if (l.type != "directional" && l.type != "point")
+            throw usageError(fmt::format("{} is not one of: directional, point",
                                          s.subject(path + "type", flag + "type", '"' + printable(l.type) + '"')));
-        checkDirection(s, l.dir, path + "dir", flag + "direction");
-        checkRgb(s, l.irradiance, path + "irradiance", flag + "irradiance");
+        if (l.isPoint()) {
+            checkPoint(s, l.position, path + "position", flag + "position");
+            checkRgb(s, l.intensity, path + "intensity", flag + "intensity");
+        } else {
+            checkDirection(s, l.dir, path + "dir", flag + "direction");
+            checkRgb(s, l.irradiance, path + "irradiance", flag + "irradiance");
+        }
     }
     checkRgb(s, sc.background, "background", "--background");
     checkNumber(s, sc.render.step, kPositive, "render.step", "--step");

@@ -103,6 +103,19 @@ LightSpec parseLightFlag(const std::string& flag, const std::string& text) {
     return l;
 }
 
+LightSpec parsePointLightFlag(const std::string& flag, const std::string& text) {
+    std::vector<double> v;
+    if (!toNumbers(text, v) || (v.size() != 4 && v.size() != 6))
+        bad(flag, text, "X,Y,Z,R,G,B or X,Y,Z,I (finite numbers: world position, intensity in W/sr)");
+    LightSpec l;
+    l.type = "point";
+    l.position = Vec3(v[0], v[1], v[2]);
+    l.intensity = v.size() == 4 ? Rgb(v[3]) : Rgb(v[3], v[4], v[5]);
+    if (minComponent(l.intensity) < 0)
+        throw usageError(fmt::format("{} '{}' has a negative intensity", flag, printable(text)));
+    return l;
+}
+
 std::pair<int, int> parseResFlag(const std::string& flag, const std::string& text) {
     const std::string s = trimmed(text);
     const size_t x = s.find_first_of("xX");

@@ -26,6 +26,9 @@ Rgb parseRgbFlag(const std::string& flag, const std::string& text);
 LightSpec parseLightFlag(const std::string& flag, const std::string& text);
 
 /// @brief "WxH", e.g. `--res 640x360`; both integers in [1, kMaxResolution].
+/// @brief "X,Y,Z,R,G,B" or "X,Y,Z,I": a point light at world X,Y,Z of intensity I (W/sr).
+LightSpec parsePointLightFlag(const std::string& flag, const std::string& text);
+
 std::pair<int, int> parseResFlag(const std::string& flag, const std::string& text);
 
 }  // namespace vdbmarch

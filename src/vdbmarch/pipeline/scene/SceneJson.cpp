@@ -147,11 +147,20 @@ void readLights(const Reader& r, const json& j, std::vector<LightSpec>& lights) 
     for (size_t i = 0; i < j.size(); ++i) {
         const std::string path = fmt::format("lights[{}]", i);
         const json& e = j[i];
-        r.object(e, path, {"type", "dir", "irradiance"});
         LightSpec l;
         if (auto v = field(e, "type")) l.type = r.string(*v, path + ".type");
-        if (auto v = field(e, "dir")) l.dir = r.vec3(*v, path + ".dir");
-        if (auto v = field(e, "irradiance")) l.irradiance = r.rgb(*v, path + ".irradiance");
+        if (l.isPoint()) {
+            // A point light has its own fields, both required (no default place or power).
+            r.object(e, path, {"type", "position", "intensity"});
+            for (const char* f : {"position", "intensity"})
+                if (!field(e, f)) r.fail(path, e, std::string("is a point light without '") + f + "'");
+            l.position = r.vec3(*field(e, "position"), path + ".position");
+            l.intensity = r.rgb(*field(e, "intensity"), path + ".intensity");
+        } else {
+            r.object(e, path, {"type", "dir", "irradiance"});
+            if (auto v = field(e, "dir")) l.dir = r.vec3(*v, path + ".dir");
+            if (auto v = field(e, "irradiance")) l.irradiance = r.rgb(*v, path + ".irradiance");
+        }
         lights.push_back(l);
     }
 }
@@ -309,7 +318,8 @@ Scene sceneFromJson(const std::string& text, const std::string& sceneDir, const 
     if (auto v = field(j, "render")) readRender(r, *v, s.render);
 
     checkScene(s, prefix, false);
-    for (LightSpec& l : s.lights) l.dir = normalizeLightDir(l.dir);  // after the zero check
+    for (LightSpec& l : s.lights)
+        if (!l.isPoint()) l.dir = normalizeLightDir(l.dir);  // after the zero check
     return s;
 }
 
@@ -349,8 +359,12 @@ std::string sceneToJson(const Scene& s) {
                    {"g", s.medium.g},
                    {"density_scale", s.medium.density_scale}};
     ojson lights = ojson::array();
-    for (const LightSpec& l : s.lights)
-        lights.push_back({{"type", l.type}, {"dir", array3(l.dir)}, {"irradiance", array3(l.irradiance)}});
+    for (const LightSpec& l : s.lights) {
+        if (l.isPoint())
+            lights.push_back({{"type", l.type}, {"position", array3(l.position)}, {"intensity", array3(l.intensity)}});
+        else
+            lights.push_back({{"type", l.type}, {"dir", array3(l.dir)}, {"irradiance", array3(l.irradiance)}});
+    }
     j["lights"] = std::move(lights);
     j["background"] = array3(s.background);
     j["render"] = {{"step", s.render.step},
