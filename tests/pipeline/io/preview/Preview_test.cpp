@@ -77,6 +77,23 @@ TEST(Preview, DefaultConfigIsBundledSrgbStandard) {
                                            " display 'sRGB' view 'Standard'");
 }
 
+/// What OCIO's own processor makes of `rgb` for `dc`'s display and view, as 8-bit codes.
+std::vector<int> ocioCodes(const DisplayConfig& dc, std::vector<float> rgb) {
+    namespace OCIO = OCIO_NAMESPACE;
+    OCIO::ConstConfigRcPtr config = OCIO::Config::CreateFromFile(dc.configPath.c_str());
+    OCIO::DisplayViewTransformRcPtr t = OCIO::DisplayViewTransform::Create();
+    t->setSrc(OCIO::ROLE_SCENE_LINEAR);
+    t->setDisplay(dc.display.c_str());
+    t->setView(dc.view.c_str());
+    OCIO::ConstCPUProcessorRcPtr cpu = config->getProcessor(t)->getDefaultCPUProcessor();
+    std::vector<int> out;
+    for (std::size_t i = 0; i + 2 < rgb.size(); i += 3) {
+        cpu->applyRGB(&rgb[i]);
+        for (int c = 0; c < 3; ++c) out.push_back(int(std::lround(std::clamp(rgb[i + c], 0.0f, 1.0f) * 255.0f)));
+    }
+    return out;
+}
+
 // A coloured row against OCIO's own processor, applied here pixel by pixel to the same
 // linear RGB: channel order, the display/view chosen, clipping and rounding all show.
 // Also against the sRGB formula itself (the bundled config's Standard view) within the
@@ -98,41 +115,15 @@ TEST(Preview, ColouredRowEqualsOcioProcessorAndTheSrgbCurve) {
     const Preview8 got = readPreview(path);
     ASSERT_EQ(got.bytes.size(), 18u);
 
-    namespace OCIO = OCIO_NAMESPACE;
-    OCIO::ConstConfigRcPtr config = OCIO::Config::CreateFromFile(dc.configPath.c_str());
-    OCIO::DisplayViewTransformRcPtr t = OCIO::DisplayViewTransform::Create();
-    t->setSrc(OCIO::ROLE_SCENE_LINEAR);
-    t->setDisplay(dc.display.c_str());
-    t->setView(dc.view.c_str());
-    OCIO::ConstCPUProcessorRcPtr cpu = config->getProcessor(t)->getDefaultCPUProcessor();
+    const std::vector<int> want = ocioCodes(dc, std::vector<float>(&rgb[0][0], &rgb[0][0] + 18));
     for (int i = 0; i < 6; ++i) {
-        float px[3] = {rgb[i][0], rgb[i][1], rgb[i][2]};
-        cpu->applyRGB(px);
         for (int c = 0; c < 3; ++c) {
-            const int expected = int(std::lround(std::clamp(px[c], 0.0f, 1.0f) * 255.0f));
-            EXPECT_EQ(int(got.bytes[std::size_t(i) * 3 + c]), expected) << "pixel " << i << " channel " << c;
+            EXPECT_EQ(int(got.bytes[std::size_t(i) * 3 + c]), want[std::size_t(i) * 3 + c]) << "pixel " << i << " channel " << c;
             const double v = std::clamp(double(rgb[i][c]), 0.0, 1.0);
             const double srgb = v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055;
             EXPECT_NEAR(int(got.bytes[std::size_t(i) * 3 + c]), srgb * 255, 1.01) << "pixel " << i << " channel " << c;
         }
     }
-}
-
-/// What OCIO's own processor makes of `rgb` for `dc`'s display and view, as 8-bit codes.
-std::vector<int> ocioCodes(const DisplayConfig& dc, std::vector<float> rgb) {
-    namespace OCIO = OCIO_NAMESPACE;
-    OCIO::ConstConfigRcPtr config = OCIO::Config::CreateFromFile(dc.configPath.c_str());
-    OCIO::DisplayViewTransformRcPtr t = OCIO::DisplayViewTransform::Create();
-    t->setSrc(OCIO::ROLE_SCENE_LINEAR);
-    t->setDisplay(dc.display.c_str());
-    t->setView(dc.view.c_str());
-    OCIO::ConstCPUProcessorRcPtr cpu = config->getProcessor(t)->getDefaultCPUProcessor();
-    std::vector<int> out;
-    for (std::size_t i = 0; i + 2 < rgb.size(); i += 3) {
-        cpu->applyRGB(&rgb[i]);
-        for (int c = 0; c < 3; ++c) out.push_back(int(std::lround(std::clamp(rgb[i + c], 0.0f, 1.0f) * 255.0f)));
-    }
-    return out;
 }
 
 // --exposure: the view sees the linear values times 2^stops (OCIO applied here to the
