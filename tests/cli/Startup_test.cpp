@@ -28,6 +28,14 @@ std::string loadedBy(const std::string& args, int* code = nullptr) {
     return log;
 }
 
+/// An install of the build under dir/p without lib/vdbmarch/`module`.
+void installWithout(const test::CliScratch& dir, const std::string& module) {
+    std::string log;
+    ASSERT_EQ(shell("cmake --install " + q(VDBMARCH_BUILD_DIR) + " --prefix " + q(dir.file("p")), &log), 0) << log;
+    ASSERT_TRUE(std::filesystem::exists(dir.file("p/lib/vdbmarch/" + module)));
+    std::filesystem::remove(dir.file("p/lib/vdbmarch/" + module));
+}
+
 TEST(Startup, NoPreviewNoImageLibraries) {
     test::CliScratch dir;
     test::writeMovingBlob(dir.file("b.vdb"), 1);
@@ -54,10 +62,9 @@ TEST(Startup, NoPreviewNoImageLibraries) {
 
 TEST(Startup, WithoutThePreviewModuleEXRsStillRenderAndAPreviewSaysWhatIsMissing) {
     test::CliScratch dir;
+    installWithout(dir, "vdbmarch_preview.so");
+    if (HasFatalFailure()) return;
     std::string log;
-    ASSERT_EQ(shell("cmake --install " + q(VDBMARCH_BUILD_DIR) + " --prefix " + q(dir.file("p")), &log), 0) << log;
-    ASSERT_TRUE(std::filesystem::exists(dir.file("p/lib/vdbmarch/vdbmarch_preview.so")));
-    std::filesystem::remove(dir.file("p/lib/vdbmarch/vdbmarch_preview.so"));
     test::writeMovingBlob(dir.file("b.vdb"), 1);
     const std::string run = "env -u OCIO " + q(dir.file("p/bin/vdbmarch")) + " render " + q(dir.file("b.vdb")) +
                             " --res 24x16 -o ";
@@ -87,10 +94,9 @@ TEST(Startup, NoOpenVdbForVersionHelpAndUsageErrors) {
 
 TEST(Startup, WithoutTheVolumeModuleInfoStillAnswersAndARenderSaysWhatIsMissing) {
     test::CliScratch dir;
+    installWithout(dir, "vdbmarch_volume.so");
+    if (HasFatalFailure()) return;
     std::string log;
-    ASSERT_EQ(shell("cmake --install " + q(VDBMARCH_BUILD_DIR) + " --prefix " + q(dir.file("p")), &log), 0) << log;
-    ASSERT_TRUE(std::filesystem::exists(dir.file("p/lib/vdbmarch/vdbmarch_volume.so")));
-    std::filesystem::remove(dir.file("p/lib/vdbmarch/vdbmarch_volume.so"));
     test::writeMovingBlob(dir.file("b.vdb"), 1);
     const std::string bin = q(dir.file("p/bin/vdbmarch"));
     EXPECT_EQ(shell(bin + " info --json " + q(dir.file("b.vdb")), &log), 0) << log;
