@@ -54,6 +54,20 @@ list(FILTER VDBMARCH_VOLUME_SOURCES INCLUDE REGEX "${_volume_regex}")
 # Engine files the front uses too: the option names (the scene's words) and pixel windows
 # (--crop, --tile, --skip-existing's check).
 list(FILTER VDBMARCH_VOLUME_SOURCES EXCLUDE REGEX "/engine/(Options|film/PixelWindow)\\.cpp$")
+# The CIE 1931 table of the blackbody colour (model.md §8), compiled in from its data file
+# (data/cie/PROVENANCE.md): engine/medium/Cie1931.h.
+file(STRINGS data/cie/cie1931_2deg_5nm.csv _cie_lines REGEX "^[0-9]")
+set(VDBMARCH_CIE_ROWS "")
+foreach(_l IN LISTS _cie_lines)
+  string(APPEND VDBMARCH_CIE_ROWS "    {${_l}},\n")
+endforeach()
+list(LENGTH _cie_lines VDBMARCH_CIE_COUNT)
+if(NOT VDBMARCH_CIE_COUNT EQUAL 95)
+  message(FATAL_ERROR "data/cie/cie1931_2deg_5nm.csv: expected 95 rows (360-830 nm), found ${VDBMARCH_CIE_COUNT}")
+endif()
+configure_file(src/vdbmarch/engine/medium/Cie1931Table.cpp.in ${CMAKE_BINARY_DIR}/generated/Cie1931Table.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS data/cie/cie1931_2deg_5nm.csv)
+list(APPEND VDBMARCH_VOLUME_SOURCES ${CMAKE_BINARY_DIR}/generated/Cie1931Table.cpp)
 set(VDBMARCH_FRONT_SOURCES ${VDBMARCH_SOURCES})
 list(REMOVE_ITEM VDBMARCH_FRONT_SOURCES ${VDBMARCH_VOLUME_SOURCES})
 # The preview module is its own shared object (pipeline/io/preview/module/PreviewModuleApi.h).

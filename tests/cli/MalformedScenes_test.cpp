@@ -106,7 +106,7 @@ std::vector<Malformed> generate(const std::string& vdb) {
         {{"render", "seed"}, {-1, 4294967296.0, 1e30, 0.5}},
         {{"camera", "eye"}, {json::array({0, 0, 1e300}), json::array({1e151, 0, 0})}},
         {{"camera", "lookat"}, {json::array({-1e200, 0, 0})}},
-        {{"camera", "up"}, {json::array({0, 0, 0}), json::array({0, 0, 1}), json::array({0, 0, -1e-300})}},
+        {{"camera", "up"}, {json::array({0, 0, 0}), json::array({0, 0, -1e-300})}},
         {{"medium", "sigma_a"}, {-1, json::array({1, -1, 1}), -1e-300}},
         {{"background"}, {-1, 1e39, json::array({0, 1e308, 0})}},
     };
@@ -116,6 +116,11 @@ std::vector<Malformed> generate(const std::string& vdb) {
     j["camera"]["eye"] = {1, 2, 3};
     j["camera"]["lookat"] = {1, 2, 3};
     addJson("eye-is-lookat", j);
+    j = base(vdb);
+    j["camera"]["eye"] = {0, 0, 5};
+    j["camera"]["lookat"] = {0, 0, 0};
+    j["camera"]["up"] = {0, 0, 1};
+    addJson("up-along-the-view", j);
     j = base(vdb);
     j["medium"] = {{"sigma_a", 1e308}, {"sigma_s", 1e308}};
     addJson("sigma-t-overflow", j);

@@ -5,14 +5,12 @@
 /// estimators; a far point light against the directional light it approaches; a point
 /// light beside a directional one is their sum; the light cache steps aside with a -v line.
 #include <gtest/gtest.h>
-#include <OpenEXR/ImfFrameBuffer.h>
-#include <OpenEXR/ImfHeader.h>
-#include <OpenEXR/ImfInputFile.h>
 
 #include <cmath>
 #include <string>
 #include <vector>
 
+#include "cli/ExrPixels.h"
 #include "cli/PipelineTestSupport.h"
 
 namespace vdbmarch {
@@ -34,30 +32,7 @@ std::string writeBox(const test::CliScratch& dir) {
     return path;
 }
 
-/// The R, G, B floats of an EXR as OpenEXR reads them.
-std::vector<float> rgbOf(const std::string& exr) {
-    Imf::InputFile in(exr.c_str());
-    const Imath::Box2i dw = in.header().dataWindow();
-    const std::size_t w = std::size_t(dw.max.x - dw.min.x + 1), h = std::size_t(dw.max.y - dw.min.y + 1);
-    std::vector<float> out(w * h * 3);
-    Imf::FrameBuffer fb;
-    const char* names[3] = {"R", "G", "B"};
-    for (int c = 0; c < 3; ++c)
-        fb.insert(names[c], Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(out.data() + c - (dw.min.x + dw.min.y * w) * 3),
-                                       sizeof(float) * 3, sizeof(float) * 3 * w));
-    in.setFrameBuffer(fb);
-    in.readPixels(dw.min.y, dw.max.y);
-    return out;
-}
-
-std::vector<float> render(const std::string& args, std::string* err = nullptr) {
-    test::CliScratch dir;
-    const std::string exr = dir.file("o.exr");
-    std::string e;
-    EXPECT_EQ(test::runCli("render " + args + " -o " + q(exr), nullptr, &e), 0) << e;
-    if (err) *err = e;
-    return rgbOf(exr);
-}
+std::vector<float> render(const std::string& args, std::string* err = nullptr) { return test::renderRgb(args, err); }
 
 // The camera looks down −z through x = y = 0.75 (one pixel, a 0.001° field); the light
 // sits 2 units to the side of the box centre. Inside the box at height z the light is

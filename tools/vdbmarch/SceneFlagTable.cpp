@@ -23,6 +23,18 @@ void SceneFlagTable::add(CLI::App& render) {
     addOne(render, "--levelset", "refuse or fog: render a level-set grid as fog, converted with OpenVDB's "
                                  "sdfToFogVolume (0 outside, 1 inside, a ramp over the interior half of the band) "
                                  "(default: refuse)");
+    addOne(render, "--emission-grid", "scalar grid of emission e (model.md §8), picked like --grid; the source is "
+                                      "emission-scale * e * colour per world unit (default: none)");
+    addOne(render, "--emission-scale", "multiplies the emission grid (default: 1)");
+    addOne(render, "--emission-color", "emission colour R,G,B or one value, without a temperature grid (default: 1)");
+    addOne(render, "--temperature-grid", "scalar grid giving the emission a blackbody colour; needs --emission-grid "
+                                         "(default: none)");
+    addOne(render, "--temperature-scale", "kelvin per unit of the temperature grid (default: 1000)");
+    addOne(render, "--temperature-offset", "subtracted from the temperature grid before scaling (default: 0)");
+    addOne(render, "--blackbody-mode", "normalized (luminance 1 at every temperature) or physical (times "
+                                       "(K/1000)^4) (default: normalized)");
+    addOne(render, "--color-grid", "colour of the scattering: a vec3 grid (e.g. Cd) or three scalar grids R,G,B "
+                                   "(e.g. color_r,color_g,color_b); the rest is absorbed (default: none)");
     addOne(render, "--background", "background radiance R,G,B or one value (default: 0)");
     addOne(render, "--step", "camera-ray step in voxels of the smallest voxel edge (default: 0.5)");
     addOne(render, "--shadow-step", "shadow-ray step in voxels, lattice estimator only (default: 1)");
@@ -66,6 +78,14 @@ void SceneFlagTable::apply(const CLI::App& app, Scene& s) const {
     if (has("--g")) s.medium.g = num("--g");
     if (has("--density-scale")) s.medium.density_scale = num("--density-scale");
     if (has("--levelset")) s.levelset = parseLevelSetMode(text("--levelset"), "--levelset");
+    if (has("--emission-grid")) s.emission_grid = text("--emission-grid");
+    if (has("--emission-scale")) s.medium.emission_scale = num("--emission-scale");
+    if (has("--emission-color")) s.medium.emission_color = parseRgbFlag("--emission-color", text("--emission-color"));
+    if (has("--temperature-grid")) s.temperature_grid = text("--temperature-grid");
+    if (has("--temperature-scale")) s.medium.temperature_scale = num("--temperature-scale");
+    if (has("--temperature-offset")) s.medium.temperature_offset = num("--temperature-offset");
+    if (has("--blackbody-mode")) s.medium.blackbody_mode = parseBlackbodyMode(text("--blackbody-mode"), "--blackbody-mode");
+    if (has("--color-grid")) s.color_grid = text("--color-grid");
     if (has("--background")) s.background = parseRgbFlag("--background", text("--background"));
     if (has("--step")) s.render.step = num("--step");
     if (has("--shadow-step")) s.render.shadow_step = num("--shadow-step");

@@ -5,11 +5,12 @@
 
 namespace vdbmarch {
 
-MarchParams MarchParams::fromSettings(const RenderSettings& scene, const MediumGeometry& geometry) {
+MarchParams MarchParams::fromSettings(const RenderSettings& scene, const MediumGeometry& geometry, double stepVoxel) {
     MarchParams p;
     p.geometry = geometry;
-    p.h = scene.render.step * geometry.voxelSize;
-    p.hs = scene.render.shadow_step * geometry.voxelSize;
+    const double v = stepVoxel > 0 ? stepVoxel : geometry.voxelSize;
+    p.h = scene.render.step * v;
+    p.hs = scene.render.shadow_step * v;
     p.minT = scene.render.min_transmittance;
     p.shadowTauStop = p.minT > 0 ? -std::log(p.minT) : std::numeric_limits<double>::infinity();
     p.shadowEstimator = scene.render.shadow_estimator;

@@ -13,6 +13,7 @@
 namespace vdbmarch {
 
 class SparseLightCache;
+struct GridTerms;
 
 struct MarchParams {
     MediumGeometry geometry;
@@ -33,9 +34,13 @@ struct MarchParams {
     std::uint32_t seed = 0;
     std::vector<Light> lights;
     const SparseLightCache* lightCache = nullptr;  ///< set: shadow depths come from the cache where it has them
+    /// Set: emission and colour grids (model.md §8) join each camera-ray step.
+    const GridTerms* terms = nullptr;
 
-    /// @brief Resolves steps, coefficients and light directions (model.md §1–2, §6).
-    static MarchParams fromSettings(const RenderSettings& scene, const MediumGeometry& geometry);
+    /// @brief Resolves steps, coefficients and light directions (model.md §1–2, §6); the
+    /// steps are in voxels of `stepVoxel` (model.md §8: the smallest voxel edge of the
+    /// density and emission grids), 0 meaning the density's.
+    static MarchParams fromSettings(const RenderSettings& scene, const MediumGeometry& geometry, double stepVoxel = 0);
 };
 
 }  // namespace vdbmarch

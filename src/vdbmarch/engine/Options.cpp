@@ -36,4 +36,12 @@ const char* toString(LightCacheMode m) {
     return "?";
 }
 
+const char* toString(BlackbodyMode m) {
+    switch (m) {
+        case BlackbodyMode::Normalized: return "normalized";
+        case BlackbodyMode::Physical: return "physical";
+    }
+    return "?";
+}
+
 }  // namespace vdbmarch

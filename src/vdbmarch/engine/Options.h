@@ -12,11 +12,15 @@ enum class ShadowEstimator { Exact, Lattice };
 /// Option beyond model.md: the sparse light cache of docs/model.md, or a shadow ray per
 /// sample; `auto` uses the cache where it costs fewer shadow rays than it saves.
 enum class LightCacheMode { Auto, On, Off };
+/// model.md §8: the blackbody colour with luminance 1 at every temperature, or times
+/// (K / 1000)⁴ (hotter is brighter).
+enum class BlackbodyMode { Normalized, Physical };
 
 /// The names scene files and flags use (scene.md).
 const char* toString(Traversal t);
 const char* toString(Interpolation i);
 const char* toString(ShadowEstimator e);
 const char* toString(LightCacheMode m);
+const char* toString(BlackbodyMode m);
 
 }  // namespace vdbmarch

@@ -29,6 +29,12 @@ struct MediumSpec {
     Rgb sigma_s{1.0};  ///< scattering, 1 / world unit per unit density
     double g = 0;      ///< Henyey–Greenstein asymmetry in (-1, 1)
     double density_scale = 1;
+    // model.md §8 (used only with the grids a FieldSet names):
+    double emission_scale = 1;      ///< ≥ 0
+    Rgb emission_color{1.0};        ///< the source's colour without a temperature grid
+    double temperature_scale = 1000;  ///< kelvin = scale · (value − offset)
+    double temperature_offset = 0;
+    BlackbodyMode blackbody_mode = BlackbodyMode::Normalized;
 };
 
 /// Sane upper bounds, so that a typo cannot ask for terabytes of film or years of samples.

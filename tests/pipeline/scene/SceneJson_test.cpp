@@ -207,7 +207,8 @@ INSTANTIATE_TEST_SUITE_P(Ranges, SceneJsonRejects, testing::Values(
     BadCase{R"({"camera": {"height": 65537}})", "camera.height = 65537 is out of range [1, 65536]"},
     BadCase{R"({"camera": {"width": 1e10}})", "camera.width = 10000000000.0 is out of range [1, 65536]"},
     BadCase{R"({"camera": {"up": [0, 0, 0]}})", "camera.up = [0, 0, 0] must be non-zero and finite"},
-    BadCase{R"({"camera": {"up": [0, 0, 2]}})", "camera.up = [0, 0, 2] is parallel to the view direction [0, 0, -1]"},
+    BadCase{R"({"camera": {"up": [0, 0, 2], "eye": [0, 0, 3], "lookat": [0, 0, 0]}})",
+            "camera.up = [0, 0, 2] is parallel to the view direction [0, 0, -1]"},
     BadCase{R"({"camera": {"eye": [1, 2, 3], "lookat": [1, 2, 3]}})",
             "camera.eye = [1, 2, 3] equals the lookat point, so the camera has no view direction"},
     BadCase{R"({"camera": {"eye": [1, 0, 0], "lookat": [3, 0, 0], "up": [-1, 0, 0]}})",
@@ -399,8 +400,10 @@ TEST(ValidateScene, MessagesNameTheFlagAndValue) {
               "--eye 1,2,3 equals the lookat point, so the camera has no view direction");
     EXPECT_EQ(message([](Scene& s) { s.camera.eye = Vec3(0, 5, 0), s.camera.lookat = Vec3(0); }),
               "--up 0,1,0 is parallel to the view direction 0,-1,0");
-    EXPECT_EQ(message([](Scene& s) { s.camera.up = Vec3(0, 0, -1); }),
+    EXPECT_EQ(message([](Scene& s) { s.camera.up = Vec3(0, 0, -1), s.camera.eye = Vec3(0, 0, 5), s.camera.lookat = Vec3(0); }),
               "--up 0,0,-1 is parallel to the view direction 0,0,-1");
+    // A Z-up `up` alone is fine: the default view is then from −y (model.md §4 rev 3).
+    EXPECT_EQ(message([](Scene& s) { s.camera.up = Vec3(0, 0, -1); }), "<no error>");
     // With only lookat given the default eye is c + D·z, so the view depends on the medium:
     // left to the camera once it is loaded (Camera_test).
     EXPECT_EQ(message([](Scene& s) { s.camera.lookat = Vec3(4), s.camera.up = Vec3(0, 0, -1); }), "<no error>");

@@ -1,13 +1,14 @@
 #pragma once
 /// @file FieldSet.h
 /// The fields one frame renders, by role: what the engine's entry point takes instead of
-/// a scene or a file. Density today; emission, temperature and colour grids (model.md §8)
-/// join as further members, each a field over its own grid and transform, which the
-/// medium (medium/) turns into coefficients at a point. The renderer reaches a field
-/// only through its interface (geometry, bricks, sampler, spans), never its tree.
+/// a scene or a file. The density, and model.md §8's emission, temperature and colour
+/// grids, each a field over its own grid and transform, which medium/GridTerms.h turns
+/// into the source and the tint at a point. The renderer reaches a field only through
+/// its interface (geometry, bricks, sampler, spans), never its tree.
 namespace vdbmarch {
 
 class SparseField;
+struct ColorField;
 
 struct FieldSet {
     /// One density field is a field set (the single-grid renders of model.md §1).
@@ -16,6 +17,9 @@ struct FieldSet {
     FieldSet() = default;
 
     const SparseField* density = nullptr;  ///< null only for an empty medium
+    const SparseField* emission = nullptr;     ///< may be `density` itself
+    const SparseField* temperature = nullptr;  ///< needs `emission`
+    const ColorField* color = nullptr;
 };
 
 }  // namespace vdbmarch

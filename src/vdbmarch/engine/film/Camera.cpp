@@ -42,10 +42,6 @@ Mat4 viewMatrix(const Vec3& right, const Vec3& up, const Vec3& forward, const Ve
 }
 }  // namespace
 
-Vec3 defaultViewAxis(const Vec3& up) {
-    return std::abs(up.z) > 0.9 * length(up) ? Vec3(0, -1, 0) : Vec3(0, 0, 1);
-}
-
 double framingDistance(const Vec3& lo, const Vec3& hi, const Vec3& axis, const Vec3& up, double fovDegrees, int width,
                        int height) {
     const Vec3 right = normalize(cross(axis * -1.0, up));

@@ -2,6 +2,7 @@
 /// @file Camera.h
 /// The pinhole camera of model.md §4 and its defaults framing the medium.
 #include <array>
+#include <cmath>
 
 #include "vdbmarch/core/Vec3.h"
 #include "vdbmarch/engine/RenderSettings.h"
@@ -11,7 +12,10 @@ namespace vdbmarch {
 struct MediumGeometry;
 
 /// @brief model.md §4's view-from axis b: +z, or −y for a Z-up scene (|up_z| > 0.9 |up|).
-Vec3 defaultViewAxis(const Vec3& up);
+/// Inline: the scene check (pipeline/scene) needs it before any engine is loaded.
+inline Vec3 defaultViewAxis(const Vec3& up) {
+    return std::abs(up.z) > 0.9 * length(up) ? Vec3(0, -1, 0) : Vec3(0, 0, 1);
+}
 
 /// @brief model.md §4 (rev 3): the smallest distance along `axis` from the centre of the
 /// box [lo, hi] at which its 8 corners project inside the central 90 % of the frame's

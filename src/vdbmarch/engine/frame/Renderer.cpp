@@ -13,6 +13,7 @@
 #include "vdbmarch/engine/frame/FramePlan.h"
 #include "vdbmarch/engine/frame/TileLoop.h"
 #include "vdbmarch/engine/integrator/RayMarcher.h"
+#include "vdbmarch/engine/medium/GridTerms.h"
 #include "vdbmarch/engine/transmittance/LightCacheBuild.h"
 
 namespace vdbmarch {
@@ -101,16 +102,63 @@ RenderOutput renderEmpty(RenderSettings& settings, const RenderOptions& options)
     return out;
 }
 
+Camera resolveCamera(CameraSpec& spec, const FieldSet& fields) {
+    if (!fields.density) return Camera::resolveEmpty(spec);
+    Vec3 lo, hi;
+    fields.density->geometry().worldBounds(lo, hi);
+    if (fields.emission && fields.emission != fields.density) {
+        Vec3 elo, ehi;
+        fields.emission->geometry().worldBounds(elo, ehi);
+        lo = vmin(lo, elo);
+        hi = vmax(hi, ehi);
+    }
+    return Camera::resolve(spec, lo, hi);
+}
+
+namespace {
+
+/// model.md §8: the step is in voxels of the smaller of the density's and emission's voxel edges.
+double stepVoxelOf(const FieldSet& fields) {
+    const double v = fields.density->geometry().voxelSize;
+    return fields.emission ? std::min(v, fields.emission->geometry().voxelSize) : v;
+}
+
+/// The grid terms of `fields` (null when it has none) and the table they read.
+std::unique_ptr<GridTerms> gridTermsOf(const RenderSettings& settings, const FieldSet& fields,
+                                       std::unique_ptr<BlackbodyTable>& blackbody) {
+    if (!fields.emission && !fields.color) return nullptr;
+    auto terms = std::make_unique<GridTerms>();
+    const MediumSpec& m = settings.medium;
+    terms->emission = fields.emission;
+    terms->emissionIsDensity = fields.emission && fields.emission == fields.density;
+    terms->temperature = fields.emission ? fields.temperature : nullptr;
+    terms->color = fields.color;
+    terms->emissionScale = m.emission_scale;
+    terms->emissionColor = m.emission_color;
+    terms->temperatureScale = m.temperature_scale;
+    terms->temperatureOffset = m.temperature_offset;
+    if (terms->temperature) {
+        blackbody = std::make_unique<BlackbodyTable>(m.blackbody_mode);
+        terms->blackbody = blackbody.get();
+    }
+    return terms;
+}
+
+}  // namespace
+
 RenderOutput renderImage(RenderSettings& settings, const FieldSet& fields, const RenderOptions& options) {
     if (!fields.density) return renderEmpty(settings, options);
     const SparseField& density = *fields.density;
     RenderOutput out;
-    const Camera camera = Camera::resolve(settings.camera, density.geometry());
+    const Camera camera = resolveCamera(settings.camera, fields);
     out.worldToCamera = camera.worldToCamera();
     out.worldToNDC = camera.worldToNDC();
     const PixelWindow window = options.window.resolve(camera.width(), camera.height());
     out.image = Image(window.x0, window.y0, window.width(), window.height(), camera.width(), camera.height());
-    MarchParams params = MarchParams::fromSettings(settings, density.geometry());
+    MarchParams params = MarchParams::fromSettings(settings, density.geometry(), stepVoxelOf(fields));
+    std::unique_ptr<BlackbodyTable> blackbody;
+    const std::unique_ptr<GridTerms> terms = gridTermsOf(settings, fields, blackbody);
+    params.terms = terms.get();
 
     const FramePlan plan = planFrame(settings, density, params, camera);
     out.stats.traversal = plan.traversal;

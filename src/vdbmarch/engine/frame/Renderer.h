@@ -17,6 +17,8 @@
 
 namespace vdbmarch {
 
+class Camera;
+
 struct RenderOptions {
     int threads = 0;  ///< 0 = all cores; pixels do not depend on it
     /// @brief Called with the phase's progress at most once per progressInterval seconds, from
@@ -51,6 +53,10 @@ struct RenderOutput {
 /// place) over `fields`: the window options.window of the frame, whose pixels are the
 /// full frame's there. Refusals are EngineErrors (EngineError.h), for the caller to word.
 RenderOutput renderImage(RenderSettings& settings, const FieldSet& fields, const RenderOptions& options);
+
+/// @brief The camera of `spec` with its unset defaults filled in place: framing the world
+/// box of the density's and the emission's M (model.md §8), the unit cube without a medium.
+Camera resolveCamera(CameraSpec& spec, const FieldSet& fields);
 
 /// @brief The stratum grid of model.md §4: rows a (largest divisor ≤ √N), columns N / a.
 void strata(int spp, int& rows, int& columns);

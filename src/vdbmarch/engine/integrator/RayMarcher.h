@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "vdbmarch/engine/MarchParams.h"
@@ -15,6 +16,7 @@
 #include "vdbmarch/engine/majorant/Ray.h"
 #include "vdbmarch/engine/majorant/Span.h"
 #include "vdbmarch/engine/majorant/StepLoop.h"
+#include "vdbmarch/engine/medium/GridTerms.h"
 #include "vdbmarch/engine/medium/Phase.h"
 #include "vdbmarch/engine/transmittance/ShadowTracer.h"
 #include "vdbmarch/engine/transmittance/SparseLightCache.h"
@@ -45,7 +47,9 @@ class RayMarcher {
 public:
     RayMarcher(const FieldT& field, const MarchParams& params)
         : mField(field), mParams(params), mSampler(field.sampler()), mShadow(field, params),
-          mPhaseE(params.lights.size()) {}
+          mPhaseE(params.lights.size()) {
+        if (params.terms) mTerms.emplace(*params.terms);
+    }
 
     /// @brief Radiance and transmittance along the world ray eye + t·dir, |dir| = 1.
     Radiance radiance(const Vec3& eye, const Vec3& dir, const SampleKey& key);
@@ -53,6 +57,8 @@ public:
     MarchCounters counters() const { return {mSamples, mShadow.samples()}; }
 
 private:
+    bool termStep(double t, const Vec3& x, double raw, double d, const SampleKey& key, std::int64_t k, double L[3],
+                  double T[3]);
     Rgb inscatter(const Vec3& x, const SampleKey& key, std::int64_t k);
     Rgb pointLight(const Vec3& x, const Light& light, const SampleKey& key, std::int64_t k, int l);
     Rgb transmittanceOf(double opticalDepthPerSigma) const;
@@ -62,6 +68,8 @@ private:
     typename FieldT::Sampler mSampler;
     ShadowTracer<FieldT, Estimator> mShadow;
     SpanList mSpans;
+    SpanList mEmissionSpans;
+    std::optional<GridTermSampler> mTerms;  // set when the frame has grid terms
     std::vector<Rgb> mPhaseE;  // p(cosθ_l)·E_l of the current camera ray (directional lights)
     Vec3 mDir;                 // the current camera ray's world direction
     SparseLightCache::Cursor mCacheCursor;
@@ -75,8 +83,21 @@ Radiance RayMarcher<FieldT, Estimator, Cached>::radiance(const Vec3& eye, const 
     const MediumGeometry& g = p.geometry;
     const Ray ray{g.worldToIndex.apply(eye), g.worldToIndex.applyLinear(dir)};
     double t0 = 0, t1 = std::numeric_limits<double>::infinity();
-    if (!clipToBox(ray, g.boxLo, g.boxHi, t0, t1)) return out;
-    mField.spans(ray, t0, t1, mSpans);
+    const bool inDensity = clipToBox(ray, g.boxLo, g.boxHi, t0, t1);
+    if (inDensity) mField.spans(ray, t0, t1, mSpans);
+    else mSpans.clear();
+    if (mTerms) {
+        // model.md §8: the medium is the union of the density's and the emission's
+        // supports; [t0, t1] is the hull of both clips and the spans their union.
+        mTerms->begin(eye, dir);
+        double e0, e1;
+        if (p.terms->emits() && !p.terms->emissionIsDensity && mTerms->emissionSpans(e0, e1, mEmissionSpans)) {
+            t0 = inDensity ? std::min(t0, e0) : e0;
+            t1 = inDensity ? std::max(t1, e1) : e1;
+            mSpans.insert(mSpans.end(), mEmissionSpans.begin(), mEmissionSpans.end());
+            sortAndMerge(mSpans);
+        }
+    }
     if (mSpans.empty()) return out;
 
     // The phase function depends only on the ray and a directional light: once per ray
@@ -90,8 +111,10 @@ Radiance RayMarcher<FieldT, Estimator, Cached>::radiance(const Vec3& eye, const 
     double L[3] = {0, 0, 0}, T[3] = {1, 1, 1};
     forEachStep(mSpans, t0, t1, h, u, [&](double t, std::int64_t k) {
         const Vec3 x = ray.at(t);
-        const double d = mSampler.density(x) * p.densityScale;
+        const double raw = mSampler.density(x);
+        const double d = raw * p.densityScale;
         ++mSamples;
+        if (mTerms) return termStep(t, x, raw, d, key, k, L, T);
         if (!(d > 0)) return true;
         const Rgb in = inscatter(x, key, k);
         if (p.greySigmaT) {
@@ -113,6 +136,28 @@ Radiance RayMarcher<FieldT, Estimator, Cached>::radiance(const Vec3& eye, const 
     out.L = Rgb(L[0], L[1], L[2]);
     out.T = Rgb(T[0], T[1], T[2]);
     return out;
+}
+
+/// One step with model.md §8's terms: the colour grid tints σs (σt unchanged, so shadows
+/// are too) and the source adds T · j · w, w = −expm1(−τ) / (σt d), or h where σt d = 0
+/// (exact for a constant medium and source over the step), before T *= exp(−τ).
+template <class FieldT, ShadowEstimator Estimator, bool Cached>
+bool RayMarcher<FieldT, Estimator, Cached>::termStep(double t, const Vec3& x, double raw, double d, const SampleKey& key,
+                                                     std::int64_t k, double L[3], double T[3]) {
+    const MarchParams& p = mParams;
+    const Rgb j = p.terms->emits() ? mTerms->source(t, raw) : Rgb(0.0);
+    if (!(d > 0)) {
+        for (int c = 0; c < 3; ++c) L[c] += T[c] * j[c] * p.h;
+        return true;
+    }
+    const Rgb in = inscatter(x, key, k);
+    const Rgb albedo = p.terms->color ? p.albedo * mTerms->color(t) : p.albedo;
+    for (int c = 0; c < 3; ++c) {
+        const double st = p.sigmaT[c] * d, tau = st * p.h, absorbed = -std::expm1(-tau);
+        L[c] += T[c] * (albedo[c] * absorbed * in[c] + j[c] * (st > 0 ? absorbed / st : p.h));
+        T[c] *= std::exp(-tau);
+    }
+    return !(std::max(T[0], std::max(T[1], T[2])) < p.minT);
 }
 
 /// Σ_l p(cos θ_l)·E_l·T_l(x): light arriving at the k-th sample x of the camera ray.

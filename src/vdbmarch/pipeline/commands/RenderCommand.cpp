@@ -16,6 +16,8 @@
 #include "vdbmarch/engine/film/Camera.h"
 #include "vdbmarch/pipeline/scene/SceneJson.h"
 #include "vdbmarch/pipeline/io/openvdb/VolumeLoader.h"
+#include "vdbmarch/engine/field/FieldSet.h"
+#include "vdbmarch/engine/frame/Renderer.h"
 
 namespace vdbmarch {
 
@@ -69,12 +71,10 @@ static std::optional<DisplayConfig> checkRequest(const RenderRequest& request) {
 CameraSpec defaultCameraOf(const RenderRequest& request, bool* empty) {
     Scene scene = request.scene;
     validateScene(scene);
-    const LoadedVolume volume = loadVolume(scene.vdb, scene.grid, scene.render.interpolation, scene.levelset);
+    const LoadedVolume volume =
+        loadVolume(scene.vdb, scene.grid, scene.render.interpolation, scene.levelset, scene.extraGrids());
     if (empty) *empty = !volume.medium;
-    if (volume.medium)
-        Camera::resolve(scene.camera, volume.medium->geometry());
-    else
-        Camera::resolveEmpty(scene.camera);
+    resolveCamera(scene.camera, volume.fields());
     return scene.camera;
 }
 
@@ -91,7 +91,8 @@ static RenderSummary renderRequest(RenderRequest request, const RenderLog& log) 
     const auto absolute = std::filesystem::absolute(scene.vdb, ec);
     if (!ec) scene.vdb = absolute.lexically_normal().string();
 
-    const LoadedVolume volume = loadVolume(scene.vdb, scene.grid, scene.render.interpolation, scene.levelset);
+    const LoadedVolume volume =
+        loadVolume(scene.vdb, scene.grid, scene.render.interpolation, scene.levelset, scene.extraGrids());
     const LoadReport& report = volume.report;
     for (const auto& w : report.warnings) log.warning(w);
     scene.grid = report.gridLabel;
@@ -106,7 +107,7 @@ static RenderSummary renderRequest(RenderRequest request, const RenderLog& log) 
         checkMediumLimits(scene, geom);
     }
 
-    RenderOutput out = renderImage(scene, volume.medium ? FieldSet(*volume.medium) : FieldSet(), request.options);
+    RenderOutput out = renderImage(scene, volume.fields(), request.options);
     checkPixels(out.image, request.exr);
     const RenderStats& st = out.stats;
     if (log.verbose) {

@@ -2,6 +2,8 @@
 /// Range checks of scene.md and name suggestions, for the scene file and the flags alike.
 #include "vdbmarch/pipeline/scene/SceneCheck.h"
 
+#include "vdbmarch/engine/film/Camera.h"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -109,6 +111,28 @@ void checkText(const Site& s, const std::string& text, std::size_t maxBytes, con
                                      s.subject(path, flag, '"' + printable(text, 40) + '"'), text.size(), maxBytes));
 }
 
+/// model.md §8's grids and constants.
+void checkGrids(const Site& s, const Scene& sc) {
+    checkText(s, sc.emission_grid, kMaxGridNameBytes, "medium.emission_grid", "--emission-grid");
+    checkText(s, sc.temperature_grid, kMaxGridNameBytes, "medium.temperature_grid", "--temperature-grid");
+    checkText(s, sc.color_grid, 3 * kMaxGridNameBytes + 2, "medium.color_grid", "--color-grid");
+    checkNumber(s, sc.medium.emission_scale, kNonNegative, "medium.emission_scale", "--emission-scale");
+    checkRgb(s, sc.medium.emission_color, "medium.emission_color", "--emission-color");
+    checkNumber(s, sc.medium.temperature_scale, kFinite, "medium.temperature_scale", "--temperature-scale");
+    checkNumber(s, sc.medium.temperature_offset, kFinite, "medium.temperature_offset", "--temperature-offset");
+    if (!sc.temperature_grid.empty() && sc.emission_grid.empty())
+        throw usageError(fmt::format("{} needs an emission grid ({}): the temperature gives the emission its colour",
+                                     s.subject("medium.temperature_grid", "--temperature-grid",
+                                               '"' + printable(sc.temperature_grid) + '"'),
+                                     s.flags ? "--emission-grid" : "medium.emission_grid"));
+    const std::string& c = sc.color_grid;
+    const auto commas = std::count(c.begin(), c.end(), ',');
+    const bool emptyName = c.find(",,") != std::string::npos || (commas > 0 && (c.front() == ',' || c.back() == ','));
+    if (!c.empty() && ((commas != 0 && commas != 2) || emptyName))
+        throw usageError(fmt::format("{} must name one vec3 grid or three scalar grids as R,G,B",
+                                     s.subject("medium.color_grid", "--color-grid", '"' + printable(c) + '"')));
+}
+
 void checkCamera(const Site& s, const CameraSpec& c) {
     checkPoint(s, c.eye, "camera.eye", "--eye");
     checkPoint(s, c.lookat, "camera.lookat", "--lookat");
@@ -120,9 +144,10 @@ void checkCamera(const Site& s, const CameraSpec& c) {
     checkNumber(s, c.width, kResolution, "camera.width", "--res width");
     checkNumber(s, c.height, kResolution, "camera.height", "--res height");
 
-    // model.md §4: the default eye sits on +z of the medium's centre and the default lookat
-    // is that centre, so the view direction is known here only when both or neither are
-    // given; otherwise it depends on the medium and Camera checks it once that is loaded.
+    // model.md §4: the default eye sits on the view axis of the medium's centre (+z, or −y
+    // for a Z-up `up`) and the default lookat is that centre, so the view direction is
+    // known here only when both or neither are given; otherwise it depends on the medium
+    // and Camera checks it once that is loaded.
     std::optional<Vec3> view;
     if (c.eye && c.lookat) {
         if (*c.eye == *c.lookat)
@@ -130,7 +155,7 @@ void checkCamera(const Site& s, const CameraSpec& c) {
                                          s.subject("camera.eye", "--eye", s.value(*c.eye))));
         view = *c.lookat - *c.eye;
     } else if (!c.eye && !c.lookat) {
-        view = Vec3(0, 0, -1);
+        view = -defaultViewAxis(c.up);
     }
     if (view && length(cross(unit(c.up), unit(*view))) < 1e-6)
         throw usageError(fmt::format("{} is parallel to the view direction {}",
@@ -169,6 +194,7 @@ void checkScene(const Scene& sc, const std::string& prefix, bool flags) {
     checkRgb(s, sc.medium.sigma_s, "medium.sigma_s", "--sigma-s");
     checkNumber(s, sc.medium.g, kG, "medium.g", "--g");
     checkNumber(s, sc.medium.density_scale, kNonNegative, "medium.density_scale", "--density-scale");
+    checkGrids(s, sc);
     if (sc.lights.size() > kMaxLights)
         throw usageError(fmt::format("{}{} lights are over the limit of {}", flags ? "" : prefix, sc.lights.size(),
                                      kMaxLights));

@@ -22,6 +22,7 @@ struct Range {
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 inline const Range kNonNegative{0, kInf, false, true};  // half-open at inf: also "finite"
 inline const Range kPositive{0, kInf, true, true};
+inline const Range kFinite{-kInf, kInf, true, true};
 inline const Range kG{-1, 1, true, true};
 inline const Range kFov{0, 180, true, true};
 inline const Range kResolution{1, kMaxResolution, false, false};

@@ -131,12 +131,26 @@ void readCamera(const Reader& r, const json& j, CameraSpec& c) {
     if (auto v = field(j, "height")) c.height = static_cast<int>(r.integer(*v, "camera.height", kResolution));
 }
 
-void readMedium(const Reader& r, const json& j, MediumSpec& m) {
-    r.object(j, "medium", {"sigma_a", "sigma_s", "g", "density_scale", "levelset"});
+void readMedium(const Reader& r, const json& j, Scene& s) {
+    r.object(j, "medium", {"sigma_a", "sigma_s", "g", "density_scale", "levelset", "emission_grid", "emission_scale",
+                           "emission_color", "temperature_grid", "temperature_scale", "temperature_offset",
+                           "blackbody_mode", "color_grid"});
+    MediumSpec& m = s.medium;
     if (auto v = field(j, "sigma_a")) m.sigma_a = r.rgb(*v, "medium.sigma_a");
     if (auto v = field(j, "sigma_s")) m.sigma_s = r.rgb(*v, "medium.sigma_s");
     if (auto v = field(j, "g")) m.g = r.number(*v, "medium.g");
     if (auto v = field(j, "density_scale")) m.density_scale = r.number(*v, "medium.density_scale");
+    if (auto v = field(j, "levelset"))
+        s.levelset = parseLevelSetMode(r.string(*v, "medium.levelset"), r.prefix() + "medium.levelset");
+    if (auto v = field(j, "emission_grid")) s.emission_grid = r.string(*v, "medium.emission_grid");
+    if (auto v = field(j, "emission_scale")) m.emission_scale = r.number(*v, "medium.emission_scale");
+    if (auto v = field(j, "emission_color")) m.emission_color = r.rgb(*v, "medium.emission_color");
+    if (auto v = field(j, "temperature_grid")) s.temperature_grid = r.string(*v, "medium.temperature_grid");
+    if (auto v = field(j, "temperature_scale")) m.temperature_scale = r.number(*v, "medium.temperature_scale");
+    if (auto v = field(j, "temperature_offset")) m.temperature_offset = r.number(*v, "medium.temperature_offset");
+    if (auto v = field(j, "blackbody_mode"))
+        m.blackbody_mode = parseBlackbodyMode(r.string(*v, "medium.blackbody_mode"), r.prefix() + "medium.blackbody_mode");
+    if (auto v = field(j, "color_grid")) s.color_grid = r.string(*v, "medium.color_grid");
 }
 
 /// An empty list is accepted: it is explicit intent (e.g. an alpha or transmittance-only
@@ -288,6 +302,10 @@ LightCacheMode parseLightCacheMode(const std::string& text, const std::string& w
     return static_cast<LightCacheMode>(pickName(text, what, {"auto", "on", "off"}));
 }
 
+BlackbodyMode parseBlackbodyMode(const std::string& text, const std::string& what) {
+    return static_cast<BlackbodyMode>(pickName(text, what, {"normalized", "physical"}));
+}
+
 Scene sceneFromJson(const std::string& text, const std::string& sceneDir, const std::string& sourceName) {
     const std::string prefix = sourceName.empty() ? "" : sourceName + ": ";
     const json j = parseStrict(text, prefix);
@@ -308,11 +326,7 @@ Scene sceneFromJson(const std::string& text, const std::string& sceneDir, const 
     }
     if (auto v = field(j, "grid")) s.grid = r.string(*v, "grid");
     if (auto v = field(j, "camera")) readCamera(r, *v, s.camera);
-    if (auto v = field(j, "medium")) {
-        readMedium(r, *v, s.medium);
-        if (auto l = field(*v, "levelset"))
-            s.levelset = parseLevelSetMode(r.string(*l, "medium.levelset"), prefix + "medium.levelset");
-    }
+    if (auto v = field(j, "medium")) readMedium(r, *v, s);
     if (auto v = field(j, "lights")) readLights(r, *v, s.lights);
     if (auto v = field(j, "background")) s.background = r.rgb(*v, "background");
     if (auto v = field(j, "render")) readRender(r, *v, s.render);
@@ -379,6 +393,21 @@ std::string sceneToJson(const Scene& s) {
     // match scene.md.
     if (s.render.light_cache != LightCacheMode::Off) j["render"]["light_cache"] = toString(s.render.light_cache);
     if (s.levelset != LevelSetMode::Refuse) j["medium"]["levelset"] = toString(s.levelset);
+    // model.md §8's fields, written with the grids that use them, so that the headers of
+    // renders without them stay as they were.
+    ojson& m = j["medium"];
+    if (!s.emission_grid.empty()) {
+        m["emission_grid"] = s.emission_grid;
+        m["emission_scale"] = s.medium.emission_scale;
+        if (s.temperature_grid.empty()) m["emission_color"] = array3(s.medium.emission_color);
+    }
+    if (!s.temperature_grid.empty()) {
+        m["temperature_grid"] = s.temperature_grid;
+        m["temperature_scale"] = s.medium.temperature_scale;
+        m["temperature_offset"] = s.medium.temperature_offset;
+        m["blackbody_mode"] = toString(s.medium.blackbody_mode);
+    }
+    if (!s.color_grid.empty()) m["color_grid"] = s.color_grid;
     std::string out;
     write(j, "", false, out);
     return out + "\n";

@@ -42,5 +42,6 @@ Interpolation parseInterpolation(const std::string& text, const std::string& wha
 ShadowEstimator parseShadowEstimator(const std::string& text, const std::string& what);
 /// @brief "auto", "on" or "off", else a usage error naming `what`.
 LightCacheMode parseLightCacheMode(const std::string& text, const std::string& what);
+BlackbodyMode parseBlackbodyMode(const std::string& text, const std::string& what);
 
 }  // namespace vdbmarch

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -18,6 +20,8 @@
 #include <openvdb/tree/LeafManager.h>
 
 #include "vdbmarch/core/Error.h"
+#include "vdbmarch/engine/field/FieldSet.h"
+#include "vdbmarch/engine/field/openvdb/ColorField.h"
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/pipeline/io/openvdb/IsolatedRead.h"
 #include "vdbmarch/pipeline/io/openvdb/VdbFile.h"
@@ -59,9 +63,10 @@ inline float sanitise(double v, std::uint64_t& nonFinite, std::uint64_t& negativ
 }
 
 /// Copies the active topology of `src` into a float tree whose inactive values are all 0
-/// and whose active values are sanitised (model.md §1), leaf by leaf in parallel.
-template <class SrcGridT>
-FloatGrid::Ptr sanitisedCopy(const SrcGridT& src, Counts& counts) {
+/// and whose active values are value(v, nonFinite, negative) of the source's, leaf by leaf
+/// in parallel.
+template <class SrcGridT, class Value>
+FloatGrid::Ptr mappedCopy(const SrcGridT& src, Counts& counts, Value value) {
     auto out = FloatGrid::create(std::make_shared<FloatTree>(src.tree(), 0.0f, openvdb::TopologyCopy()));
     out->setTransform(src.transform().copy());
     out->setName(src.getName());
@@ -76,20 +81,36 @@ FloatGrid::Ptr sanitisedCopy(const SrcGridT& src, Counts& counts) {
             counts.inconsistent = true;
             return;
         }
-        for (auto it = leaf.beginValueOn(); it; ++it)
-            it.setValue(sanitise(double(srcLeaf->getValue(it.pos())), nf, neg));
+        for (auto it = leaf.beginValueOn(); it; ++it) it.setValue(value(srcLeaf->getValue(it.pos()), nf, neg));
         counts.nonFinite += nf;
         counts.negative += neg;
     });
-    // Active tiles above the leaf level read as their (sanitised) value.
+    // Active tiles above the leaf level read as their (mapped) value.
     auto tiles = out->tree().beginValueOn();
     tiles.setMaxDepth(FloatTree::ValueOnIter::LEAF_DEPTH - 1);
     typename SrcGridT::ConstAccessor acc = src.getConstAccessor();
     std::uint64_t nf = 0, neg = 0;
-    for (; tiles; ++tiles) tiles.setValue(sanitise(double(acc.getValue(tiles.getCoord())), nf, neg));
+    for (; tiles; ++tiles) tiles.setValue(value(acc.getValue(tiles.getCoord()), nf, neg));
     counts.nonFinite += nf;
     counts.negative += neg;
     return out;
+}
+
+/// The density's copy (model.md §1): NaN/Inf → 0, negative → 0.
+template <class SrcGridT>
+FloatGrid::Ptr sanitisedCopy(const SrcGridT& src, Counts& counts) {
+    return mappedCopy(src, counts, [](auto v, std::uint64_t& nf, std::uint64_t& neg) {
+        return sanitise(double(v), nf, neg);
+    });
+}
+
+/// A colour component (model.md §8): NaN/±Inf → 0, then clamped to [0, 1].
+inline float clampedColor(double v, std::uint64_t& nonFinite) {
+    if (!std::isfinite(v)) {
+        ++nonFinite;
+        return 0.0f;
+    }
+    return static_cast<float>(std::clamp(v, 0.0, 1.0));
 }
 
 Affine affineOf(const openvdb::math::Transform& xf) {
@@ -207,8 +228,80 @@ struct ToFog {
     }
 };
 
+/// The grids a render reads, by role, in the reply's order: the density, model.md §8's
+/// emission and temperature, and the colour's three channels (a vec3 grid in all three).
+enum Slot { kDensity, kEmission, kTemperature, kColorR, kColorG, kColorB, kSlots };
+
+const char* slotField(int slot) {
+    switch (slot) {
+        case kEmission: return "emission grid";
+        case kTemperature: return "temperature grid";
+        case kDensity: return "density grid";
+        default: return "colour grid";
+    }
+}
+
+bool isVec3(const GridEntry& g) { return g.valueType == "vec3s" || g.valueType == "vec3d"; }
+
+/// The grid a role names, checked for what the role needs.
+int pickRole(const std::string& path, const std::vector<GridEntry>& grids, const std::string& request, int slot,
+             bool vector, LevelSetMode levelSets) {
+    const int index = findGrid(grids, request);
+    if (index < 0)
+        throw inputError(fmt::format("{}: no grid named '{}' for the {}; grids: {}", path, request, slotField(slot),
+                                     describeGrids(grids)));
+    const GridEntry& g = grids[std::size_t(index)];
+    std::string why;
+    if (vector) {
+        if (!isVec3(g))
+            why = fmt::format("is {}, not a vec3 grid (three scalar grids are named as R,G,B)", g.valueType);
+        else if (!g.linearTransform)
+            why = "has a non-linear (frustum) transform, which vdbmarch does not support";
+    } else {
+        why = unusableReason(g, levelSets);
+    }
+    if (!why.empty())
+        throw inputError(fmt::format("{}: {} '{}' {}; grids: {}", path, slotField(slot), g.label(), why,
+                                     describeGrids(grids)));
+    return index;
+}
+
+/// The colour grid's names: one vec3 grid, or three scalar grids "R,G,B".
+std::vector<std::string> colorNames(const std::string& request) {
+    std::vector<std::string> names;
+    std::size_t from = 0;
+    for (;;) {
+        const std::size_t comma = request.find(',', from);
+        names.push_back(request.substr(from, comma == std::string::npos ? std::string::npos : comma - from));
+        if (comma == std::string::npos) break;
+        from = comma + 1;
+    }
+    return names;
+}
+
+/// The slots' grid indices (−1: none) for the density `density` and the `extra` requests.
+std::array<std::int32_t, kSlots> pickRoles(const std::string& path, const std::vector<GridEntry>& grids, int density,
+                                           const ExtraGridNames& extra, LevelSetMode levelSets) {
+    std::array<std::int32_t, kSlots> slots;
+    slots.fill(-1);
+    slots[kDensity] = density;
+    if (!extra.emission.empty()) slots[kEmission] = pickRole(path, grids, extra.emission, kEmission, false, levelSets);
+    if (!extra.temperature.empty())
+        slots[kTemperature] = pickRole(path, grids, extra.temperature, kTemperature, false, levelSets);
+    if (!extra.color.empty()) {
+        const std::vector<std::string> names = colorNames(extra.color);
+        if (names.size() == 1) {
+            slots[kColorR] = slots[kColorG] = slots[kColorB] = pickRole(path, grids, names[0], kColorR, true, levelSets);
+        } else {
+            for (int c = 0; c < 3; ++c)
+                slots[kColorR + c] = pickRole(path, grids, names[std::size_t(c)], kColorR + c, false, levelSets);
+        }
+    }
+    return slots;
+}
+
 std::string readChosenGrid(const std::string& path, const VdbLayout& layout, const std::string& gridRequest,
-                           LevelSetMode levelSets) {
+                           LevelSetMode levelSets, const ExtraGridNames& extra) {
     VdbFile vdb = openVdbFile(path, layout);
     openvdb::io::File* file = vdb.file.get();
     try {
@@ -225,24 +318,34 @@ std::string readChosenGrid(const std::string& path, const VdbLayout& layout, con
         const GridEntry& entry = grids[index];
         if (const std::string why = unusableReason(entry, levelSets); !why.empty())
             throw inputError(fmt::format("{}: grid '{}' {}; grids: {}", path, entry.label(), why, describeGrids(grids)));
+        const std::array<std::int32_t, kSlots> slots = pickRoles(path, grids, index, extra, levelSets);
 
-        if (!base) base = file->readGrid(uniqueReadName(entry));
-        checkTransform(path, entry.label(), base->transform());
-        checkTopology(path, entry.label(), *base);
-        if (entry.isLevelSet()) base->apply<openvdb::TypeList<openvdb::FloatGrid, openvdb::DoubleGrid>>(ToFog{});
+        // Each grid once, in slot order: a role naming a grid read before shares it.
+        openvdb::GridCPtrVec read;
+        std::vector<std::int32_t> readIndex;
+        for (int slot = 0; slot < kSlots; ++slot) {
+            const std::int32_t i = slots[std::size_t(slot)];
+            if (i < 0 || std::find(readIndex.begin(), readIndex.end(), i) != readIndex.end()) continue;
+            const GridEntry& g = grids[std::size_t(i)];
+            openvdb::GridBase::Ptr grid = slot == kDensity && base ? base : file->readGrid(uniqueReadName(g));
+            checkTransform(path, g.label(), grid->transform());
+            checkTopology(path, g.label(), *grid);
+            if (g.isLevelSet()) grid->apply<openvdb::TypeList<openvdb::FloatGrid, openvdb::DoubleGrid>>(ToFog{});
+            grid->setSaveFloatAsHalf(false);  // values are floats now: no conversion either way
+            read.push_back(grid);
+            readIndex.push_back(i);
+        }
 
         std::string out;
         const std::string catalog = catalogToJson(grids);
         const std::uint64_t n = catalog.size();
         out.append(reinterpret_cast<const char*>(&n), sizeof n).append(catalog);
-        const std::int32_t i32 = index;
-        out.append(reinterpret_cast<const char*>(&i32), sizeof i32);
-        base->setSaveFloatAsHalf(false);  // values are floats now: no conversion either way
+        out.append(reinterpret_cast<const char*>(slots.data()), sizeof slots);
         StringSink sink(out);
         std::ostream os(&sink);
         openvdb::io::Stream stream(os);
         stream.setCompression(openvdb::io::COMPRESS_NONE);
-        stream.write(openvdb::GridCPtrVec{base});
+        stream.write(read);
         os.flush();
         return out;
     } catch (const Error&) {
@@ -253,23 +356,39 @@ std::string readChosenGrid(const std::string& path, const VdbLayout& layout, con
     }
 }
 
-/// The child's reply: the catalogue (JSON), the chosen grid's index, then the grid as an
-/// OpenVDB stream. Our own child wrote it; a malformed one is a bug, reported as such.
-openvdb::GridBase::Ptr decodeReply(const std::string& reply, std::vector<GridEntry>& grids, std::int32_t& index) {
+/// The child's reply: the catalogue (JSON), the slots' grid indices, then the grids as an
+/// OpenVDB stream, each once in slot order. Our own child wrote it; a malformed one is a
+/// bug, reported as such. `bySlot` gets each slot's grid (null where none).
+void decodeReply(const std::string& reply, std::vector<GridEntry>& grids, std::array<std::int32_t, kSlots>& slots,
+                 std::array<openvdb::GridBase::Ptr, kSlots>& bySlot) {
     std::uint64_t n = 0;
     if (reply.size() < sizeof n) throw std::runtime_error("short reply");
     std::memcpy(&n, reply.data(), sizeof n);
-    if (n > reply.size() - sizeof n - sizeof index) throw std::runtime_error("short reply");
+    if (n > reply.size() - sizeof n - sizeof slots) throw std::runtime_error("short reply");
     grids = catalogFromJson(reply.substr(sizeof n, n));
-    std::memcpy(&index, reply.data() + sizeof n + n, sizeof index);
-    if (index < 0 || std::size_t(index) >= grids.size()) throw std::runtime_error("bad grid index");
-    const std::size_t at = sizeof n + n + sizeof index;
+    std::memcpy(slots.data(), reply.data() + sizeof n + n, sizeof slots);
+    for (const std::int32_t i : slots)
+        if (i < -1 || i >= std::int32_t(grids.size())) throw std::runtime_error("bad grid index");
+    if (slots[kDensity] < 0) throw std::runtime_error("no density grid index");
+    const std::size_t at = sizeof n + n + sizeof slots;
     MemorySource src(reply.data() + at, reply.size() - at);
     std::istream is(&src);
     openvdb::io::Stream stream(is, /*delayLoad=*/false);
     const openvdb::GridPtrVecPtr read = stream.getGrids();
-    if (!read || read->size() != 1) throw std::runtime_error("no grid in the reply");
-    return read->front();
+    if (!read) throw std::runtime_error("no grid in the reply");
+    std::vector<std::int32_t> readIndex;
+    for (int slot = 0; slot < kSlots; ++slot) {
+        const std::int32_t i = slots[std::size_t(slot)];
+        if (i < 0) continue;
+        auto it = std::find(readIndex.begin(), readIndex.end(), i);
+        if (it == readIndex.end()) {
+            if (readIndex.size() >= read->size()) throw std::runtime_error("missing grids in the reply");
+            readIndex.push_back(i);
+            it = readIndex.end() - 1;
+        }
+        bySlot[std::size_t(slot)] = (*read)[std::size_t(it - readIndex.begin())];
+    }
+    if (readIndex.size() != read->size()) throw std::runtime_error("extra grids in the reply");
 }
 
 /// The medium's geometry (model.md §1) from the grid's transform and active voxels.
@@ -295,21 +414,114 @@ MediumGeometry geometryOf(const std::string& path, const std::string& label, con
 
 }  // namespace
 
+namespace {
+
+/// A scalar grid of §8 read as a field: sanitised as the density is, over its own
+/// transform; null when empty (a warning says so, naming its role).
+std::shared_ptr<const SparseField> extraScalar(const std::string& path, const GridEntry& entry, int slot,
+                                               const openvdb::GridBase::Ptr& base, Interpolation interp,
+                                               LoadReport& report) {
+    Counts counts;
+    FloatGrid::Ptr grid;
+    if (auto f = openvdb::gridPtrCast<FloatGrid>(base)) grid = sanitisedCopy(*f, counts);
+    else if (auto d = openvdb::gridPtrCast<openvdb::DoubleGrid>(base)) grid = sanitisedCopy(*d, counts);
+    else
+        throw inputError(fmt::format("{}: {} '{}' has an unsupported tree layout ({})", path, slotField(slot),
+                                     entry.label(), base->type()));
+    if (counts.inconsistent)
+        throw inputError(fmt::format("{}: corrupt VDB file: grid '{}' has an inconsistent tree", path, entry.label()));
+    if (counts.nonFinite > 0)
+        report.warnings.push_back(fmt::format("grid '{}': {} NaN/Inf values read as 0", entry.label(), counts.nonFinite));
+    report.memoryBytes += grid->memUsage();
+    if (grid->activeVoxelCount() == 0) {
+        report.warnings.push_back(fmt::format("{} '{}' is empty (no active voxels or tiles): it adds nothing",
+                                              slotField(slot), entry.label()));
+        return nullptr;
+    }
+    return std::make_shared<SparseField>(grid, geometryOf(path, entry.label(), *grid, interp));
+}
+
+/// Channel `c` of a colour grid (model.md §8): a vec3 grid's component, or a scalar
+/// grid, NaN/±Inf → 0 and clamped to [0, 1], its background likewise.
+ColorChannel colorChannel(const std::string& path, const GridEntry& entry, const openvdb::GridBase::Ptr& base, int c,
+                          Interpolation interp, LoadReport& report) {
+    Counts counts;
+    FloatGrid::Ptr grid;
+    double background = 0;
+    auto scalar = [&](double v, std::uint64_t& nf, std::uint64_t&) { return clampedColor(v, nf); };
+    auto component = [&](const auto& v, std::uint64_t& nf, std::uint64_t&) { return clampedColor(double(v[c]), nf); };
+    if (auto v = openvdb::gridPtrCast<openvdb::Vec3SGrid>(base)) {
+        grid = mappedCopy(*v, counts, component);
+        background = v->background()[c];
+    } else if (auto w = openvdb::gridPtrCast<openvdb::Vec3DGrid>(base)) {
+        grid = mappedCopy(*w, counts, component);
+        background = w->background()[c];
+    } else if (auto f = openvdb::gridPtrCast<FloatGrid>(base)) {
+        grid = mappedCopy(*f, counts, scalar);
+        background = f->background();
+    } else if (auto d = openvdb::gridPtrCast<openvdb::DoubleGrid>(base)) {
+        grid = mappedCopy(*d, counts, scalar);
+        background = d->background();
+    } else {
+        throw inputError(fmt::format("{}: colour grid '{}' has an unsupported tree layout ({})", path, entry.label(),
+                                     base->type()));
+    }
+    if (counts.inconsistent)
+        throw inputError(fmt::format("{}: corrupt VDB file: grid '{}' has an inconsistent tree", path, entry.label()));
+    if (counts.nonFinite > 0 && (c == 0 || !isVec3(entry)))
+        report.warnings.push_back(fmt::format("grid '{}': {} NaN/Inf values read as 0", entry.label(), counts.nonFinite));
+    report.memoryBytes += grid->memUsage();
+    std::uint64_t unused = 0;
+    const float bg = clampedColor(background, unused);
+    const Affine indexToWorld = affineOf(grid->transform());
+    if (!(std::abs(indexToWorld.determinant()) > 0))
+        throw inputError(fmt::format("{}: grid '{}' has a singular transform", path, entry.label()));
+    return ColorChannel(grid, indexToWorld.inverse(), bg, interp);
+}
+
+/// The pre-read's bound of the memory the child needs: the largest grid (the default
+/// choice may read several, one after another) plus every extra grid named.
+std::uint64_t readBound(const VdbLayout& layout, const ExtraGridNames& extra) {
+    std::uint64_t bound = 0, extras = 0;
+    for (std::size_t i = 0; i < layout.grids.size(); ++i) bound = std::max(bound, layout.gridMemoryBound(i));
+    if (!extra.any()) return bound;
+    const std::vector<GridEntry> grids = catalogFromLayout(layout);
+    std::vector<std::string> names = colorNames(extra.color);
+    names.push_back(extra.emission);
+    names.push_back(extra.temperature);
+    for (const std::string& name : names)
+        if (const int i = name.empty() ? -1 : findGrid(grids, name); i >= 0) extras += layout.gridMemoryBound(std::size_t(i));
+    return bound + extras;
+}
+
+}  // namespace
+
+FieldSet LoadedVolume::fields() const {
+    if (!medium) return FieldSet();
+    FieldSet f(*medium);
+    f.emission = emission.get();
+    f.temperature = temperature.get();
+    f.color = color.get();
+    return f;
+}
+
 LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest, Interpolation interp,
-                        LevelSetMode levelSets) {
+                        LevelSetMode levelSets, const ExtraGridNames& extra) {
+    if (!extra.temperature.empty() && extra.emission.empty())
+        throw usageError("a temperature grid needs an emission grid (medium.emission_grid, --emission-grid): it "
+                         "gives the emission its colour");
     const auto start = std::chrono::steady_clock::now();
     const VdbLayout layout = readVdbLayout(path);
-    // The default choice may read several grids one after another; bound by the largest.
-    std::uint64_t bound = 0;
-    for (std::size_t i = 0; i < layout.grids.size(); ++i) bound = std::max(bound, layout.gridMemoryBound(i));
-    const std::string reply = runIsolated(path, readLimitsFor(layout, bound),
-                                          [&] { return readChosenGrid(path, layout, gridRequest, levelSets); });
+    const std::string reply = runIsolated(path, readLimitsFor(layout, readBound(layout, extra)),
+                                          [&] { return readChosenGrid(path, layout, gridRequest, levelSets, extra); });
     initOpenVdb();
     try {
         std::vector<GridEntry> grids;
-        std::int32_t index = -1;
-        openvdb::GridBase::Ptr base = decodeReply(reply, grids, index);
-        const GridEntry& entry = grids[std::size_t(index)];
+        std::array<std::int32_t, kSlots> slots;
+        std::array<openvdb::GridBase::Ptr, kSlots> bySlot;
+        decodeReply(reply, grids, slots, bySlot);
+        const GridEntry& entry = grids[std::size_t(slots[kDensity])];
+        openvdb::GridBase::Ptr base = bySlot[kDensity];
 
         Counts counts;
         LoadReport report;
@@ -325,6 +537,7 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
                                          base->type()));
         }
         base.reset();
+        bySlot[kDensity].reset();
         if (counts.inconsistent)
             throw inputError(fmt::format("{}: corrupt VDB file: grid '{}' has an inconsistent tree", path, entry.label()));
         // model.md §1 rev 3: an empty grid (the first frames of a simulation) is no error.
@@ -344,10 +557,30 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
             report.warnings.push_back(fmt::format("grid '{}' is empty (no active voxels or tiles; bounding-box "
                                                   "metadata is not trusted): the image is the background",
                                                   entry.label()));
-        report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
         LoadedVolume out;
         if (!empty) out.medium = std::make_shared<SparseField>(grid, geometryOf(path, entry.label(), *grid, interp));
+        // model.md §8's grids; one naming the density's grid is the density's field.
+        auto scalarSlot = [&](int slot) -> std::shared_ptr<const SparseField> {
+            const std::int32_t i = slots[std::size_t(slot)];
+            if (i < 0) return nullptr;
+            if (i == slots[kDensity]) return out.medium;
+            return extraScalar(path, grids[std::size_t(i)], slot, bySlot[std::size_t(slot)], interp, report);
+        };
+        out.emission = scalarSlot(kEmission);
+        out.temperature = scalarSlot(kTemperature);
+        if (out.emission && slots[kTemperature] >= 0 && !out.temperature) {
+            report.warnings.push_back("with an empty temperature grid every temperature is 0 K: there is no emission");
+            out.emission.reset();
+        }
+        if (slots[kColorR] >= 0) {
+            auto channel = [&](int c) {
+                const std::int32_t i = slots[std::size_t(kColorR + c)];
+                return colorChannel(path, grids[std::size_t(i)], bySlot[std::size_t(kColorR + c)], c, interp, report);
+            };
+            out.color = std::make_shared<ColorField>(ColorField{{channel(0), channel(1), channel(2)}});
+        }
+        report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         out.report = std::move(report);
         return out;
     } catch (const Error&) {

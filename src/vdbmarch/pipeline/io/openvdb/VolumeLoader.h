@@ -12,6 +12,16 @@
 namespace vdbmarch {
 
 class SparseField;
+struct ColorField;
+struct FieldSet;
+
+/// The grids beyond the density a render names (scene.md medium.*_grid, model.md §8),
+/// each picked like `grid` (`name` or `name[N]`); "" = none.
+struct ExtraGridNames {
+    std::string emission, temperature;
+    std::string color;  ///< a vec3 grid, or "R,G,B": three scalar grids, one per channel
+    bool any() const { return !emission.empty() || !temperature.empty() || !color.empty(); }
+};
 
 /// @brief What loading found, for -v and for warnings the CLI prints.
 struct LoadReport {
@@ -27,13 +37,23 @@ struct LoadReport {
 
 struct LoadedVolume {
     std::shared_ptr<const SparseField> medium;  ///< null when the grid is empty (a warning says so)
+    /// model.md §8's grids, each over its own transform; null when not asked for or empty
+    /// (a warning says so). `emission` and `temperature` may be `medium` itself.
+    std::shared_ptr<const SparseField> emission, temperature;
+    std::shared_ptr<const ColorField> color;
     LoadReport report;
+
+    /// @brief The fields to render: none without a density (an empty grid renders as the
+    /// background), else the density and what came with it.
+    FieldSet fields() const;
 };
 
 /// @brief Opens `path`, picks the grid (empty request = scene.md's default), reads only
-/// that grid and validates it. An empty grid loads as no medium (model.md §1 rev 3). Throws an Input error naming the file, the problem and
-/// the file's grids when it cannot be rendered.
+/// that grid and the `extra` ones and validates them. An empty density grid loads as no
+/// medium (model.md §1 rev 3). Throws an Input error naming the file, the problem and the
+/// file's grids when it cannot be rendered; a temperature grid without an emission grid
+/// is a Usage error.
 LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest, Interpolation interp,
-                        LevelSetMode levelSets = LevelSetMode::Refuse);
+                        LevelSetMode levelSets = LevelSetMode::Refuse, const ExtraGridNames& extra = {});
 
 }  // namespace vdbmarch
