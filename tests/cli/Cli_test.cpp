@@ -319,6 +319,25 @@ TEST(Cli, InfoReportsEmptyAndNonScalarGrids) {
     ASSERT_EQ(test::runCli("info --json " + q(path), &out, &err), 0) << err;
     const nlohmann::json j = nlohmann::json::parse(out);
     ASSERT_EQ(j.at("grids").size(), 24u);
+    // Roles by name and type: what the artist could render, and the flags for it.
+    for (const auto& g : j.at("grids")) {
+        const std::string name = g.at("name");
+        const char* role = name == "density" ? "density" : name == "temperature" ? "temperature"
+                         : name == "color_r" ? "colour" : name == "velocity" ? "velocity" : name == "flame" ? "emission"
+                         : nullptr;
+        if (role) {
+            EXPECT_EQ(g.value("role", ""), role) << name;
+        }
+        if (name == "flags" || name == "phi_obstacle") {
+            EXPECT_FALSE(g.contains("role")) << name;
+        }
+    }
+    std::string text;
+    ASSERT_EQ(test::runCli("info " + q(path), &text, &err), 0) << err;
+    EXPECT_TRUE(contains(text, "  temperature (float as half, fog volume), looks like temperature\n")) << text;
+    EXPECT_TRUE(contains(text, "  fire and colour: render with --emission-grid emission --temperature-grid temperature "
+                               "--color-grid color_r,color_g,color_b\n"))
+        << "the empty flame is passed over: " << text;
     int empties = 0;
     for (const auto& g : j.at("grids")) {
         const std::string name = g.at("name");

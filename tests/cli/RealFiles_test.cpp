@@ -93,6 +93,13 @@ TEST_P(RealFileRenders, ToAValidExrOfTheRightGrid) {
     std::string out, err;
     ASSERT_EQ(test::runCli(args, &out, &err), 0) << err;
     EXPECT_FALSE(contains(err, "error")) << err;
+    // The Blender cache holds fire and colour the default render leaves unused: one line
+    // says how to use them.
+    const bool blender = std::string(c.file).rfind("blender", 0) == 0;
+    EXPECT_EQ(contains(err, "the file has fire or colour grids too: add --emission-grid emission --temperature-grid "
+                            "temperature --color-grid color_r,color_g,color_b"),
+              blender)
+        << err;
     EXPECT_TRUE(test::filesContaining(dir.path(), ".vdbmarch-tmp").empty());
 
     auto in = OIIO::ImageInput::open(exr);

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <mutex>
 #include <regex>
@@ -129,6 +131,45 @@ TEST(Progress, ReportsNeverChangeAPixel) {
         EXPECT_EQ(quiet.stats.samples, reported.stats.samples);
         EXPECT_EQ(quiet.stats.shadowSamples, reported.stats.shadowSamples);
     }
+}
+
+// Issue 15 item 8: a cloud at the bottom of the frame, its first (top) tiles empty sky.
+// Counting tiles alike promised half the time at half the tiles; weighted by the steps
+// their rays take, the ETA from 20 % on predicts the frame's time within 30 %.
+TEST(Progress, TheEtaOfAFrameStartingInEmptySkyHolds) {
+    RenderSettings s;
+    s.camera.width = 400;
+    s.camera.height = 400;
+    s.render.spp = 3;
+    // The box's M, [−1, 24]³, fills about the lowest third of the frame.
+    s.camera.eye = Vec3(11.5, 30, 80);
+    s.camera.lookat = Vec3(11.5, 30, 0);
+    s.camera.fov = 40;
+    s.render.light_cache = LightCacheMode::Off;
+    Recorder rec;
+    RenderOptions o = rec.options(1);
+    o.progressInterval = 0.02;
+    const auto start = std::chrono::steady_clock::now();
+    renderImage(s, *box().medium, o);
+    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    ASSERT_GT(total, 0.3) << "too short a frame to say anything about an ETA";
+    int checked = 0;
+    double worst = 0;
+    for (const RenderProgress& p : rec.reports) {
+        if (p.phase != Phase::Tiles || p.fraction() < 0.2 || p.done >= p.total) continue;
+        const double predicted = p.elapsedSeconds + p.etaSeconds;
+        worst = std::max(worst, std::abs(predicted / total - 1));
+        ++checked;
+    }
+    EXPECT_GT(checked, 3);
+    EXPECT_LT(worst, 0.3) << "predicted total off by " << 100 * worst << " % (frame " << total << " s)";
+    // And the tiles themselves say otherwise: at the first report past 20 % of the work,
+    // far more than 20 % of the tiles (the empty ones) are done.
+    for (const RenderProgress& p : rec.reports)
+        if (p.phase == Phase::Tiles && p.fraction() >= 0.2) {
+            EXPECT_GT(double(p.done) / double(p.total), 0.4);
+            break;
+        }
 }
 
 TEST(Progress, AShortPhaseReportsNothing) {

@@ -16,9 +16,15 @@ struct RenderProgress {
     std::uint64_t done = 0;   ///< lattice points (light cache) or image tiles finished
     std::uint64_t total = 0;  ///< > 0
     double elapsedSeconds = 0;  ///< since the phase started
-    double etaSeconds = -1;     ///< estimated time left, elapsed · (total − done) / done; < 0 when done = 0
+    double etaSeconds = -1;     ///< estimated time left, elapsed · (1 − f) / f for f = fraction(); < 0 when f = 0
+    /// The share of the phase's expected work done, where the phase weighs its items
+    /// (the tiles by the steps their rays will take); < 0: items count alike.
+    double workFraction = -1;
 
-    double fraction() const { return total > 0 ? double(done) / double(total) : 1.0; }
+    double fraction() const {
+        if (workFraction >= 0) return done >= total ? 1.0 : std::min(workFraction, 1.0);
+        return total > 0 ? double(done) / double(total) : 1.0;
+    }
 };
 
 /// Counts the finished work of one phase and calls the progress callback when the interval
@@ -38,9 +44,14 @@ public:
 
     bool active() const { return mCallback != nullptr; }
 
-    /// @brief `n` more items done; reports if the interval has elapsed.
-    void add(std::uint64_t n) {
+    /// @brief Weighs the items: their expected work adds up to `total` (0: unweighted).
+    void setWorkTotal(std::uint64_t total) { mWorkTotal = total; }
+
+    /// @brief `n` more items done (of expected work `work`, when weighted); reports if the
+    /// interval has elapsed.
+    void add(std::uint64_t n, std::uint64_t work = 0) {
         if (!mCallback) return;
+        mWork.fetch_add(work, std::memory_order_relaxed);
         mDone.fetch_add(n, std::memory_order_relaxed);
         const std::int64_t now = elapsedNs();
         std::int64_t next = mNext.load(std::memory_order_relaxed);
@@ -87,7 +98,10 @@ private:
         p.done = done;
         p.total = std::max(mTotal.load(std::memory_order_relaxed), done);
         p.elapsedSeconds = double(elapsedNs()) * 1e-9;
-        p.etaSeconds = done > 0 ? p.elapsedSeconds * double(p.total - done) / double(done) : -1.0;
+        if (mWorkTotal > 0)
+            p.workFraction = std::min(1.0, double(mWork.load(std::memory_order_relaxed)) / double(mWorkTotal));
+        const double f = p.fraction();
+        p.etaSeconds = f > 0 ? p.elapsedSeconds * (1 - f) / f : -1.0;
         (*mCallback)(p);
     }
 
@@ -98,6 +112,8 @@ private:
     std::chrono::steady_clock::time_point mStart;
     std::atomic<std::int64_t> mNext;
     std::atomic<std::uint64_t> mDone{0};
+    std::uint64_t mWorkTotal = 0;
+    std::atomic<std::uint64_t> mWork{0};
     std::atomic<bool> mBusy{false}, mReported{false};
 };
 

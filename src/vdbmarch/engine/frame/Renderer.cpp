@@ -132,6 +132,7 @@ std::unique_ptr<GridTerms> gridTermsOf(const RenderSettings& settings, const Fie
     terms->emission = fields.emission;
     terms->emissionIsDensity = fields.emission && fields.emission == fields.density;
     terms->temperature = fields.emission ? fields.temperature : nullptr;
+    terms->temperatureIsDensity = terms->temperature && terms->temperature == fields.density;
     terms->color = fields.color;
     terms->emissionScale = m.emission_scale;
     terms->emissionColor = m.emission_color;

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
+#include <vector>
 
 #include "vdbmarch/engine/film/Camera.h"
 #include "vdbmarch/engine/film/Image.h"
@@ -38,6 +39,32 @@ void renderTiles(const FieldT& field, const MarchParams& params, const Camera& c
     for (int c = 0; c < 4; ++c) channel[c] = image.channelIndex(Image::beauty()[std::size_t(c)]);
     ProgressMeter meter(options.progress, options.progressInterval, RenderProgress::Phase::Tiles,
                         std::uint64_t(tilesX) * tilesY);
+    tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+    // With a progress display, each tile weighs the lattice steps of five of its rays (its
+    // corners and centre) plus one for its pixels: the first tiles of a cloud are often
+    // empty sky, so counting tiles alike would promise an ETA far too short.
+    std::vector<std::uint64_t> work;
+    if (meter.active()) {
+        work.resize(std::size_t(tilesX) * tilesY);
+        arena.execute([&] {
+            tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 64), [&](const tbb::blocked_range<int>& r) {
+                MarcherT probe(field, params);
+                for (int tile = r.begin(); tile != r.end(); ++tile) {
+                    const int x0 = wx + (tile % tilesX) * kTile, y0 = wy + (tile / tilesX) * kTile;
+                    const int x1 = std::min(x0 + kTile, wx + ww), y1 = std::min(y0 + kTile, wy + wh);
+                    const double xs[5] = {double(x0), double(x1), double(x0), double(x1), 0.5 * (x0 + x1)};
+                    const double ys[5] = {double(y0), double(y0), double(y1), double(y1), 0.5 * (y0 + y1)};
+                    double steps = 0;
+                    for (int k = 0; k < 5; ++k) steps += probe.stepsAlong(camera.eye(), camera.direction(xs[k], ys[k]));
+                    const double pixels = double(x1 - x0) * double(y1 - y0) * spp;
+                    work[std::size_t(tile)] = std::uint64_t(pixels * (1 + steps / 5));
+                }
+            });
+        });
+        std::uint64_t total = 0;
+        for (const std::uint64_t w : work) total += w;
+        meter.setWorkTotal(total);
+    }
 
     auto body = [&](const tbb::blocked_range<int>& range) {
         // Thread-local state per task: an accessor and span buffers, never shared.
@@ -58,13 +85,12 @@ void renderTiles(const FieldT& field, const MarchParams& params, const Camera& c
                     float* out = image.pixel(i - wx, j - wy);
                     for (int c = 0; c < 4; ++c) out[channel[c]] = static_cast<float>(sum[c] / spp);
                 }
-            meter.add(1);
+            meter.add(1, work.empty() ? 0 : work[std::size_t(tile)]);
         }
         const MarchCounters counted = marcher.counters();
         samples += counted.samples;
         shadowSamples += counted.shadowSamples;
     };
-    tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
     arena.execute([&] { tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 1), body); });
     meter.finish();
     stats.samples = samples;

@@ -54,9 +54,14 @@ public:
     /// @brief Radiance and transmittance along the world ray eye + t·dir, |dir| = 1.
     Radiance radiance(const Vec3& eye, const Vec3& dir, const SampleKey& key);
 
+    /// @brief The lattice steps the ray eye + t·dir would visit at most (its spans' length
+    /// over h): a tile's expected work, for progress. Not the pixels' concern.
+    double stepsAlong(const Vec3& eye, const Vec3& dir);
+
     MarchCounters counters() const { return {mSamples, mShadow.samples()}; }
 
 private:
+    bool findSpans(const Vec3& eye, const Vec3& dir, Ray& ray, double& t0, double& t1);
     bool termStep(double t, const Vec3& x, double raw, double d, const SampleKey& key, std::int64_t k, double L[3],
                   double T[3]);
     Rgb inscatter(const Vec3& x, const SampleKey& key, std::int64_t k);
@@ -80,25 +85,9 @@ template <class FieldT, ShadowEstimator Estimator, bool Cached>
 Radiance RayMarcher<FieldT, Estimator, Cached>::radiance(const Vec3& eye, const Vec3& dir, const SampleKey& key) {
     Radiance out;
     const MarchParams& p = mParams;
-    const MediumGeometry& g = p.geometry;
-    const Ray ray{g.worldToIndex.apply(eye), g.worldToIndex.applyLinear(dir)};
-    double t0 = 0, t1 = std::numeric_limits<double>::infinity();
-    const bool inDensity = clipToBox(ray, g.boxLo, g.boxHi, t0, t1);
-    if (inDensity) mField.spans(ray, t0, t1, mSpans);
-    else mSpans.clear();
-    if (mTerms) {
-        // model.md §8: the medium is the union of the density's and the emission's
-        // supports; [t0, t1] is the hull of both clips and the spans their union.
-        mTerms->begin(eye, dir);
-        double e0, e1;
-        if (p.terms->emits() && !p.terms->emissionIsDensity && mTerms->emissionSpans(e0, e1, mEmissionSpans)) {
-            t0 = inDensity ? std::min(t0, e0) : e0;
-            t1 = inDensity ? std::max(t1, e1) : e1;
-            mSpans.insert(mSpans.end(), mEmissionSpans.begin(), mEmissionSpans.end());
-            sortAndMerge(mSpans);
-        }
-    }
-    if (mSpans.empty()) return out;
+    Ray ray;
+    double t0, t1;
+    if (!findSpans(eye, dir, ray, t0, t1)) return out;
 
     // The phase function depends only on the ray and a directional light: once per ray
     // (a point light's, per sample: inscatter).
@@ -138,6 +127,43 @@ Radiance RayMarcher<FieldT, Estimator, Cached>::radiance(const Vec3& eye, const 
     return out;
 }
 
+/// The camera ray's index-space ray, its range [t0, t1] and its spans (mSpans): the
+/// density's, and with model.md §8's emission the hull and union with the emission's.
+/// False when there is nothing to march.
+template <class FieldT, ShadowEstimator Estimator, bool Cached>
+bool RayMarcher<FieldT, Estimator, Cached>::findSpans(const Vec3& eye, const Vec3& dir, Ray& ray, double& t0, double& t1) {
+    const MarchParams& p = mParams;
+    const MediumGeometry& g = p.geometry;
+    ray = Ray{g.worldToIndex.apply(eye), g.worldToIndex.applyLinear(dir)};
+    t0 = 0;
+    t1 = std::numeric_limits<double>::infinity();
+    const bool inDensity = clipToBox(ray, g.boxLo, g.boxHi, t0, t1);
+    if (inDensity) mField.spans(ray, t0, t1, mSpans);
+    else mSpans.clear();
+    if (mTerms) {
+        // model.md §8: the medium is the union of the density's and the emission's
+        // supports; [t0, t1] is the hull of both clips and the spans their union.
+        mTerms->begin(eye, dir);
+        double e0, e1;
+        if (p.terms->emits() && !p.terms->emissionIsDensity && mTerms->emissionSpans(e0, e1, mEmissionSpans)) {
+            t0 = inDensity ? std::min(t0, e0) : e0;
+            t1 = inDensity ? std::max(t1, e1) : e1;
+            mSpans.insert(mSpans.end(), mEmissionSpans.begin(), mEmissionSpans.end());
+            sortAndMerge(mSpans);
+        }
+    }
+    return !mSpans.empty();
+}
+
+template <class FieldT, ShadowEstimator Estimator, bool Cached>
+double RayMarcher<FieldT, Estimator, Cached>::stepsAlong(const Vec3& eye, const Vec3& dir) {
+    Ray ray;
+    double t0, t1, length = 0;
+    if (!findSpans(eye, dir, ray, t0, t1)) return 0;
+    for (const Span& s : mSpans) length += std::max(0.0, std::min(s.t1, t1) - std::max(s.t0, t0));
+    return length / mParams.h;
+}
+
 /// One step with model.md §8's terms: the colour grid tints σs (σt unchanged, so shadows
 /// are too) and the source adds T · j · w, w = −expm1(−τ) / (σt d), or h where σt d = 0
 /// (exact for a constant medium and source over the step), before T *= exp(−τ).
@@ -152,10 +178,19 @@ bool RayMarcher<FieldT, Estimator, Cached>::termStep(double t, const Vec3& x, do
     }
     const Rgb in = inscatter(x, key, k);
     const Rgb albedo = p.terms->color ? p.albedo * mTerms->color(t) : p.albedo;
-    for (int c = 0; c < 3; ++c) {
-        const double st = p.sigmaT[c] * d, tau = st * p.h, absorbed = -std::expm1(-tau);
-        L[c] += T[c] * (albedo[c] * absorbed * in[c] + j[c] * (st > 0 ? absorbed / st : p.h));
-        T[c] *= std::exp(-tau);
+    if (p.greySigmaT) {
+        const double st = p.sigmaT[0] * d, tau = st * p.h, absorbed = -std::expm1(-tau), kept = std::exp(-tau);
+        const double w = st > 0 ? absorbed / st : p.h;
+        for (int c = 0; c < 3; ++c) {
+            L[c] += T[c] * (albedo[c] * absorbed * in[c] + j[c] * w);
+            T[c] *= kept;
+        }
+    } else {
+        for (int c = 0; c < 3; ++c) {
+            const double st = p.sigmaT[c] * d, tau = st * p.h, absorbed = -std::expm1(-tau);
+            L[c] += T[c] * (albedo[c] * absorbed * in[c] + j[c] * (st > 0 ? absorbed / st : p.h));
+            T[c] *= std::exp(-tau);
+        }
     }
     return !(std::max(T[0], std::max(T[1], T[2])) < p.minT);
 }

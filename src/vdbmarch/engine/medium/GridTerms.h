@@ -21,6 +21,7 @@ struct GridTerms {
     const SparseField* emission = nullptr;
     bool emissionIsDensity = false;  ///< the density's own grid: its sample is reused
     const SparseField* temperature = nullptr;
+    bool temperatureIsDensity = false;  ///< likewise
     const ColorField* color = nullptr;
     double emissionScale = 1;
     Rgb emissionColor{1.0};
@@ -34,8 +35,8 @@ struct GridTerms {
 class GridTermSampler {
 public:
     explicit GridTermSampler(const GridTerms& terms) : mTerms(terms) {
-        if (terms.emission) mEmission.emplace(terms.emission->sampler());
-        if (terms.temperature) mTemperature.emplace(terms.temperature->sampler());
+        if (terms.emission && !terms.emissionIsDensity) mEmission.emplace(terms.emission->sampler());
+        if (terms.temperature && !terms.temperatureIsDensity) mTemperature.emplace(terms.temperature->sampler());
         if (terms.color)
             for (int c = 0; c < 3; ++c) mColor[std::size_t(c)].emplace(terms.color->channels[std::size_t(c)]);
     }
@@ -43,8 +44,8 @@ public:
     /// @brief The index-space rays of the world ray eye + t·dir in each grid.
     void begin(const Vec3& eye, const Vec3& dir) {
         auto rayIn = [&](const Affine& w2i) { return Ray{w2i.apply(eye), w2i.applyLinear(dir)}; };
-        if (mTerms.emission) mEmissionRay = rayIn(mTerms.emission->geometry().worldToIndex);
-        if (mTerms.temperature) mTemperatureRay = rayIn(mTerms.temperature->geometry().worldToIndex);
+        if (mEmission) mEmissionRay = rayIn(mTerms.emission->geometry().worldToIndex);
+        if (mTemperature) mTemperatureRay = rayIn(mTerms.temperature->geometry().worldToIndex);
         if (mTerms.color)
             for (int c = 0; c < 3; ++c) mColorRay[c] = rayIn(mTerms.color->channels[std::size_t(c)].worldToIndex());
     }
@@ -67,7 +68,7 @@ public:
         if (!(e > 0)) return Rgb(0.0);
         const double s = mTerms.emissionScale * e;
         if (!mTerms.temperature) return mTerms.emissionColor * s;
-        const double value = mTemperature->density(mTemperatureRay.at(t));
+        const double value = mTemperature ? mTemperature->density(mTemperatureRay.at(t)) : densityRaw;
         return (*mTerms.blackbody)(mTerms.temperatureScale * (value - mTerms.temperatureOffset)) * s;
     }
 

@@ -68,6 +68,19 @@ static std::optional<DisplayConfig> checkRequest(const RenderRequest& request) {
     return resolveDisplayConfig(d);
 }
 
+/// A medium far too thick or thin to show its shape at its size (τ across it ≫ 50 or
+/// ≪ 0.05, at the mean active density over the cube root of its active voxels' world
+/// volume): the --density-scale that would make it τ ≈ 2, or "".
+static std::string opticalDepthHint(const Scene& scene, const MediumGeometry& g, const LoadReport& r) {
+    const double across = std::cbrt(double(g.activeVoxels) * std::abs(g.indexToWorld.determinant()));
+    const double tau = maxComponent(scene.medium.sigma_a + scene.medium.sigma_s) * scene.medium.density_scale * r.mean * across;
+    if (!(tau > 50) && !(tau > 0 && tau < 0.05)) return "";
+    return fmt::format("the medium is optically very {} for its size: tau ~ {:.3g} across it ({:.3g} world units at "
+                       "mean density {:.3g}); --density-scale {:.3g} would give tau ~ 2",
+                       tau > 50 ? "thick" : "thin", tau, across, r.mean * scene.medium.density_scale,
+                       scene.medium.density_scale * 2 / tau);
+}
+
 CameraSpec defaultCameraOf(const RenderRequest& request, bool* empty) {
     Scene scene = request.scene;
     validateScene(scene);
@@ -106,6 +119,14 @@ static RenderSummary renderRequest(RenderRequest request, const RenderLog& log) 
         }
         checkMediumLimits(scene, geom);
     }
+    // Advice, printed once the frame is written: a refused render prints its one error only.
+    std::vector<std::string> advice;
+    if (volume.medium)
+        if (std::string hint = opticalDepthHint(scene, volume.medium->geometry(), report); !hint.empty())
+            advice.push_back(std::move(hint));
+    if (!report.fireFlags.empty() && volume.medium)
+        advice.push_back(fmt::format("grid '{}' rendered as smoke alone; the file has fire or colour grids too: add {} "
+                                     "(docs/scene.md, 'Fire')", report.gridLabel, report.fireFlags));
 
     RenderOutput out = renderImage(scene, volume.fields(), request.options);
     checkPixels(out.image, request.exr);
@@ -150,6 +171,7 @@ static RenderSummary renderRequest(RenderRequest request, const RenderLog& log) 
         commitTogether({&exr});
     }
     if (log.verbose) log.verbose(fmt::format("wrote {}{}", request.output, preview ? " and " + request.preview : ""));
+    for (const std::string& a : advice) log.warning(a);
     RenderSummary summary;
     summary.scene = std::move(scene);
     summary.stats = st;

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "vdbmarch/core/ClosestName.h"
 #include "vdbmarch/pipeline/scene/Scene.h"
 
 namespace vdbmarch::scenecheck {
@@ -39,9 +40,7 @@ inline constexpr std::size_t kMaxLights = 1024;
 inline constexpr std::size_t kMaxGridNameBytes = 1024;
 inline constexpr std::size_t kMaxPathBytes = 4096;  // PATH_MAX
 
-/// @brief The known name closest to `name`: case-insensitive edit distance, ties broken
-/// toward neighbouring keys.
-std::string closestName(const std::string& name, const std::vector<std::string>& known);
+using vdbmarch::closestName;  // core/ClosestName.h
 
 /// @brief `s` with control characters replaced, so that an error stays one line, and cut
 /// to `maxChars` (with "...") so that a megabyte of text is not echoed back.

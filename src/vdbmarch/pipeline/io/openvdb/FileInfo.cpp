@@ -1,5 +1,7 @@
 #include "vdbmarch/pipeline/io/openvdb/FileInfo.h"
 
+#include "vdbmarch/pipeline/io/openvdb/GridRoles.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -71,7 +73,9 @@ std::optional<std::vector<GridReport>> reportsFromLayout(const std::string& path
 std::string infoText(const std::string& path, const std::vector<GridReport>& grids) {
     std::string s = fmt::format("{}: {} grid{}\n", path, grids.size(), grids.size() == 1 ? "" : "s");
     for (const auto& g : grids) {
-        s += fmt::format("  {}\n    voxel size ({:g}, {:g}, {:g}), {} map, {} active voxels\n", g.entry.describe(),
+        const GridRole role = likelyRole(g.entry);
+        s += fmt::format("  {}{}\n    voxel size ({:g}, {:g}, {:g}), {} map, {} active voxels\n", g.entry.describe(),
+                         role == GridRole::None ? "" : fmt::format(", looks like {}", roleName(role)),
                          g.voxelSize[0], g.voxelSize[1], g.voxelSize[2], g.transform, g.activeVoxels);
         if (g.empty) {
             s += "    empty (no active voxels or tiles)\n";
@@ -82,6 +86,14 @@ std::string infoText(const std::string& path, const std::vector<GridReport>& gri
                              g.worldMin[2], g.worldMax[0], g.worldMax[1], g.worldMax[2]);
         }
     }
+    std::vector<GridEntry> entries;
+    std::vector<bool> empty;
+    for (const auto& g : grids) {
+        entries.push_back(g.entry);
+        empty.push_back(g.empty);
+    }
+    if (const std::string flags = fireFlags(entries, empty); !flags.empty())
+        s += fmt::format("  fire and colour: render with {}\n", flags);
     return s;
 }
 
@@ -100,6 +112,7 @@ std::string infoJson(const std::string& path, const std::vector<GridReport>& gri
         e["voxel_size"] = g.voxelSize;
         e["active_voxels"] = g.activeVoxels;
         e["empty"] = g.empty;
+        if (const GridRole role = likelyRole(g.entry); role != GridRole::None) e["role"] = roleName(role);
         if (!g.empty) {
             e["index_bbox"] = {g.indexMin, g.indexMax};
             e["world_bbox"] = {g.worldMin, g.worldMax};

@@ -19,10 +19,16 @@
 #include <openvdb/tools/LevelSetUtil.h>
 #include <openvdb/tree/LeafManager.h>
 
+#include "vdbmarch/core/ClosestName.h"
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/engine/field/FieldSet.h"
 #include "vdbmarch/engine/field/openvdb/ColorField.h"
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
+#include "vdbmarch/pipeline/io/openvdb/FileInfo.h"
+#include "vdbmarch/pipeline/io/openvdb/GridCopy.h"
+#include "vdbmarch/pipeline/io/openvdb/GridFields.h"
+#include "vdbmarch/pipeline/io/openvdb/GridRoles.h"
+#include "vdbmarch/pipeline/io/openvdb/MemoryStreams.h"
 #include "vdbmarch/pipeline/io/openvdb/IsolatedRead.h"
 #include "vdbmarch/pipeline/io/openvdb/VdbFile.h"
 
@@ -34,6 +40,14 @@ using openvdb::FloatGrid;
 using openvdb::FloatTree;
 
 
+/// " (did you mean 'densty'?)" for a request close to one of the file's labels, else "".
+std::string didYouMean(const std::vector<GridEntry>& grids, const std::string& request) {
+    std::vector<std::string> labels;
+    for (const GridEntry& g : grids) labels.push_back(g.label());
+    const std::string close = closeName(request, labels);
+    return close.empty() ? "" : fmt::format(" (did you mean '{}'?)", close);
+}
+
 /// A usable grid: the default choice may skip what a named request must refuse.
 std::string unusableReason(const GridEntry& g, LevelSetMode levelSets) {
     if (!g.isScalar()) return fmt::format("is {}, not a scalar float or double grid", g.valueType);
@@ -42,85 +56,6 @@ std::string unusableReason(const GridEntry& g, LevelSetMode levelSets) {
                "(scene: medium.levelset)";
     if (!g.linearTransform) return "has a non-linear (frustum) transform, which vdbmarch does not support";
     return {};
-}
-
-struct Counts {
-    std::atomic<std::uint64_t> nonFinite{0}, negative{0};
-    std::atomic<bool> inconsistent{false};
-};
-
-inline float sanitise(double v, std::uint64_t& nonFinite, std::uint64_t& negative) {
-    if (!std::isfinite(v)) {
-        ++nonFinite;
-        return 0.0f;
-    }
-    if (v < 0) {
-        ++negative;
-        return 0.0f;
-    }
-    const float f = static_cast<float>(v);
-    return std::isfinite(f) ? f : (++nonFinite, 0.0f);
-}
-
-/// Copies the active topology of `src` into a float tree whose inactive values are all 0
-/// and whose active values are value(v, nonFinite, negative) of the source's, leaf by leaf
-/// in parallel.
-template <class SrcGridT, class Value>
-FloatGrid::Ptr mappedCopy(const SrcGridT& src, Counts& counts, Value value) {
-    auto out = FloatGrid::create(std::make_shared<FloatTree>(src.tree(), 0.0f, openvdb::TopologyCopy()));
-    out->setTransform(src.transform().copy());
-    out->setName(src.getName());
-
-    openvdb::tree::LeafManager<FloatTree> leaves(out->tree());
-    leaves.foreach([&](FloatTree::LeafNodeType& leaf, std::size_t) {
-        std::uint64_t nf = 0, neg = 0;
-        const auto* srcLeaf = src.tree().probeConstLeaf(leaf.origin());
-        if (!srcLeaf) {
-            // The copy's topology came from src, so this means src's tree is inconsistent
-            // (checkTopology refuses that before we get here).
-            counts.inconsistent = true;
-            return;
-        }
-        for (auto it = leaf.beginValueOn(); it; ++it) it.setValue(value(srcLeaf->getValue(it.pos()), nf, neg));
-        counts.nonFinite += nf;
-        counts.negative += neg;
-    });
-    // Active tiles above the leaf level read as their (mapped) value.
-    auto tiles = out->tree().beginValueOn();
-    tiles.setMaxDepth(FloatTree::ValueOnIter::LEAF_DEPTH - 1);
-    typename SrcGridT::ConstAccessor acc = src.getConstAccessor();
-    std::uint64_t nf = 0, neg = 0;
-    for (; tiles; ++tiles) tiles.setValue(value(acc.getValue(tiles.getCoord()), nf, neg));
-    counts.nonFinite += nf;
-    counts.negative += neg;
-    return out;
-}
-
-/// The density's copy (model.md §1): NaN/Inf → 0, negative → 0.
-template <class SrcGridT>
-FloatGrid::Ptr sanitisedCopy(const SrcGridT& src, Counts& counts) {
-    return mappedCopy(src, counts, [](auto v, std::uint64_t& nf, std::uint64_t& neg) {
-        return sanitise(double(v), nf, neg);
-    });
-}
-
-/// A colour component (model.md §8): NaN/±Inf → 0, then clamped to [0, 1].
-inline float clampedColor(double v, std::uint64_t& nonFinite) {
-    if (!std::isfinite(v)) {
-        ++nonFinite;
-        return 0.0f;
-    }
-    return static_cast<float>(std::clamp(v, 0.0, 1.0));
-}
-
-Affine affineOf(const openvdb::math::Transform& xf) {
-    const openvdb::Mat4d m = xf.baseMap()->getAffineMap()->getMat4();
-    Affine a;
-    // OpenVDB multiplies row vectors (p' = p·M); Affine multiplies column vectors.
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) a.m[r][c] = m(c, r);
-    a.t = Vec3(m(3, 0), m(3, 1), m(3, 2));
-    return a;
 }
 
 /// The default grid of scene.md; when it had to read a grid to see it is non-empty, that
@@ -157,64 +92,6 @@ int chooseDefault(const std::string& path, const std::vector<GridEntry>& grids, 
                                  describeGrids(grids)));
 }
 
-/// Refuses a medium whose world box is not finite, or lies so far from the origin
-/// relative to its size that world positions along a ray lose all precision.
-void checkPlacement(const std::string& path, const std::string& label, const MediumGeometry& g) {
-    Vec3 lo, hi;
-    g.worldBounds(lo, hi);
-    double far = 0, extent = 0;
-    for (int i = 0; i < 3; ++i) {
-        if (!std::isfinite(lo[i]) || !std::isfinite(hi[i]))
-            throw inputError(fmt::format("{}: grid '{}' has a transform that places it at non-finite world positions",
-                                         path, label));
-        far = std::max({far, std::abs(lo[i]), std::abs(hi[i])});
-        extent = std::max(extent, hi[i] - lo[i]);
-    }
-    if (!(extent > 0) || far > 1e12 * extent)
-        throw inputError(fmt::format("{}: grid '{}' is {:g} across but {:g} from the origin: world positions would lose "
-                                     "their precision (corrupt transform?)", path, label, extent, far));
-}
-
-/// Streams into a std::string without the copy std::ostringstream::str() makes.
-class StringSink final : public std::streambuf {
-public:
-    explicit StringSink(std::string& s) : mS(s) {}
-
-protected:
-    int_type overflow(int_type c) override {
-        if (!traits_type::eq_int_type(c, traits_type::eof())) mS.push_back(traits_type::to_char_type(c));
-        return traits_type::not_eof(c);
-    }
-    std::streamsize xsputn(const char* p, std::streamsize n) override {
-        mS.append(p, std::size_t(n));
-        return n;
-    }
-
-private:
-    std::string& mS;
-};
-
-/// Reads from memory without copying it.
-class MemorySource final : public std::streambuf {
-public:
-    MemorySource(const char* p, std::size_t n) {
-        char* b = const_cast<char*>(p);
-        setg(b, b, b + n);
-    }
-
-protected:
-    pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode) override {
-        const off_type base = dir == std::ios_base::beg ? 0 : dir == std::ios_base::cur ? gptr() - eback() : egptr() - eback();
-        const off_type to = base + off;
-        if (to < 0 || to > egptr() - eback()) return pos_type(off_type(-1));
-        setg(eback(), eback() + to, egptr());
-        return pos_type(to);
-    }
-    pos_type seekpos(pos_type pos, std::ios_base::openmode which) override {
-        return seekoff(off_type(pos), std::ios_base::beg, which);
-    }
-};
-
 /// The part of loading that parses the file (inside the isolated reader): the catalog,
 /// the grid choice, and the chosen grid as read, handed back as
 /// [u64 catalog size][catalog][i32 index][OpenVDB stream of the grid, uncompressed].
@@ -248,8 +125,8 @@ int pickRole(const std::string& path, const std::vector<GridEntry>& grids, const
              bool vector, LevelSetMode levelSets) {
     const int index = findGrid(grids, request);
     if (index < 0)
-        throw inputError(fmt::format("{}: no grid named '{}' for the {}; grids: {}", path, request, slotField(slot),
-                                     describeGrids(grids)));
+        throw inputError(fmt::format("{}: no grid named '{}' for the {}{}; grids: {}", path, request, slotField(slot),
+                                     didYouMean(grids, request), describeGrids(grids)));
     const GridEntry& g = grids[std::size_t(index)];
     std::string why;
     if (vector) {
@@ -313,7 +190,8 @@ std::string readChosenGrid(const std::string& path, const VdbLayout& layout, con
         } else {
             index = findGrid(grids, gridRequest);
             if (index < 0)
-                throw inputError(fmt::format("{}: no grid named '{}'; grids: {}", path, gridRequest, describeGrids(grids)));
+                throw inputError(fmt::format("{}: no grid named '{}'{}; grids: {}", path, gridRequest,
+                                             didYouMean(grids, gridRequest), describeGrids(grids)));
         }
         const GridEntry& entry = grids[index];
         if (const std::string why = unusableReason(entry, levelSets); !why.empty())
@@ -391,93 +269,9 @@ void decodeReply(const std::string& reply, std::vector<GridEntry>& grids, std::a
     if (readIndex.size() != read->size()) throw std::runtime_error("extra grids in the reply");
 }
 
-/// The medium's geometry (model.md §1) from the grid's transform and active voxels.
-MediumGeometry geometryOf(const std::string& path, const std::string& label, const FloatGrid& grid,
-                          Interpolation interp) {
-    MediumGeometry geom;
-    geom.indexToWorld = affineOf(grid.transform());
-    if (!(std::abs(geom.indexToWorld.determinant()) > 0))
-        throw inputError(fmt::format("{}: grid '{}' has a singular transform", path, label));
-    geom.worldToIndex = geom.indexToWorld.inverse();
-    geom.voxelSize = std::min({length(geom.indexToWorld.column(0)), length(geom.indexToWorld.column(1)),
-                               length(geom.indexToWorld.column(2))});
-    const openvdb::CoordBBox bbox = grid.evalActiveVoxelBoundingBox();
-    for (int i = 0; i < 3; ++i) {
-        geom.activeLo[i] = bbox.min()[i];
-        geom.activeHi[i] = bbox.max()[i];
-    }
-    geom.activeVoxels = grid.activeVoxelCount();
-    geom.setSupport(interp);
-    checkPlacement(path, label, geom);
-    return geom;
-}
-
 }  // namespace
 
 namespace {
-
-/// A scalar grid of §8 read as a field: sanitised as the density is, over its own
-/// transform; null when empty (a warning says so, naming its role).
-std::shared_ptr<const SparseField> extraScalar(const std::string& path, const GridEntry& entry, int slot,
-                                               const openvdb::GridBase::Ptr& base, Interpolation interp,
-                                               LoadReport& report) {
-    Counts counts;
-    FloatGrid::Ptr grid;
-    if (auto f = openvdb::gridPtrCast<FloatGrid>(base)) grid = sanitisedCopy(*f, counts);
-    else if (auto d = openvdb::gridPtrCast<openvdb::DoubleGrid>(base)) grid = sanitisedCopy(*d, counts);
-    else
-        throw inputError(fmt::format("{}: {} '{}' has an unsupported tree layout ({})", path, slotField(slot),
-                                     entry.label(), base->type()));
-    if (counts.inconsistent)
-        throw inputError(fmt::format("{}: corrupt VDB file: grid '{}' has an inconsistent tree", path, entry.label()));
-    if (counts.nonFinite > 0)
-        report.warnings.push_back(fmt::format("grid '{}': {} NaN/Inf values read as 0", entry.label(), counts.nonFinite));
-    report.memoryBytes += grid->memUsage();
-    if (grid->activeVoxelCount() == 0) {
-        report.warnings.push_back(fmt::format("{} '{}' is empty (no active voxels or tiles): it adds nothing",
-                                              slotField(slot), entry.label()));
-        return nullptr;
-    }
-    return std::make_shared<SparseField>(grid, geometryOf(path, entry.label(), *grid, interp));
-}
-
-/// Channel `c` of a colour grid (model.md §8): a vec3 grid's component, or a scalar
-/// grid, NaN/±Inf → 0 and clamped to [0, 1], its background likewise.
-ColorChannel colorChannel(const std::string& path, const GridEntry& entry, const openvdb::GridBase::Ptr& base, int c,
-                          Interpolation interp, LoadReport& report) {
-    Counts counts;
-    FloatGrid::Ptr grid;
-    double background = 0;
-    auto scalar = [&](double v, std::uint64_t& nf, std::uint64_t&) { return clampedColor(v, nf); };
-    auto component = [&](const auto& v, std::uint64_t& nf, std::uint64_t&) { return clampedColor(double(v[c]), nf); };
-    if (auto v = openvdb::gridPtrCast<openvdb::Vec3SGrid>(base)) {
-        grid = mappedCopy(*v, counts, component);
-        background = v->background()[c];
-    } else if (auto w = openvdb::gridPtrCast<openvdb::Vec3DGrid>(base)) {
-        grid = mappedCopy(*w, counts, component);
-        background = w->background()[c];
-    } else if (auto f = openvdb::gridPtrCast<FloatGrid>(base)) {
-        grid = mappedCopy(*f, counts, scalar);
-        background = f->background();
-    } else if (auto d = openvdb::gridPtrCast<openvdb::DoubleGrid>(base)) {
-        grid = mappedCopy(*d, counts, scalar);
-        background = d->background();
-    } else {
-        throw inputError(fmt::format("{}: colour grid '{}' has an unsupported tree layout ({})", path, entry.label(),
-                                     base->type()));
-    }
-    if (counts.inconsistent)
-        throw inputError(fmt::format("{}: corrupt VDB file: grid '{}' has an inconsistent tree", path, entry.label()));
-    if (counts.nonFinite > 0 && (c == 0 || !isVec3(entry)))
-        report.warnings.push_back(fmt::format("grid '{}': {} NaN/Inf values read as 0", entry.label(), counts.nonFinite));
-    report.memoryBytes += grid->memUsage();
-    std::uint64_t unused = 0;
-    const float bg = clampedColor(background, unused);
-    const Affine indexToWorld = affineOf(grid->transform());
-    if (!(std::abs(indexToWorld.determinant()) > 0))
-        throw inputError(fmt::format("{}: grid '{}' has a singular transform", path, entry.label()));
-    return ColorChannel(grid, indexToWorld.inverse(), bg, interp);
-}
 
 /// The pre-read's bound of the memory the child needs: the largest grid (the default
 /// choice may read several, one after another) plus every extra grid named.
@@ -492,6 +286,18 @@ std::uint64_t readBound(const VdbLayout& layout, const ExtraGridNames& extra) {
     for (const std::string& name : names)
         if (const int i = name.empty() ? -1 : findGrid(grids, name); i >= 0) extras += layout.gridMemoryBound(std::size_t(i));
     return bound + extras;
+}
+
+/// fireFlags of the file's grids, passing over those the pre-read finds empty.
+std::string unusedFire(const std::string& path, const VdbLayout& layout, const std::vector<GridEntry>& grids) {
+    std::vector<bool> empty;
+    try {
+        if (const auto reports = reportsFromLayout(path, layout); reports && reports->size() == grids.size())
+            for (const GridReport& r : *reports) empty.push_back(r.empty);
+    } catch (const Error&) {
+        // A transform the pre-read cannot place: the file renders or fails on its own terms.
+    }
+    return fireFlags(grids, empty);
 }
 
 }  // namespace
@@ -547,6 +353,8 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
         report.gridLabel = entry.label();
         report.nonFinite = counts.nonFinite;
         report.negative = counts.negative;
+        if (const std::uint64_t n = grid->activeVoxelCount(); n > 0) report.mean = counts.sum / double(n);
+        report.max = counts.max;
         report.memoryBytes = grid->memUsage();
         if (report.nonFinite > 0)
             report.warnings.push_back(fmt::format("grid '{}': {} NaN/Inf values read as 0", entry.label(), report.nonFinite));
@@ -557,6 +365,9 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
             report.warnings.push_back(fmt::format("grid '{}' is empty (no active voxels or tiles; bounding-box "
                                                   "metadata is not trusted): the image is the background",
                                                   entry.label()));
+        else if (!counts.positive)
+            report.warnings.push_back(fmt::format("grid '{}' holds no value above 0 in its {} active voxels: it "
+                                                  "renders as nothing", entry.label(), grid->activeVoxelCount()));
 
         LoadedVolume out;
         if (!empty) out.medium = std::make_shared<SparseField>(grid, geometryOf(path, entry.label(), *grid, interp));
@@ -565,7 +376,7 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
             const std::int32_t i = slots[std::size_t(slot)];
             if (i < 0) return nullptr;
             if (i == slots[kDensity]) return out.medium;
-            return extraScalar(path, grids[std::size_t(i)], slot, bySlot[std::size_t(slot)], interp, report);
+            return scalarField(path, grids[std::size_t(i)], slotField(slot), bySlot[std::size_t(slot)], interp, report);
         };
         out.emission = scalarSlot(kEmission);
         out.temperature = scalarSlot(kTemperature);
@@ -580,6 +391,7 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
             };
             out.color = std::make_shared<ColorField>(ColorField{{channel(0), channel(1), channel(2)}});
         }
+        if (!extra.any()) report.fireFlags = unusedFire(path, layout, grids);
         report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         out.report = std::move(report);
         return out;

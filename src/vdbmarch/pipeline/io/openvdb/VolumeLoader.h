@@ -31,8 +31,12 @@ struct LoadReport {
     std::uint64_t nonFinite = 0;      ///< NaN/Inf values read as 0
     std::uint64_t negative = 0;       ///< negative values read as 0
     double background = 0;            ///< the file's background (ignored: it reads as 0)
+    double mean = 0, max = 0;         ///< of the sanitised active values (tiles per voxel)
     std::size_t memoryBytes = 0;      ///< the sanitised tree in memory
     std::vector<std::string> warnings;
+    /// Without any model.md §8 grid asked for: the flags that would use the file's fire
+    /// and colour grids (GridRoles.h), "" when it has none.
+    std::string fireFlags;
 };
 
 struct LoadedVolume {
