@@ -195,5 +195,42 @@ TEST(Emission, BadRequestsAreOneLineErrors) {
     EXPECT_FALSE(std::filesystem::exists(dir.file("x.exr")));
 }
 
+TEST(Emission, BadValuesInAnyGridAreSanitisedAndATruncatedFileIsOneError) {
+    test::CliScratch dir;
+    // NaN, +Inf, negative and 1e30 voxels in the emission, temperature and colour grids.
+    auto heat = box("heat", 0.05, 0, 31, 0.5f), temp = box("temperature", 0.2, -2, 10, 2.5f);
+    for (auto* g : {&heat, &temp}) {
+        auto acc = (*g)->getAccessor();
+        acc.setValue(openvdb::Coord(3, 3, 3), std::nanf(""));
+        acc.setValue(openvdb::Coord(4, 4, 4), INFINITY);
+        acc.setValue(openvdb::Coord(5, 5, 5), -7.0f);
+    }
+    heat->getAccessor().setValue(openvdb::Coord(6, 6, 6), 1e30f);
+    auto cd = openvdb::Vec3SGrid::create(openvdb::Vec3s(0));
+    cd->setName("Cd");
+    cd->setTransform(openvdb::math::Transform::createLinearTransform(0.1));
+    cd->tree().fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(15)), openvdb::Vec3s(0.5f, 2.0f, -1.0f), true);
+    cd->getAccessor().setValue(openvdb::Coord(7, 7, 7), openvdb::Vec3s(std::nanf(""), INFINITY, 0.5f));
+    const std::string vdb = write(dir, {box("density", 0.1, 0, 15, 1.0f), heat, temp, cd});
+    std::string err;
+    const std::vector<float> px = test::renderRgb(q(vdb) + " --res 24x16 --emission-grid heat --temperature-grid "
+                                                  "temperature --color-grid Cd", &err);
+    for (float v : px) ASSERT_TRUE(std::isfinite(v));
+    EXPECT_TRUE(contains(err, "grid 'heat': 2 NaN/Inf values read as 0")) << err;
+    EXPECT_TRUE(contains(err, "grid 'temperature': 2 NaN/Inf values read as 0")) << err;
+    EXPECT_TRUE(contains(err, "grid 'Cd': 2 NaN/Inf values read as 0")) << err;
+    // The same file cut short: one line, exit 3, no output, whichever grid it cuts.
+    const std::string whole = test::readFile(vdb);
+    for (const double keep : {0.3, 0.6, 0.9}) {
+        const std::string cut = dir.file("cut.vdb"), exr = dir.file("cut.exr");
+        test::writeFile(cut, whole.substr(0, std::size_t(double(whole.size()) * keep)));
+        const int code = test::runCli("render " + q(cut) + " --emission-grid heat --temperature-grid temperature "
+                                      "--color-grid Cd -o " + q(exr), nullptr, &err);
+        EXPECT_EQ(code, 3) << keep << ": " << err;
+        EXPECT_TRUE(test::isOneErrorLine(err)) << err;
+        EXPECT_FALSE(std::filesystem::exists(exr));
+    }
+}
+
 }  // namespace
 }  // namespace vdbmarch

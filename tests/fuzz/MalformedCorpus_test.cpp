@@ -4,7 +4,9 @@
 /// integer fields of the header and of each grid's stream set to huge, negative or zero
 /// values. `vdbmarch info` and a 16x12 render run on each, under a timeout: every run ends
 /// as exit 0 (the variant is still valid) or exit 3 with one line, never a signal, a
-/// hang or a stray library line, and leaves nothing behind in the output folder.
+/// hang or a stray library line, and leaves nothing behind in the output folder. The
+/// multi-grid Blender cache is rendered a second time with its emission, temperature and
+/// colour grids (model.md §8).
 /// 55 variants per file (550 in all) in the release build; 12 per file under ASan, whose
 /// runs cost about 5x more (docs/testing.md).
 #include <gtest/gtest.h>
@@ -147,6 +149,16 @@ TEST_P(MalformedCorpus, InfoAndRenderEndAsExit0Or3WithOneLine) {
         if (render.code == 0) {
             EXPECT_TRUE(fs::exists(exr));
             fs::remove(exr);
+        }
+        // A multi-grid cache read with its fire and colour grids (model.md §8): every grid
+        // read goes through the same hardening.
+        if (GetParam().rfind("blender", 0) == 0) {
+            const HostileRun fire = runHostile({"render", path, "-o", exr, "--res", "16x12", "--emission-grid", "emission",
+                                                "--temperature-grid", "temperature", "--color-grid",
+                                                "color_r,color_g,color_b"},
+                                               60);
+            ASSERT_TRUE(endsCleanly(fire));
+            if (fire.code == 0) fs::remove(exr);
         }
         std::size_t left = 0;
         for (const auto& e : fs::directory_iterator(out.path())) left += e.is_regular_file() || e.is_directory();

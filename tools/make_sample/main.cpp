@@ -117,8 +117,44 @@ float cloudDensity(const std::vector<Puff>& puffs, std::uint32_t seed, const ope
     return smoothstep(0.0f, 0.35f, f);
 }
 
+// A pyro plume for --fire: a burning core at the base (flame, hot), smoke that thickens and
+// cools as it rises, Houdini's grid names. Returns density, temperature (1 = 1000 K at the
+// default scale) and flame at world point p.
+struct Pyro {
+    float density, temperature, flame;
+};
+
+Pyro plume(std::uint32_t seed, const openvdb::Vec3f& p) {
+    const float h = (p.y() + 2.0f) / 4.0f;  // 0 at the base, 1 at the top
+    if (h < 0 || h > 1) return {0, 0, 0};
+    const float swirl = fbm(seed + 7U, p.x() * 1.3f, p.y() * 1.3f - 0.5f, p.z() * 1.3f) - 0.5f;
+    const float r = std::sqrt(p.x() * p.x() + p.z() * p.z()) + 0.6f * swirl;
+    const float radius = 0.45f + 0.9f * h;
+    const float detail = fbm(seed, p.x() * 2.2f, p.y() * 2.2f, p.z() * 2.2f);
+    const float body = smoothstep(radius, radius * 0.55f, r) * smoothstep(0.0f, 0.06f, h);
+    const float core = smoothstep(0.5f * (1.0f - h), 0.05f, r) * smoothstep(0.75f, 0.1f, h);
+    const float flame = std::max(0.0f, core * (0.4f + 1.2f * (detail - 0.3f)));
+    const float smoke = body * smoothstep(0.05f, 0.6f, h) * (0.3f + 0.9f * detail);
+    return {smoke, body > 0 || flame > 0 ? 0.8f + 2.2f * flame + 0.6f * core : 0.0f, flame};
+}
+
+/// --fire: the plume as three grids of one transform (only where each is non-zero).
+void fillFire(openvdb::FloatGrid& density, openvdb::FloatGrid& temperature, openvdb::FloatGrid& flame,
+              std::uint32_t seed) {
+    const openvdb::math::Transform& xform = density.transform();
+    auto d = density.getAccessor(), t = temperature.getAccessor(), f = flame.getAccessor();
+    for (openvdb::Coord ijk(0); ijk.x() < 112; ++ijk.x())
+        for (ijk.y() = 0; ijk.y() < 96; ++ijk.y())
+            for (ijk.z() = 0; ijk.z() < 112; ++ijk.z()) {
+                const Pyro v = plume(seed, openvdb::Vec3f(xform.indexToWorld(ijk)));
+                if (v.density > 0) d.setValue(ijk, v.density);
+                if (v.temperature > 0) t.setValue(ijk, v.temperature);
+                if (v.flame > 0) f.setValue(ijk, v.flame);
+            }
+}
+
 int usage(const char* message) {
-    std::fprintf(stderr, "vdbmarch_make_sample: %s\nusage: vdbmarch_make_sample OUT.vdb [--seed N] [--frame F] [--dense N | --scatter N]\n",
+    std::fprintf(stderr, "vdbmarch_make_sample: %s\nusage: vdbmarch_make_sample OUT.vdb [--seed N] [--frame F] [--dense N | --scatter N | --fire]\n",
                  message);
     return 2;
 }
@@ -127,6 +163,7 @@ struct Args {
     std::string out;
     std::uint32_t seed = 1;
     int dense = 0, scatter = 0;
+    bool fire = false;
     float time = 0;
 };
 
@@ -150,17 +187,22 @@ int parseArgs(int argc, char** argv, Args& args) {
         const std::string arg = argv[a];
         long v = 0;
         if (arg == "-h" || arg == "--help") {
-            std::printf("usage: vdbmarch_make_sample OUT.vdb [--seed N] [--frame F] [--dense N | --scatter N]\n"
+            std::printf("usage: vdbmarch_make_sample OUT.vdb [--seed N] [--frame F] [--dense N | --scatter N | --fire]\n"
                         "Writes a deterministic cloud-like fog volume grid 'density' "
                         "(voxel size %g, seed default 1).\n"
                         "--frame F animates the cloud: frame F of a 24 fps sequence (wind, billowing)\n"
                         "--dense N writes instead a fully active N^3 block of noisy density\n"
                         "(the dense benchmark case; 1 world unit across).\n"
                         "--scatter N writes instead N small puffs strewn through a 16-unit cube\n"
-                        "(the sparse benchmark case: well under 1%% of its box active).\n", kVoxelSize);
+                        "(the sparse benchmark case: well under 1%% of its box active).\n"
+                        "--fire writes instead a pyro plume as Houdini names it: grids 'density',\n"
+                        "'temperature' (1 = 1000 K at the default scale) and 'flame' (docs/scene.md, Fire).\n",
+                        kVoxelSize);
             return 0;
         }
-        if (arg == "--dense") {
+        if (arg == "--fire") {
+            args.fire = true;
+        } else if (arg == "--dense") {
             if (!intValue(argc, argv, a, 2, 1024, v)) return 2;
             args.dense = int(v);
         } else if (arg == "--scatter") {
@@ -257,12 +299,26 @@ int main(int argc, char** argv) {
         xform = openvdb::math::Transform::createLinearTransform(1.0 / args.dense);
         xform->postTranslate(openvdb::Vec3d(-0.5));
     }
-    grid->setTransform(xform);
+    grid->setTransform(xform);  // --fire sets its own below
     grid->setName("density");
     grid->setGridClass(openvdb::GRID_FOG_VOLUME);
     grid->insertMeta("generator", openvdb::StringMetadata("vdbmarch_make_sample --seed " +
                                                           std::to_string(seed)));
-    if (args.dense > 0) {
+    openvdb::GridPtrVec grids{grid};
+    if (args.fire) {
+        xform = openvdb::math::Transform::createLinearTransform(kVoxelSize);
+        xform->postTranslate(openvdb::Vec3d(-2.8, -2.0, -2.8));
+        grid->setTransform(xform);
+        auto temperature = openvdb::FloatGrid::create(0.0f), flame = openvdb::FloatGrid::create(0.0f);
+        for (auto& [g, name] : {std::pair{temperature, "temperature"}, std::pair{flame, "flame"}}) {
+            g->setTransform(xform);
+            g->setName(name);
+            g->setGridClass(openvdb::GRID_FOG_VOLUME);
+            grids.push_back(g);
+        }
+        fillFire(*grid, *temperature, *flame, seed);
+        for (auto& g : grids) openvdb::tools::pruneInactive(openvdb::gridPtrCast<openvdb::FloatGrid>(g)->tree());
+    } else if (args.dense > 0) {
         fillDense(*grid, args.dense, seed);
     } else if (args.scatter > 0) {
         fillScatter(*grid, args.scatter, seed);
@@ -273,7 +329,7 @@ int main(int argc, char** argv) {
 
     try {
         openvdb::io::File file(out);
-        file.write({grid});  // default compression (Blosc or zip), full float precision
+        file.write(grids);  // default compression (Blosc or zip), full float precision
         file.close();
     } catch (const std::exception& e) {
         std::fprintf(stderr, "vdbmarch_make_sample: cannot write '%s': %s\n", out.c_str(), e.what());

@@ -134,42 +134,54 @@ TEST(Progress, ReportsNeverChangeAPixel) {
 }
 
 // Issue 15 item 8: a cloud at the bottom of the frame, its first (top) tiles empty sky.
-// Counting tiles alike promised half the time at half the tiles; weighted by the steps
-// their rays take, the ETA from 20 % on predicts the frame's time within 30 %.
-TEST(Progress, TheEtaOfAFrameStartingInEmptySkyHolds) {
+// Counting tiles alike promised the whole frame's time at a fraction of it; weighted by
+// the steps their rays take, the reported fraction follows the work really done — the
+// camera and shadow samples of the tiles finished, counted by rendering each row of tiles
+// alone — within 30 % from 20 % on, so the ETA (elapsed · (1 − f) / f) is as close.
+// Counts, not seconds: no timing enters the check.
+TEST(Progress, TheReportedFractionFollowsTheWorkOfAFrameStartingInEmptySky) {
     RenderSettings s;
-    s.camera.width = 400;
-    s.camera.height = 400;
-    s.render.spp = 3;
+    s.camera.width = 320;
+    s.camera.height = 320;
     // The box's M, [−1, 24]³, fills about the lowest third of the frame.
     s.camera.eye = Vec3(11.5, 30, 80);
     s.camera.lookat = Vec3(11.5, 30, 0);
-    s.camera.fov = 40;
     s.render.light_cache = LightCacheMode::Off;
     Recorder rec;
-    RenderOptions o = rec.options(1);
-    o.progressInterval = 0.02;
-    const auto start = std::chrono::steady_clock::now();
+    RenderOptions o = rec.options(1);  // one thread: tiles finish in order
     renderImage(s, *box().medium, o);
-    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    ASSERT_GT(total, 0.3) << "too short a frame to say anything about an ETA";
+    // The work of each row of 16² tiles: its samples plus one per camera ray.
+    const int tilesX = 20, rows = 20;
+    std::vector<double> rowWork;
+    double total = 0;
+    for (int r = 0; r < rows; ++r) {
+        RenderSettings band = s;
+        RenderOptions q;
+        q.threads = 1;
+        q.window.kind = WindowRequest::Kind::Crop;
+        q.window.crop = PixelWindow{0, 16 * r, 320, 16 * r + 16};
+        const RenderOutput out = renderImage(band, *box().medium, q);
+        rowWork.push_back(double(out.stats.samples + out.stats.shadowSamples + out.stats.cameraRays));
+        total += rowWork.back();
+    }
     int checked = 0;
-    double worst = 0;
+    double worst = 0, tilesAtFifth = -1;
     for (const RenderProgress& p : rec.reports) {
         if (p.phase != Phase::Tiles || p.fraction() < 0.2 || p.done >= p.total) continue;
-        const double predicted = p.elapsedSeconds + p.etaSeconds;
-        worst = std::max(worst, std::abs(predicted / total - 1));
+        double done = 0;  // the work of the first p.done tiles, a partial row pro rata
+        for (int r = 0; r < rows; ++r) {
+            const double tiles = std::clamp(double(p.done) - r * tilesX, 0.0, double(tilesX));
+            done += rowWork[std::size_t(r)] * tiles / tilesX;
+        }
+        worst = std::max(worst, std::abs((done / total) / p.fraction() - 1));
+        if (tilesAtFifth < 0) tilesAtFifth = double(p.done) / double(p.total);
         ++checked;
     }
     EXPECT_GT(checked, 3);
-    EXPECT_LT(worst, 0.3) << "predicted total off by " << 100 * worst << " % (frame " << total << " s)";
-    // And the tiles themselves say otherwise: at the first report past 20 % of the work,
-    // far more than 20 % of the tiles (the empty ones) are done.
-    for (const RenderProgress& p : rec.reports)
-        if (p.phase == Phase::Tiles && p.fraction() >= 0.2) {
-            EXPECT_GT(double(p.done) / double(p.total), 0.4);
-            break;
-        }
+    EXPECT_LT(worst, 0.3);
+    RecordProperty("worst_fraction_error", std::to_string(worst));
+    // Counting tiles alike would have said far more than the 20 % of the work done there.
+    EXPECT_GT(tilesAtFifth, 0.4);
 }
 
 TEST(Progress, AShortPhaseReportsNothing) {

@@ -40,9 +40,10 @@ void renderTiles(const FieldT& field, const MarchParams& params, const Camera& c
     ProgressMeter meter(options.progress, options.progressInterval, RenderProgress::Phase::Tiles,
                         std::uint64_t(tilesX) * tilesY);
     tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
-    // With a progress display, each tile weighs the lattice steps of five of its rays (its
-    // corners and centre) plus one for its pixels: the first tiles of a cloud are often
-    // empty sky, so counting tiles alike would promise an ETA far too short.
+    // With a progress display, each tile weighs what five of its rays (its corners and
+    // centre) cost a probe marcher, in samples and shadow samples, plus one per ray: the
+    // first tiles of a cloud are often empty sky, so counting tiles alike would promise an
+    // ETA far too short. The probe's own marcher and counters: no pixel depends on it.
     std::vector<std::uint64_t> work;
     if (meter.active()) {
         work.resize(std::size_t(tilesX) * tilesY);
@@ -54,10 +55,14 @@ void renderTiles(const FieldT& field, const MarchParams& params, const Camera& c
                     const int x1 = std::min(x0 + kTile, wx + ww), y1 = std::min(y0 + kTile, wy + wh);
                     const double xs[5] = {double(x0), double(x1), double(x0), double(x1), 0.5 * (x0 + x1)};
                     const double ys[5] = {double(y0), double(y0), double(y1), double(y1), 0.5 * (y0 + y1)};
-                    double steps = 0;
-                    for (int k = 0; k < 5; ++k) steps += probe.stepsAlong(camera.eye(), camera.direction(xs[k], ys[k]));
-                    const double pixels = double(x1 - x0) * double(y1 - y0) * spp;
-                    work[std::size_t(tile)] = std::uint64_t(pixels * (1 + steps / 5));
+                    const MarchCounters before = probe.counters();
+                    for (int k = 0; k < 5; ++k)
+                        probe.radiance(camera.eye(), camera.direction(xs[k], ys[k]),
+                                       SampleKey{std::uint64_t(y0) * w + std::uint64_t(x0), std::uint32_t(k)});
+                    const MarchCounters after = probe.counters();
+                    const double perRay =
+                        double(after.samples - before.samples + after.shadowSamples - before.shadowSamples) / 5;
+                    work[std::size_t(tile)] = std::uint64_t(double(x1 - x0) * double(y1 - y0) * spp * (1 + perRay));
                 }
             });
         });

@@ -54,10 +54,6 @@ public:
     /// @brief Radiance and transmittance along the world ray eye + t·dir, |dir| = 1.
     Radiance radiance(const Vec3& eye, const Vec3& dir, const SampleKey& key);
 
-    /// @brief The lattice steps the ray eye + t·dir would visit at most (its spans' length
-    /// over h): a tile's expected work, for progress. Not the pixels' concern.
-    double stepsAlong(const Vec3& eye, const Vec3& dir);
-
     MarchCounters counters() const { return {mSamples, mShadow.samples()}; }
 
 private:
@@ -153,15 +149,6 @@ bool RayMarcher<FieldT, Estimator, Cached>::findSpans(const Vec3& eye, const Vec
         }
     }
     return !mSpans.empty();
-}
-
-template <class FieldT, ShadowEstimator Estimator, bool Cached>
-double RayMarcher<FieldT, Estimator, Cached>::stepsAlong(const Vec3& eye, const Vec3& dir) {
-    Ray ray;
-    double t0, t1, length = 0;
-    if (!findSpans(eye, dir, ray, t0, t1)) return 0;
-    for (const Span& s : mSpans) length += std::max(0.0, std::min(s.t1, t1) - std::max(s.t0, t0));
-    return length / mParams.h;
 }
 
 /// One step with model.md §8's terms: the colour grid tints σs (σt unchanged, so shadows

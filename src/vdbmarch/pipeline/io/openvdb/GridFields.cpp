@@ -93,7 +93,7 @@ std::shared_ptr<const SparseField> scalarField(const std::string& path, const Gr
 /// Channel `c` of a colour grid (model.md §8): a vec3 grid's component, or a scalar
 /// grid, NaN/±Inf → 0 and clamped to [0, 1], its background likewise.
 ColorChannel colorChannel(const std::string& path, const GridEntry& entry, const openvdb::GridBase::Ptr& base, int c,
-                          Interpolation interp, LoadReport& report) {
+                          Interpolation interp, LoadReport& report, std::uint64_t& nonFinite) {
     Counts counts;
     FloatGrid::Ptr grid;
     double background = 0;
@@ -117,8 +117,7 @@ ColorChannel colorChannel(const std::string& path, const GridEntry& entry, const
     }
     if (counts.inconsistent)
         throw inputError(fmt::format("{}: corrupt VDB file: grid '{}' has an inconsistent tree", path, entry.label()));
-    if (counts.nonFinite > 0 && (c == 0 || !(entry.valueType == "vec3s" || entry.valueType == "vec3d")))
-        report.warnings.push_back(fmt::format("grid '{}': {} NaN/Inf values read as 0", entry.label(), counts.nonFinite));
+    nonFinite += counts.nonFinite;
     report.memoryBytes += grid->memUsage();
     std::uint64_t unused = 0;
     const float bg = clampedColor(background, unused);

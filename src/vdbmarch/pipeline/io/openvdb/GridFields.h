@@ -4,6 +4,7 @@
 /// engine renders — its placement (model.md §1: the map A, the box M, checks that it can
 /// place voxels) and, for model.md §8's grids, a sanitised scalar field or a clamped
 /// colour channel. Includes OpenVDB.
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -32,8 +33,9 @@ std::shared_ptr<const SparseField> scalarField(const std::string& path, const Gr
                                                const openvdb::GridBase::Ptr& base, Interpolation interp,
                                                LoadReport& report);
 
-/// @brief Channel `c` of a colour grid: a vec3 grid's component, or a scalar grid.
+/// @brief Channel `c` of a colour grid: a vec3 grid's component, or a scalar grid. Adds
+/// its NaN/±Inf components (read as 0) to `nonFinite` and its memory to the report's.
 ColorChannel colorChannel(const std::string& path, const GridEntry& entry, const openvdb::GridBase::Ptr& base, int c,
-                          Interpolation interp, LoadReport& report);
+                          Interpolation interp, LoadReport& report, std::uint64_t& nonFinite);
 
 }  // namespace vdbmarch

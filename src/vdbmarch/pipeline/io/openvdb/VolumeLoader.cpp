@@ -385,11 +385,17 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
             out.emission.reset();
         }
         if (slots[kColorR] >= 0) {
+            std::map<std::int32_t, std::uint64_t> nonFinite;  // per grid: a vec3 grid is one
             auto channel = [&](int c) {
                 const std::int32_t i = slots[std::size_t(kColorR + c)];
-                return colorChannel(path, grids[std::size_t(i)], bySlot[std::size_t(kColorR + c)], c, interp, report);
+                return colorChannel(path, grids[std::size_t(i)], bySlot[std::size_t(kColorR + c)], c, interp, report,
+                                    nonFinite[i]);
             };
             out.color = std::make_shared<ColorField>(ColorField{{channel(0), channel(1), channel(2)}});
+            for (const auto& [i, n] : nonFinite)
+                if (n > 0)
+                    report.warnings.push_back(fmt::format("grid '{}': {} NaN/Inf values read as 0",
+                                                          grids[std::size_t(i)].label(), n));
         }
         if (!extra.any()) report.fireFlags = unusedFire(path, layout, grids);
         report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
