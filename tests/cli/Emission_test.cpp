@@ -195,6 +195,17 @@ TEST(Emission, BadRequestsAreOneLineErrors) {
     EXPECT_FALSE(std::filesystem::exists(dir.file("x.exr")));
 }
 
+TEST(Emission, ATemperatureRenderedAsTheDensityIsSaidOnce) {
+    test::CliScratch dir;
+    const std::string vdb = write(dir, {box("temperature", 0.1, 0, 15, 1.0f)});
+    std::string err;
+    test::renderRgb(q(vdb) + " --res 16x9", &err);
+    EXPECT_TRUE(contains(err, "warning: grid 'temperature' is named like a temperature grid but was rendered as the "
+                              "density; for fire, give it as --emission-grid temperature --temperature-grid temperature"))
+        << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+}
+
 TEST(Emission, BadValuesInAnyGridAreSanitisedAndATruncatedFileIsOneError) {
     test::CliScratch dir;
     // NaN, +Inf, negative and 1e30 voxels in the emission, temperature and colour grids.

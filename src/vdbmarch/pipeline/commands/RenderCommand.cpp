@@ -15,6 +15,7 @@
 #include "vdbmarch/pipeline/io/preview/Preview.h"
 #include "vdbmarch/engine/film/Camera.h"
 #include "vdbmarch/pipeline/scene/SceneJson.h"
+#include "vdbmarch/pipeline/io/openvdb/GridRoles.h"
 #include "vdbmarch/pipeline/io/openvdb/VolumeLoader.h"
 #include "vdbmarch/engine/field/FieldSet.h"
 #include "vdbmarch/engine/frame/Renderer.h"
@@ -124,7 +125,15 @@ static RenderSummary renderRequest(RenderRequest request, const RenderLog& log) 
     if (volume.medium)
         if (std::string hint = opticalDepthHint(scene, volume.medium->geometry(), report); !hint.empty())
             advice.push_back(std::move(hint));
-    if (!report.fireFlags.empty() && volume.medium)
+    // A temperature-only file renders its temperature as density: say so, it is rarely meant.
+    if (const GridRole role = likelyRole(report.grid); volume.medium && role != GridRole::None && role != GridRole::Density)
+        advice.push_back(fmt::format("grid '{}' is named like a {} grid but was rendered as the density{}",
+                                     report.gridLabel, roleName(role),
+                                     role == GridRole::Emission || role == GridRole::Temperature
+                                         ? fmt::format("; for fire, give it as --emission-grid {0} --temperature-grid "
+                                                       "{0} beside a density grid", report.gridLabel)
+                                         : ""));
+    else if (!report.fireFlags.empty() && volume.medium)
         advice.push_back(fmt::format("grid '{}' rendered as smoke alone; the file has fire or colour grids too: add {} "
                                      "(docs/scene.md, 'Fire')", report.gridLabel, report.fireFlags));
 
