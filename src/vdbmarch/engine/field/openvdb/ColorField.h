@@ -38,10 +38,21 @@ public:
             }
             const int bx = floorInt(p.x), by = floorInt(p.y), bz = floorInt(p.z);
             const double f[3] = {p.x - bx, p.y - by, p.z - bz};
+            // A cell inside one leaf (7 in 8 of them) reads its corners from that leaf.
+            using LeafT = openvdb::FloatTree::LeafNodeType;
+            const bool inside = (bx & 7) != 7 && (by & 7) != 7 && (bz & 7) != 7;
+            const LeafT* leaf = inside ? mAcc.probeConstLeaf(openvdb::Coord(bx, by, bz)) : nullptr;
             double sum = 0, weights = 0;
             for (int n = 0; n < 8; ++n) {
                 const int dx = n >> 2, dy = (n >> 1) & 1, dz = n & 1;
-                if (!mAcc.probeValue(openvdb::Coord(bx + dx, by + dy, bz + dz), v)) continue;
+                const openvdb::Coord q(bx + dx, by + dy, bz + dz);
+                if (leaf) {
+                    const openvdb::Index at = LeafT::coordToOffset(q);
+                    if (!leaf->isValueOn(at)) continue;
+                    v = leaf->getValue(at);
+                } else if (!mAcc.probeValue(q, v)) {
+                    continue;
+                }
                 const double w = (dx ? f[0] : 1 - f[0]) * (dy ? f[1] : 1 - f[1]) * (dz ? f[2] : 1 - f[2]);
                 sum += w * v;
                 weights += w;
