@@ -195,6 +195,24 @@ TEST(Emission, BadRequestsAreOneLineErrors) {
     EXPECT_FALSE(std::filesystem::exists(dir.file("x.exr")));
 }
 
+TEST(Emission, AFinerEmissionGridMakesTheStepFinerAndTheCapHolds) {
+    test::CliScratch dir;
+    // model.md §8: the step is 0.5 of the finer voxel. One emission voxel of 2e-5 makes it
+    // 1e-5 world units, so rays across the 10-unit density box would take some 1.7
+    // million samples, over the cap of 2^20: refused before any work, as for the density.
+    openvdb::initialize();
+    auto heat = openvdb::FloatGrid::create();
+    heat->setName("heat");
+    heat->setTransform(openvdb::math::Transform::createLinearTransform(2e-5));
+    heat->tree().setValue(openvdb::Coord(0), 1.0f);
+    const std::string vdb = write(dir, {box("density", 0.1, 0, 99, 1.0f), heat});
+    std::string err;
+    EXPECT_EQ(test::runCli("render " + q(vdb) + " --emission-grid heat -o " + q(dir.file("x.exr")), nullptr, &err), 2);
+    EXPECT_TRUE(contains(err, "samples per ray through the medium")) << err;
+    EXPECT_TRUE(test::isOneErrorLine(err)) << err;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("x.exr")));
+}
+
 TEST(Emission, ATemperatureRenderedAsTheDensityIsSaidOnce) {
     test::CliScratch dir;
     const std::string vdb = write(dir, {box("temperature", 0.1, 0, 15, 1.0f)});

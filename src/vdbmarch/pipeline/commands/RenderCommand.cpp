@@ -119,6 +119,14 @@ static RenderSummary renderRequest(RenderRequest request, const RenderLog& log) 
             if (report.negative > 0) log.verbose(fmt::format("{} negative values read as 0", report.negative));
         }
         checkMediumLimits(scene, geom);
+        // model.md §8: with an emission grid of its own the step is the finer voxel's and
+        // rays also cross the emission's box: both boxes at the step the march will take.
+        if (volume.emission && volume.emission != volume.medium) {
+            MediumGeometry d = geom, e = volume.emission->geometry();
+            d.voxelSize = e.voxelSize = std::min(geom.voxelSize, e.voxelSize);
+            checkMediumLimits(scene, d);
+            checkMediumLimits(scene, e);
+        }
     }
     // Advice, printed once the frame is written: a refused render prints its one error only.
     std::vector<std::string> advice;
