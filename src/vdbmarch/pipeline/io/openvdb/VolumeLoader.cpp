@@ -24,7 +24,6 @@
 #include "vdbmarch/engine/field/FieldSet.h"
 #include "vdbmarch/engine/field/openvdb/ColorField.h"
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
-#include "vdbmarch/pipeline/io/openvdb/FileInfo.h"
 #include "vdbmarch/pipeline/io/openvdb/GridCopy.h"
 #include "vdbmarch/pipeline/io/openvdb/GridFields.h"
 #include "vdbmarch/pipeline/io/openvdb/GridRoles.h"
@@ -288,15 +287,12 @@ std::uint64_t readBound(const VdbLayout& layout, const ExtraGridNames& extra) {
     return bound + extras;
 }
 
-/// fireFlags of the file's grids, passing over those the pre-read finds empty.
-std::string unusedFire(const std::string& path, const VdbLayout& layout, const std::vector<GridEntry>& grids) {
+/// fireFlags of the file's grids, passing over those the pre-read counts no active voxel
+/// in (the grids that can hold fire are float and vec3 trees, which it always walks).
+std::string unusedFire(const VdbLayout& layout, const std::vector<GridEntry>& grids) {
     std::vector<bool> empty;
-    try {
-        if (const auto reports = reportsFromLayout(path, layout); reports && reports->size() == grids.size())
-            for (const GridReport& r : *reports) empty.push_back(r.empty);
-    } catch (const Error&) {
-        // A transform the pre-read cannot place: the file renders or fails on its own terms.
-    }
+    if (layout.grids.size() == grids.size())
+        for (const VdbGridLayout& g : layout.grids) empty.push_back(g.activeVoxels == 0);
     return fireFlags(grids, empty);
 }
 
@@ -397,7 +393,7 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
                     report.warnings.push_back(fmt::format("grid '{}': {} NaN/Inf values read as 0",
                                                           grids[std::size_t(i)].label(), n));
         }
-        if (!extra.any()) report.fireFlags = unusedFire(path, layout, grids);
+        if (!extra.any()) report.fireFlags = unusedFire(layout, grids);
         report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         out.report = std::move(report);
         return out;
