@@ -20,23 +20,23 @@ namespace {
 
 using test::q;
 
-/// A vec3 grid with `c` on the active voxels of `density` (its topology and transform).
-openvdb::Vec3SGrid::Ptr colorOn(const openvdb::FloatGrid& density, const openvdb::Vec3s& c, const std::string& name) {
-    auto grid = openvdb::Vec3SGrid::create(
-        std::make_shared<openvdb::Vec3STree>(density.tree(), openvdb::Vec3s(0), openvdb::TopologyCopy()));
+/// A grid of type GridT with `c` on the active voxels of `density` (its topology and transform).
+template <class GridT>
+typename GridT::Ptr constantOn(const openvdb::FloatGrid& density, const typename GridT::ValueType& c,
+                               const std::string& name) {
+    auto grid = GridT::create(std::make_shared<typename GridT::TreeType>(density.tree(), typename GridT::ValueType(0),
+                                                                        openvdb::TopologyCopy()));
     grid->setName(name);
     grid->setTransform(density.transform().copy());
     for (auto it = grid->beginValueOn(); it; ++it) it.setValue(c);
     return grid;
 }
 
-openvdb::FloatGrid::Ptr channelOn(const openvdb::FloatGrid& density, float c, const std::string& name) {
-    auto grid = openvdb::FloatGrid::create(
-        std::make_shared<openvdb::FloatTree>(density.tree(), 0.0f, openvdb::TopologyCopy()));
-    grid->setName(name);
-    grid->setTransform(density.transform().copy());
-    for (auto it = grid->beginValueOn(); it; ++it) it.setValue(c);
-    return grid;
+auto colorOn(const openvdb::FloatGrid& d, const openvdb::Vec3s& c, const std::string& name) {
+    return constantOn<openvdb::Vec3SGrid>(d, c, name);
+}
+auto channelOn(const openvdb::FloatGrid& d, float c, const std::string& name) {
+    return constantOn<openvdb::FloatGrid>(d, c, name);
 }
 
 TEST(ColorGrid, AConstantColourScalesTheImagePerChannelFringeIncluded) {
