@@ -67,7 +67,7 @@ void renderTiles(const FieldT& field, const MarchParams& params, const Camera& c
             });
         });
         std::uint64_t total = 0;
-        for (const std::uint64_t w : work) total += w;
+        for (const std::uint64_t tileWork : work) total += tileWork;
         meter.setWorkTotal(total);
     }
 
