@@ -24,6 +24,9 @@ pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET OpenColorIO)
 pkg_check_modules(OPENEXR REQUIRED IMPORTED_TARGET OpenEXR)
 # OpenVDB logs through log4cplus (to stdout); we silence it, so we link it directly.
 pkg_check_modules(LOG4CPLUS REQUIRED IMPORTED_TARGET log4cplus)
+# `info` decodes voxel values itself, without OpenVDB (pipeline/io/openvdb/layout/TreeWalk.h).
+pkg_check_modules(BLOSC REQUIRED IMPORTED_TARGET blosc)
+find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
@@ -115,6 +118,7 @@ foreach(_part front volume)
   target_compile_definitions(${_t} PUBLIC VDBMARCH_VERSION="${PROJECT_VERSION}")
   target_link_libraries(${_t} PUBLIC fmt::fmt nlohmann_json::nlohmann_json TBB::tbb PkgConfig::OPENEXR ${CMAKE_DL_LIBS})
 endforeach()
+target_link_libraries(vdbmarch_front_objects PUBLIC PkgConfig::BLOSC ZLIB::ZLIB)
 # A module's code: position independent, and calls inside it bound inside it (the
 # compiler may inline across its functions as it does in an executable).
 set_target_properties(vdbmarch_volume_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -132,7 +136,7 @@ configure_file(data/ocio/config.ocio ${CMAKE_BINARY_DIR}/share/vdbmarch/ocio/con
 target_link_libraries(vdbmarch_lib
   PUBLIC fmt::fmt nlohmann_json::nlohmann_json
   PRIVATE vdbmarch_openvdb_grids OpenVDB::openvdb TBB::tbb PkgConfig::OPENEXR PkgConfig::LOG4CPLUS
-          ${CMAKE_DL_LIBS})
+          PkgConfig::BLOSC ZLIB::ZLIB ${CMAKE_DL_LIBS})
 
 # The volume module: its undefined symbols are the executable's (ENABLE_EXPORTS below).
 add_library(vdbmarch_volume MODULE $<TARGET_OBJECTS:vdbmarch_volume_objects>)

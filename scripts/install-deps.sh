@@ -8,7 +8,7 @@ PACKAGES=(
   libopenimageio-dev openimageio-tools libopenexr-dev libimath-dev
   libopencolorio-dev opencolorio-tools
   libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev
-  libcli11-dev nlohmann-json3-dev libfmt-dev libspdlog-dev libblosc-dev liblog4cplus-dev
+  libcli11-dev nlohmann-json3-dev libfmt-dev libspdlog-dev libblosc-dev zlib1g-dev liblog4cplus-dev
   clang libclang-rt-14-dev hyperfine python3
   slurm-wlm munge dpkg-dev file
 )

@@ -87,7 +87,11 @@ TEST(KillAtRandom, TargetsAreNeverPartial) {
     std::mt19937 rng(20240605);  // fixed seed: the same moments every run
     // Half the kills anywhere in the run, half in its last 40 %, where rendering ends and
     // the outputs are written and renamed.
-    std::uniform_real_distribution<double> anywhere(0.0, 1.2 * full), late(0.6 * full, 1.1 * full);
+    // The first run may have been quicker than later ones on a loaded machine (a parallel
+    // ctest), so a late kill that replaced nothing stretches the estimate of a whole run.
+    double estimate = full;
+    using Range = std::uniform_real_distribution<double>;
+    Range anywhere, late;
     const std::string oldExr = "old EXR bytes, not an image", oldPng = "old PNG bytes";
     int killed = 0, finished = 0, replaced = 0;
     const auto budget = std::chrono::steady_clock::now() + std::chrono::seconds(90);
@@ -101,7 +105,9 @@ TEST(KillAtRandom, TargetsAreNeverPartial) {
             test::writeFile(exr, oldExr);
             test::writeFile(png, oldPng);
         }
-        const double delay = (i % 4 < 2) ? anywhere(rng) : late(rng);
+        const bool lateKill = i % 4 >= 2;
+        const double delay = lateKill ? late(rng, Range::param_type(0.6 * estimate, 1.1 * estimate))
+                                      : anywhere(rng, Range::param_type(0.0, 1.2 * estimate));
         const pid_t pid = spawn(args);
         ASSERT_GT(pid, 0);
         std::this_thread::sleep_for(std::chrono::duration<double>(delay));
@@ -122,12 +128,14 @@ TEST(KillAtRandom, TargetsAreNeverPartial) {
                                                    << bytes.size() << " bytes) after a kill at " << delay << " s";
             ++replaced;
         }
+        if (lateKill && replaced == 0) estimate *= 1.25;
         // What SIGKILL leaves is hidden litter beside the targets, never the targets.
         for (const auto& f : test::filesContaining(dir.path(), ".vdbmarch-")) fs::remove(f, ec);
     }
     EXPECT_GE(killed + finished, 40) << "the 90 s budget cut the loop short";
     EXPECT_GE(killed, 10) << "too few runs were interrupted to test anything";
-    EXPECT_GE(replaced, 1) << "no run got as far as replacing a target";
+    EXPECT_GE(replaced, 1) << "no run got as far as replacing a target (the first run took " << full
+                           << " s, the last estimate of a whole run was " << estimate << " s)";
 }
 
 }  // namespace

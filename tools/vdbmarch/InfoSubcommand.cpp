@@ -1,11 +1,17 @@
-// vdbmarch info FILE [--json]: the grids of a .vdb file.
+// vdbmarch info FILE [--json] [--verify] [--scene S] [σ flags]: the grids of a .vdb file.
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <iostream>
 #include <optional>
 #include <vector>
 
+#include "SceneFlagTable.h"
 #include "Subcommand.h"
+#include "vdbmarch/core/Error.h"
 #include "vdbmarch/pipeline/io/openvdb/FileInfo.h"
 #include "vdbmarch/pipeline/modules/VolumeModule.h"
+#include "vdbmarch/pipeline/scene/SceneJson.h"
 
 namespace vdbmarch::cli {
 
@@ -18,24 +24,43 @@ public:
         mApp->footer(footer);
         mApp->add_option("input", mInput, "the .vdb file")->required();
         mApp->add_flag("--json", mJson, "machine-readable JSON");
-        mApp->add_flag("--verify", mVerify, "also decode every grid's voxel values with OpenVDB, as a render reads "
-                                            "them (default: the file's structure, topology and metadata, checked "
-                                            "byte by byte without decoding values)");
+        mApp->add_flag("--verify", mVerify, "read and decode every grid with OpenVDB, as a render reads them "
+                                            "(default: the file's structure, topology, metadata and values, "
+                                            "checked byte by byte by vdbmarch's own reader)");
+        mApp->add_option("--scene", mScenePath, "scene file whose medium sets the sigma of the optical depth");
+        mFlags.addMedium(*mApp);
     }
 
     int run() override {
-        // The pre-read describes files as OpenVDB writes them, in milliseconds and without
-        // loading OpenVDB; the volume module reads what it cannot, and verifies.
+        Scene scene;
+        if (!mScenePath.empty()) scene = loadSceneFile(mScenePath);
+        mFlags.applyMedium(*mApp, scene);
+        scene.vdb = mInput;
+        validateScene(scene);
+        const InfoMedium medium{maxComponent(scene.medium.sigma_a + scene.medium.sigma_s), scene.medium.density_scale};
+
+        // The pre-read describes files as OpenVDB writes them, values included, in
+        // milliseconds and without loading OpenVDB; the volume module reads what it
+        // cannot, and verifies.
         std::optional<std::vector<GridReport>> grids;
-        if (!mVerify) grids = reportsFromLayout(mInput, readVdbLayout(mInput));
+        if (!mVerify) grids = reportsFromLayout(mInput, readVdbLayout(mInput, /*decodeValues=*/true));
         if (!grids) grids = volumeModule().inspect(mInput);
-        std::cout << (mJson ? infoJson(mInput, *grids) : infoText(mInput, *grids));
+        const bool anyReadable =
+            grids->empty() || std::any_of(grids->begin(), grids->end(), [](const auto& g) { return g.unreadable.empty(); });
+        if (!anyReadable)
+            throw inputError(fmt::format("{}: no grid can be read ({})", mInput, grids->front().unreadable));
+        std::cout << (mJson ? infoJson(mInput, *grids, medium) : infoText(mInput, *grids, medium));
+        for (const auto& g : *grids)
+            if (!g.unreadable.empty())
+                std::cerr << fmt::format("vdbmarch: warning: {}: grid '{}' cannot be read ({})\n", mInput,
+                                         g.entry.label(), g.unreadable);
         return 0;
     }
 
 private:
-    std::string mInput;
+    std::string mInput, mScenePath;
     bool mJson = false, mVerify = false;
+    SceneFlagTable mFlags;
 };
 
 }  // namespace

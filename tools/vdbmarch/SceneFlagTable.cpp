@@ -16,10 +16,8 @@ void SceneFlagTable::add(CLI::App& render) {
     addOne(render, "--up", "camera up X,Y,Z (default: 0,1,0)");
     addOne(render, "--fov", "horizontal field of view in degrees (default: 40)");
     addOne(render, "--res", "image size WxH (default: 640x360)");
-    addOne(render, "--sigma-a", "absorption R,G,B or one value, 1/world unit per unit density (default: 0)");
-    addOne(render, "--sigma-s", "scattering R,G,B or one value, 1/world unit per unit density (default: 1)");
+    addMedium(render);
     addOne(render, "--g", "Henyey-Greenstein asymmetry in (-1, 1) (default: 0)");
-    addOne(render, "--density-scale", "multiplies the density (default: 1)");
     addOne(render, "--levelset", "refuse or fog: render a level-set grid as fog, converted with OpenVDB's "
                                  "sdfToFogVolume (0 outside, 1 inside, a ramp over the interior half of the band) "
                                  "(default: refuse)");
@@ -63,6 +61,20 @@ void SceneFlagTable::add(CLI::App& render) {
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
 }
 
+void SceneFlagTable::addMedium(CLI::App& app) {
+    addOne(app, "--sigma-a", "absorption R,G,B or one value, 1/world unit per unit density (default: 0)");
+    addOne(app, "--sigma-s", "scattering R,G,B or one value, 1/world unit per unit density (default: 1)");
+    addOne(app, "--density-scale", "multiplies the density (default: 1)");
+}
+
+void SceneFlagTable::applyMedium(const CLI::App& app, Scene& s) const {
+    auto has = [&](const char* f) { return app.count(f) > 0; };
+    auto text = [&](const char* f) { return mValues.at(f); };
+    if (has("--sigma-a")) s.medium.sigma_a = parseRgbFlag("--sigma-a", text("--sigma-a"));
+    if (has("--sigma-s")) s.medium.sigma_s = parseRgbFlag("--sigma-s", text("--sigma-s"));
+    if (has("--density-scale")) s.medium.density_scale = parseNumberFlag("--density-scale", text("--density-scale"));
+}
+
 void SceneFlagTable::apply(const CLI::App& app, Scene& s) const {
     auto has = [&](const char* f) { return app.count(f) > 0; };
     auto text = [&](const char* f) { return mValues.at(f); };
@@ -73,10 +85,8 @@ void SceneFlagTable::apply(const CLI::App& app, Scene& s) const {
     if (has("--up")) s.camera.up = parseVec3Flag("--up", text("--up"));
     if (has("--fov")) s.camera.fov = num("--fov");
     if (has("--res")) std::tie(s.camera.width, s.camera.height) = parseResFlag("--res", text("--res"));
-    if (has("--sigma-a")) s.medium.sigma_a = parseRgbFlag("--sigma-a", text("--sigma-a"));
-    if (has("--sigma-s")) s.medium.sigma_s = parseRgbFlag("--sigma-s", text("--sigma-s"));
+    applyMedium(app, s);
     if (has("--g")) s.medium.g = num("--g");
-    if (has("--density-scale")) s.medium.density_scale = num("--density-scale");
     if (has("--levelset")) s.levelset = parseLevelSetMode(text("--levelset"), "--levelset");
     if (has("--emission-grid")) s.emission_grid = text("--emission-grid");
     if (has("--emission-scale")) s.medium.emission_scale = num("--emission-scale");

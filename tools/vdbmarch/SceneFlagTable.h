@@ -17,6 +17,9 @@ public:
     void add(CLI::App& render);
     /// @brief Overrides the fields of `scene` whose flags were given.
     void apply(const CLI::App& render, Scene& scene) const;
+    /// @brief Only the medium's σ and density scale (for `info`'s optical depth).
+    void addMedium(CLI::App& app);
+    void applyMedium(const CLI::App& app, Scene& scene) const;
 
 private:
     void addOne(CLI::App& app, const std::string& flag, const std::string& help) {

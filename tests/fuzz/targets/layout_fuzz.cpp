@@ -30,6 +30,12 @@ const std::string& scratchPath() {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    // `info`'s own value decoder (zip, blosc, half) on the same bytes: refusals only.
+    try {
+        (void)vdbmarch::checkVdbBytes("fuzz.vdb", data, size, /*decodeValues=*/true);
+    } catch (const vdbmarch::Error& e) {
+        if (e.kind() != vdbmarch::ErrorKind::Input) std::abort();
+    }
     vdbmarch::VdbLayout layout;
     try {
         layout = vdbmarch::checkVdbBytes("fuzz.vdb", data, size);

@@ -10,6 +10,7 @@
 #include "vdbmarch/pipeline/commands/EngineMessages.h"
 #include "vdbmarch/pipeline/commands/RenderLimits.h"
 #include "vdbmarch/core/Error.h"
+#include "vdbmarch/core/OpticalDepth.h"
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/pipeline/io/PendingFile.h"
 #include "vdbmarch/pipeline/io/preview/Preview.h"
@@ -69,19 +70,6 @@ static std::optional<DisplayConfig> checkRequest(const RenderRequest& request) {
     return resolveDisplayConfig(d);
 }
 
-/// A medium far too thick or thin to show its shape at its size (τ across it ≫ 50 or
-/// ≪ 0.05, at the mean active density over the cube root of its active voxels' world
-/// volume): the --density-scale that would make it τ ≈ 2, or "".
-static std::string opticalDepthHint(const Scene& scene, const MediumGeometry& g, const LoadReport& r) {
-    const double across = std::cbrt(double(g.activeVoxels) * std::abs(g.indexToWorld.determinant()));
-    const double tau = maxComponent(scene.medium.sigma_a + scene.medium.sigma_s) * scene.medium.density_scale * r.mean * across;
-    if (!(tau > 50) && !(tau > 0 && tau < 0.05)) return "";
-    return fmt::format("the medium is optically very {} for its size: tau ~ {:.3g} across it ({:.3g} world units at "
-                       "mean density {:.3g}); --density-scale {:.3g} would give tau ~ 2",
-                       tau > 50 ? "thick" : "thin", tau, across, r.mean * scene.medium.density_scale,
-                       scene.medium.density_scale * 2 / tau);
-}
-
 CameraSpec defaultCameraOf(const RenderRequest& request, bool* empty) {
     Scene scene = request.scene;
     validateScene(scene);
@@ -130,9 +118,14 @@ static RenderSummary renderRequest(RenderRequest request, const RenderLog& log) 
     }
     // Advice, printed once the frame is written: a refused render prints its one error only.
     std::vector<std::string> advice;
-    if (volume.medium)
-        if (std::string hint = opticalDepthHint(scene, volume.medium->geometry(), report); !hint.empty())
+    if (volume.medium) {
+        const MediumGeometry g = volume.medium->geometry();
+        const double sigmaT = maxComponent(scene.medium.sigma_a + scene.medium.sigma_s);
+        const auto depth = opticalDepthAcross(sigmaT, scene.medium.density_scale, report.mean, g.activeVoxels,
+                                              g.indexToWorld.determinant());
+        if (std::string hint = densityScaleAdvice(scene.medium.density_scale, depth); !hint.empty())
             advice.push_back(std::move(hint));
+    }
     // A temperature-only file renders its temperature as density: say so, it is rarely meant.
     if (const GridRole role = likelyRole(report.grid); volume.medium && role != GridRole::None && role != GridRole::Density)
         advice.push_back(fmt::format("grid '{}' is named like a {} grid but was rendered as the density{}",

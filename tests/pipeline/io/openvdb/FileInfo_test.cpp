@@ -6,15 +6,22 @@
 /// generated grids with each linear map type OpenVDB registers, odd metadata, empty and
 /// repeated grids. What the pre-read cannot describe (a frustum map, an instance, a name
 /// stored as a number) is left to OpenVDB, and a transform that cannot place voxels is
-/// refused alike.
+/// refused alike. The active values `info` decodes itself (zip, blosc, half, every
+/// per-node compression header, tiles at every level) are checked against OpenVDB's own
+/// tools::statistics over the same grids, and a grid OpenVDB cannot read is listed as
+/// unreadable beside the others.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include <openvdb/math/Maps.h>
 #include <openvdb/math/Transform.h>
+#include <openvdb/tools/Statistics.h>
 #include "vdbmarch/core/openvdb/Grids.h"
 
 #include "support/SharedData.h"
@@ -181,3 +188,147 @@ TEST(FileInfo, ATransformThatCannotPlaceVoxelsIsRefusedAlike) {
 }
 
 }  // namespace
+
+namespace {
+
+/// The decoded values of every float and double grid of `path` against OpenVDB's
+/// tools::statistics of its active values (tiles weighted by their voxels); returns how
+/// many grids were compared.
+int valuesMatchOpenVdb(const std::string& path) {
+    openvdb::initialize();
+    const VdbLayout layout = readVdbLayout(path, /*decodeValues=*/true);
+    openvdb::io::File file(path);
+    file.open(false);
+    const std::vector<GridEntry> entries = catalogFromLayout(layout);
+    int compared = 0;
+    for (std::size_t i = 0; i < layout.grids.size(); ++i) {
+        const VdbGridLayout& g = layout.grids[i];
+        if (!g.treeChecked) continue;
+        SCOPED_TRACE(path + ": grid " + entries[i].label());
+        const openvdb::GridBase::Ptr grid = file.readGrid(uniqueReadName(entries[i]));
+        const bool scalar = grid->isType<openvdb::FloatGrid>() || grid->isType<openvdb::DoubleGrid>();
+        EXPECT_EQ(g.valuesDecoded, scalar);
+        if (!scalar) continue;
+        openvdb::math::Stats ref;
+        std::uint64_t nonFinite = 0;
+        auto add = [&](const auto& typed) {
+            for (auto it = typed.cbeginValueOn(); it; ++it) {
+                const double v = double(*it);
+                if (!std::isfinite(v)) nonFinite += it.getVoxelCount();
+            }
+            // OpenVDB's own statistics, over the finite values only.
+            ref = openvdb::tools::statistics(
+                typed.cbeginValueOn(),
+                [](const auto& it, openvdb::math::Stats& st) {
+                    const double v = double(*it);
+                    if (!std::isfinite(v)) return;
+                    if (it.isVoxelValue()) st.add(v);
+                    else st.add(v, it.getVoxelCount());
+                },
+                /*threaded=*/false);
+        };
+        if (auto f = openvdb::gridConstPtrCast<openvdb::FloatGrid>(grid)) add(*f);
+        else add(*openvdb::gridConstPtrCast<openvdb::DoubleGrid>(grid));
+        EXPECT_EQ(g.values.count, ref.size());
+        EXPECT_EQ(g.values.nonFinite, nonFinite);
+        if (ref.size()) {
+            EXPECT_EQ(g.values.min, ref.min());
+            EXPECT_EQ(g.values.max, ref.max());
+            EXPECT_NEAR(g.values.mean(), ref.mean(), 1e-9 * std::max(1.0, std::abs(ref.mean())));
+        }
+        ++compared;
+    }
+    return compared;
+}
+
+}  // namespace
+
+TEST(FileInfo, DecodedValuesEqualOpenVdbStatisticsOnEveryRealFile) {
+    if (!fs::is_directory(VDBMARCH_SHARED_VDB_DIR)) VDBMARCH_SKIP_WITHOUT_SHARED() << "shared data folder not found";
+    int grids = 0;
+    for (const auto& e : fs::directory_iterator(VDBMARCH_SHARED_VDB_DIR))
+        if (e.path().extension() == ".vdb") grids += valuesMatchOpenVdb(e.path().string());
+    // Half-stored Blender and Houdini grids, a double grid, level sets, empty grids.
+    EXPECT_GE(grids, 25);
+}
+
+TEST(FileInfo, DecodedValuesEqualOpenVdbForEveryCompressionTileAndHeader) {
+    openvdb::initialize();
+    auto varied = [](const std::string& name) {
+        auto g = openvdb::FloatGrid::create(0.25f);
+        g->setName(name);
+        auto& t = g->tree();
+        for (int i = 0; i < 40; ++i) t.setValue(Coord(i, 2 * i % 13, -i), 0.1f * float(i) - 1.5f);
+        t.setValueOff(Coord(3, 3, 3), 7.0f);   // leaves with one, two and many inactive values
+        t.setValueOff(Coord(4, 3, 3), -2.0f);
+        t.setValueOff(Coord(200, 0, 0), 9.0f);
+        t.setValue(Coord(5, 5, 5), std::numeric_limits<float>::quiet_NaN());
+        t.setValue(Coord(6, 5, 5), std::numeric_limits<float>::infinity());
+        t.addTile(1, Coord(512, 0, 0), 2.5f, true);        // 8³ voxels
+        t.addTile(1, Coord(520, 0, 0), 3.5f, false);
+        t.addTile(2, Coord(1024, 0, 0), 0.75f, true);      // 128³ voxels
+        t.addTile(3, Coord(-8192, 0, 0), 0.125f, true);    // a root tile, 4096³ voxels
+        for (int x = 0; x < 8; ++x)                        // a dense leaf, all values stored
+            for (int y = 0; y < 8; ++y)
+                for (int z = 0; z < 8; ++z) t.setValue(Coord(64 + x, 64 + y, 64 + z), float(x * y - z));
+        return g;
+    };
+    auto half = varied("half");
+    half->setSaveFloatAsHalf(true);
+    auto dbl = openvdb::DoubleGrid::create(-1.0);
+    dbl->setName("double");
+    for (int i = 0; i < 300; ++i) dbl->tree().setValue(Coord(i * 3, i % 7, 0), 1e-3 * i * i);
+    dbl->tree().addTile(1, Coord(0, 800, 0), 1e10, true);
+    const openvdb::GridPtrVec grids{varied("float"), half, dbl, openvdb::FloatGrid::create()};
+    const std::pair<const char*, std::uint32_t> codecs[] = {
+        {"none", openvdb::io::COMPRESS_NONE},
+        {"mask", openvdb::io::COMPRESS_ACTIVE_MASK},
+        {"zip", openvdb::io::COMPRESS_ZIP},
+        {"zip-mask", openvdb::io::COMPRESS_ZIP | openvdb::io::COMPRESS_ACTIVE_MASK},
+        {"blosc", openvdb::io::COMPRESS_BLOSC},
+        {"blosc-mask", openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK}};
+    for (const auto& [name, codec] : codecs) {
+        const std::string path = test::tempDir() + "/values-" + name + ".vdb";
+        openvdb::io::File f(path);
+        f.setCompression(codec);
+        f.write(grids);
+        f.close();
+        EXPECT_EQ(valuesMatchOpenVdb(path), 4) << name;
+    }
+    // The NaN and the infinity are counted apart from the range.
+    const std::string path = test::tempDir() + "/values-blosc-mask.vdb";
+    const VdbGridLayout& g = readVdbLayout(path, true).grids.at(0);
+    EXPECT_EQ(g.values.nonFinite, 2u);
+    EXPECT_EQ(g.values.max, 49.0);
+}
+
+TEST(FileInfo, AGridOpenVdbCannotReadIsListedAsUnreadableBesideTheOthers) {
+    openvdb::initialize();
+    auto density = test::makeBox(Coord(0), Coord(3), 0.5f);
+    density->setName("density");
+    auto vel = openvdb::Vec3SGrid::create();
+    vel->setName("vel");
+    vel->tree().setValue(Coord(1), openvdb::Vec3s(1, 0, 0));
+    const std::string path = writeGrids({density, vel}, "unregistered.vdb");
+    // The vector grid's tree type renamed to one nobody registers, the length kept.
+    std::string bytes;
+    {
+        std::ifstream in(path, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    const std::size_t at = bytes.find("Tree_vec3s_5_4_3");
+    ASSERT_NE(at, std::string::npos);
+    bytes.replace(at, 16, "Tree_vec3q_5_4_3");
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+
+    EXPECT_FALSE(reportsFromLayout(path, readVdbLayout(path, true))) << "an unknown tree is OpenVDB's to read";
+    const std::vector<GridReport> reports = inspectWithOpenVdb(path);
+    ASSERT_EQ(reports.size(), 2u);
+    EXPECT_EQ(reports[0].entry.name, "density");
+    EXPECT_TRUE(reports[0].unreadable.empty());
+    EXPECT_EQ(reports[0].activeVoxels, 64u);
+    ASSERT_TRUE(reports[0].values);
+    EXPECT_EQ(reports[0].values->mean(), 0.5);
+    EXPECT_EQ(reports[1].entry.name, "vel");
+    EXPECT_NE(reports[1].unreadable.find("Tree_vec3q_5_4_3 is not one OpenVDB"), std::string::npos) << reports[1].unreadable;
+}

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "vdbmarch/core/Error.h"
+#include "vdbmarch/core/OpticalDepth.h"
 #include "vdbmarch/pipeline/io/openvdb/layout/LinearMap.h"
 
 namespace vdbmarch {
@@ -37,6 +38,37 @@ void worldBox(const LinearMap& map, const GridReport& r, std::array<double, 3>& 
     }
 }
 
+/// The grid a render picks without --grid (scene.md `grid`): 'density', else the first
+/// non-empty fog grid (level sets refused), else -1.
+int defaultGrid(const std::vector<GridReport>& grids) {
+    std::vector<GridEntry> entries;
+    for (const auto& g : grids) entries.push_back(g.entry);
+    if (const int d = findGrid(entries, "density"); d >= 0) return d;
+    for (std::size_t i = 0; i < grids.size(); ++i) {
+        const GridEntry& e = grids[i].entry;
+        if (e.isScalar() && (e.gridClass == "fog volume" || e.gridClass == "unknown") && !grids[i].empty &&
+            grids[i].unreadable.empty())
+            return int(i);
+    }
+    return -1;
+}
+
+/// τ across a grid at `medium`: for a fog grid that is not named like emission,
+/// temperature or colour (whose values are no density), with values.
+std::optional<OpticalDepthAcross> depthOf(const GridReport& g, const InfoMedium& medium) {
+    if (!g.values || g.empty || g.entry.isLevelSet() || !g.unreadable.empty()) return std::nullopt;
+    if (const GridRole role = likelyRole(g.entry); role != GridRole::None && role != GridRole::Density)
+        return std::nullopt;
+    return opticalDepthAcross(medium.sigmaT, medium.densityScale, g.values->mean(), g.activeVoxels, g.voxelVolume);
+}
+
+std::string valuesText(const VdbValueStats& v) {
+    std::string s = v.count ? fmt::format("    values {:g} .. {:g}, mean {:g} (active)", v.min, v.max, v.mean())
+                            : std::string("    values: none finite");
+    if (v.nonFinite) s += fmt::format("; {} NaN or infinite, read as 0", v.nonFinite);
+    return s + "\n";
+}
+
 }  // namespace
 
 std::optional<std::vector<GridReport>> reportsFromLayout(const std::string& path, const VdbLayout& layout) {
@@ -51,7 +83,9 @@ std::optional<std::vector<GridReport>> reportsFromLayout(const std::string& path
         if (const std::string why = vdbfile::transformProblem(map.matrix()); !why.empty())
             throw inputError(fmt::format("{}: grid '{}' has an unusable transform: {}", path, r.entry.label(), why));
         r.voxelSize = map.voxelSize();
+        r.voxelVolume = vdbfile::determinant3(map.matrix());
         r.transform = g.mapType;
+        if (g.valuesDecoded) r.values = g.values;
         r.activeVoxels = g.activeVoxels;
         r.empty = g.activeVoxels == 0;
         if (!r.empty) {
@@ -70,13 +104,19 @@ std::optional<std::vector<GridReport>> reportsFromLayout(const std::string& path
     return out;
 }
 
-std::string infoText(const std::string& path, const std::vector<GridReport>& grids) {
+std::string infoText(const std::string& path, const std::vector<GridReport>& grids, const InfoMedium& medium) {
     std::string s = fmt::format("{}: {} grid{}\n", path, grids.size(), grids.size() == 1 ? "" : "s");
-    for (const auto& g : grids) {
+    const int chosen = defaultGrid(grids);
+    for (std::size_t i = 0; i < grids.size(); ++i) {
+        const GridReport& g = grids[i];
         const GridRole role = likelyRole(g.entry);
-        s += fmt::format("  {}{}\n    voxel size ({:g}, {:g}, {:g}), {} map, {} active voxels\n", g.entry.describe(),
+        s += fmt::format("  {}{}{}\n    voxel size ({:g}, {:g}, {:g}), {} map, {} active voxels\n", g.entry.describe(),
                          role == GridRole::None ? "" : fmt::format(", looks like {}", roleName(role)),
-                         g.voxelSize[0], g.voxelSize[1], g.voxelSize[2], g.transform, g.activeVoxels);
+                         int(i) == chosen ? ", rendered by default" : "", g.voxelSize[0], g.voxelSize[1], g.voxelSize[2], g.transform, g.activeVoxels);
+        if (!g.unreadable.empty()) {
+            s += fmt::format("    unreadable: {}\n", g.unreadable);
+            continue;
+        }
         if (g.empty) {
             s += "    empty (no active voxels or tiles)\n";
         } else {
@@ -84,6 +124,14 @@ std::string infoText(const std::string& path, const std::vector<GridReport>& gri
                              g.indexMax[0], g.indexMax[1], g.indexMax[2]);
             s += fmt::format("    world bbox ({:g}, {:g}, {:g}) .. ({:g}, {:g}, {:g})\n", g.worldMin[0], g.worldMin[1],
                              g.worldMin[2], g.worldMax[0], g.worldMax[1], g.worldMax[2]);
+            if (g.values) s += valuesText(*g.values);
+            if (const auto d = depthOf(g, medium)) {
+                s += fmt::format("    optical depth ~ {:.3g} across ({:.3g} world units at sigma_t {:g} x density "
+                                 "scale {:g})\n", d->tau, d->across, medium.sigmaT, medium.densityScale);
+                if (const std::string advice = densityScaleAdvice(medium.densityScale, *d);
+                    int(i) == chosen && !advice.empty())
+                    s += fmt::format("    {}\n", advice);
+            }
         }
     }
     std::vector<GridEntry> entries;
@@ -97,12 +145,15 @@ std::string infoText(const std::string& path, const std::vector<GridReport>& gri
     return s;
 }
 
-std::string infoJson(const std::string& path, const std::vector<GridReport>& grids) {
+std::string infoJson(const std::string& path, const std::vector<GridReport>& grids, const InfoMedium& medium) {
     nlohmann::json j;
     j["file"] = path;
     j["grids"] = nlohmann::json::array();
-    for (const auto& g : grids) {
+    const int chosen = defaultGrid(grids);
+    for (std::size_t i = 0; i < grids.size(); ++i) {
+        const GridReport& g = grids[i];
         nlohmann::json e;
+        e["default"] = int(i) == chosen;
         e["name"] = g.entry.name;
         e["label"] = g.entry.label();
         e["type"] = g.entry.valueType;
@@ -113,10 +164,23 @@ std::string infoJson(const std::string& path, const std::vector<GridReport>& gri
         e["active_voxels"] = g.activeVoxels;
         e["empty"] = g.empty;
         if (const GridRole role = likelyRole(g.entry); role != GridRole::None) e["role"] = roleName(role);
-        if (!g.empty) {
+        if (!g.unreadable.empty()) e["unreadable"] = g.unreadable;
+        if (!g.empty && g.unreadable.empty()) {
             e["index_bbox"] = {g.indexMin, g.indexMax};
             e["world_bbox"] = {g.worldMin, g.worldMax};
         }
+        if (g.values && g.unreadable.empty()) {
+            nlohmann::json v = {{"non_finite", g.values->nonFinite}};
+            if (g.values->count) {
+                v["min"] = g.values->min;
+                v["max"] = g.values->max;
+                v["mean"] = g.values->mean();
+            }
+            e["values"] = v;
+        }
+        if (const auto d = depthOf(g, medium))
+            e["optical_depth"] = {{"tau", d->tau}, {"across", d->across}, {"sigma_t", medium.sigmaT},
+                                  {"density_scale", medium.densityScale}};
         j["grids"].push_back(e);
     }
     return j.dump(2) + "\n";

@@ -23,17 +23,26 @@ struct GridReport {
     std::array<int, 3> indexMin{}, indexMax{};       ///< active voxels and tiles
     std::array<double, 3> worldMin{}, worldMax{};    ///< world AABB of the voxels' extent
     std::string transform;                           ///< OpenVDB map type
+    double voxelVolume = 0;                          ///< world units³ of one voxel
+    std::optional<VdbValueStats> values;             ///< float and double grids' active values
+    std::string unreadable;                          ///< why OpenVDB cannot read it ("" when it can)
 };
 
-/// @brief The reports from the pre-read alone (no OpenVDB, no voxel values decoded): the
-/// topology's active voxels and bounds, the metadata and the linear transform, as
-/// OpenVDB would report them (OpenVdbInspect.h); nullopt when a grid holds what only
+/// The σ at which `info` gives each fog grid's optical depth across it (docs/cli.md).
+struct InfoMedium {
+    double sigmaT = 1;  ///< the largest channel of σa + σs
+    double densityScale = 1;
+};
+
+/// @brief The reports from the pre-read alone (no OpenVDB): the topology's active voxels
+/// and bounds, the metadata, the linear transform and, for a layout read with
+/// decodeValues, the active values, as OpenVDB would report them (OpenVdbInspect.h); nullopt when a grid holds what only
 /// OpenVDB can say (an instance, a tree layout the pre-read does not know, a frustum map,
 /// a name or half flag of an unusual type, a matrix OpenVDB refuses). Throws an Input
 /// error for a transform that cannot place voxels.
 std::optional<std::vector<GridReport>> reportsFromLayout(const std::string& path, const VdbLayout& layout);
 
-std::string infoText(const std::string& path, const std::vector<GridReport>& grids);
-std::string infoJson(const std::string& path, const std::vector<GridReport>& grids);
+std::string infoText(const std::string& path, const std::vector<GridReport>& grids, const InfoMedium& medium);
+std::string infoJson(const std::string& path, const std::vector<GridReport>& grids, const InfoMedium& medium);
 
 }  // namespace vdbmarch

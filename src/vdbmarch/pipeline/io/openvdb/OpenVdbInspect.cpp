@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 #include "vdbmarch/core/openvdb/Grids.h"
@@ -16,25 +17,54 @@ namespace vdbmarch {
 
 namespace {
 
-/// Reads every grid of the file, one at a time (runs inside the isolated reader).
+/// The active values of a float or double grid, tiles counting their voxels.
+std::optional<VdbValueStats> activeValues(const openvdb::GridBase& grid) {
+    VdbValueStats v;
+    auto add = [&](const auto& typed) {
+        for (auto it = typed.cbeginValueOn(); it; ++it) v.add(double(*it), it.getVoxelCount());
+    };
+    if (const auto* f = dynamic_cast<const openvdb::FloatGrid*>(&grid)) add(*f);
+    else if (const auto* d = dynamic_cast<const openvdb::DoubleGrid*>(&grid)) add(*d);
+    else return std::nullopt;
+    return v;
+}
+
+/// Reads every grid of the file, one at a time (runs inside the isolated reader). A grid
+/// OpenVDB cannot read (a type it does not register, a damaged point attribute) is
+/// reported as unreadable and the others still are.
 std::vector<GridReport> inspectGrids(const std::string& path, const VdbLayout& layout) {
     VdbFile vdb = openVdbFile(path, layout);
-    const auto catalog = catalogFromMetadata(readAllMetadata(vdb));
+    const std::vector<GridEntry> opened = catalogFromMetadata(readAllMetadata(vdb));
+    const std::vector<GridEntry> listed = catalogFromLayout(vdb.fullLayout);
     std::vector<GridReport> out;
-    for (const auto& entry : catalog) {
+    std::size_t next = 0;  // the next grid of the opened file
+    for (std::size_t i = 0; i < vdb.unregistered.size() || next < opened.size(); ++i) {
         GridReport r;
+        if (i < vdb.unregistered.size() && vdb.unregistered[i]) {
+            r.entry = listed[i];
+            r.unreadable = fmt::format("grid type {} is not one OpenVDB {} registers",
+                                       singleLine(vdb.fullLayout.grids[i].treeType, 64), OPENVDB_LIBRARY_VERSION_STRING);
+            out.push_back(r);
+            continue;
+        }
+        if (next >= opened.size()) break;
+        const GridEntry& entry = opened[next++];
         r.entry = entry;
         openvdb::GridBase::Ptr grid;
         try {
             grid = vdb.file->readGrid(uniqueReadName(entry));
         } catch (const std::exception& e) {
-            throw inputError(fmt::format("{}: cannot read grid '{}' ({})", path, entry.label(), singleLine(e.what())));
+            r.unreadable = singleLine(e.what());
+            out.push_back(r);
+            continue;
         }
         checkTransform(path, entry.label(), grid->transform());
         checkTopology(path, entry.label(), *grid);
         const auto vs = grid->voxelSize();
         r.voxelSize = {vs.x(), vs.y(), vs.z()};
         r.transform = grid->transform().mapType();
+        r.voxelVolume = grid->transform().voxelVolume();
+        r.values = activeValues(*grid);
         r.activeVoxels = grid->activeVoxelCount();
         const openvdb::CoordBBox box = grid->evalActiveVoxelBoundingBox();
         r.empty = r.activeVoxels == 0 || box.empty();
@@ -62,8 +92,11 @@ std::string reportsToBytes(const std::vector<GridReport>& grids) {
     nlohmann::json j = nlohmann::json::array();
     for (const auto& g : grids) {
         entries.push_back(g.entry);
-        j.push_back({{"vs", g.voxelSize}, {"n", g.activeVoxels}, {"empty", g.empty}, {"imin", g.indexMin},
-                     {"imax", g.indexMax}, {"wmin", g.worldMin}, {"wmax", g.worldMax}, {"xf", g.transform}});
+        nlohmann::json e = {{"vs", g.voxelSize}, {"n", g.activeVoxels}, {"empty", g.empty}, {"imin", g.indexMin},
+                            {"imax", g.indexMax}, {"wmin", g.worldMin}, {"wmax", g.worldMax}, {"xf", g.transform},
+                            {"vv", g.voxelVolume}, {"bad", g.unreadable}};
+        if (const auto& v = g.values) e["vals"] = {v->count, v->nonFinite, v->min, v->max, v->sum};
+        j.push_back(e);
     }
     const std::vector<std::uint8_t> cbor = nlohmann::json::to_cbor(nlohmann::json{{"catalog", catalogToJson(entries)},
                                                                                    {"grids", j}});
@@ -87,6 +120,13 @@ std::vector<GridReport> reportsFromBytes(const std::string& bytes) {
         r.worldMin = g.at("wmin").get<std::array<double, 3>>();
         r.worldMax = g.at("wmax").get<std::array<double, 3>>();
         r.transform = g.at("xf").get<std::string>();
+        r.voxelVolume = g.at("vv").get<double>();
+        r.unreadable = g.at("bad").get<std::string>();
+        if (g.contains("vals")) {
+            const auto& v = g.at("vals");
+            r.values = VdbValueStats{v.at(0).get<std::uint64_t>(), v.at(1).get<std::uint64_t>(), v.at(2).get<double>(),
+                                     v.at(3).get<double>(), v.at(4).get<double>()};
+        }
         out.push_back(std::move(r));
     }
     return out;

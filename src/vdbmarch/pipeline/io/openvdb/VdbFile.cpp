@@ -2,7 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <array>
+#include <cstdlib>
+#include <fstream>
 #include <map>
 #include <mutex>
 
@@ -26,18 +31,89 @@ void initOpenVdb() {
     });
 }
 
+namespace {
+
+/// Copies `n` bytes of `in` from `pos` to `out`, a MiB at a time.
+void copyBytes(std::ifstream& in, std::uint64_t pos, std::uint64_t n, std::ofstream& out, const std::string& path) {
+    std::vector<char> buf(1 << 20);
+    in.seekg(std::streamoff(pos));
+    while (n > 0 && in && out) {
+        const std::size_t take = std::size_t(std::min<std::uint64_t>(n, buf.size()));
+        in.read(buf.data(), std::streamsize(take));
+        out.write(buf.data(), std::streamsize(take));
+        n -= take;
+    }
+    if (!in || !out) throw inputError(fmt::format("{}: cannot copy its readable grids (read or write failed)", path));
+}
+
+/// A temporary copy of the file without the grids `drop` marks: the header, the new grid
+/// count, then each kept grid's descriptor (its three positions moved with it) and stream.
+std::string copyWithout(const std::string& path, const VdbLayout& layout, const std::vector<bool>& drop) {
+    const char* tmp = std::getenv("TMPDIR");
+    std::string name = std::string(tmp && *tmp ? tmp : "/tmp") + "/vdbmarch-registered-XXXXXX";
+    const int fd = ::mkstemp(name.data());
+    if (fd < 0) throw inputError(fmt::format("{}: cannot make a copy without its unregistered grids", path));
+    ::close(fd);
+    std::ifstream in(path, std::ios::binary);
+    std::ofstream out(name, std::ios::binary | std::ios::trunc);
+    copyBytes(in, 0, layout.gridCountPos, out, path);
+    const auto kept = std::int32_t(std::count(drop.begin(), drop.end(), false));
+    out.write(reinterpret_cast<const char*>(&kept), sizeof kept);
+    for (std::size_t i = 0; i < layout.grids.size(); ++i) {
+        if (drop[i]) continue;
+        const VdbGridLayout& g = layout.grids[i];
+        const std::int64_t shift = std::int64_t(out.tellp()) - std::int64_t(g.descriptorStart);
+        const std::uint64_t names = g.streamStart - g.descriptorStart - 24;
+        copyBytes(in, g.descriptorStart, names, out, path);
+        std::int64_t positions[3];
+        in.seekg(std::streamoff(g.descriptorStart + names));
+        in.read(reinterpret_cast<char*>(positions), sizeof positions);
+        for (auto& p : positions)
+            if (p > 0) p += shift;
+        out.write(reinterpret_cast<const char*>(positions), sizeof positions);
+        copyBytes(in, g.streamStart, g.streamBytes, out, path);
+    }
+    out.close();
+    if (!out) throw inputError(fmt::format("{}: cannot copy its readable grids (write failed)", path));
+    return name;
+}
+
+}  // namespace
+
 VdbFile openVdbFile(const std::string& path, VdbLayout layout) {
     initOpenVdb();
     VdbFile vdb;
     vdb.path = path;
+    vdb.fullLayout = layout;
+    vdb.unregistered.assign(layout.grids.size(), false);
+    for (std::size_t i = 0; i < layout.grids.size(); ++i)
+        vdb.unregistered[i] = !openvdb::GridBase::isRegistered(layout.grids[i].treeType);
+    std::string openPath = path;
+    if (layout.hasGridOffsets && std::count(vdb.unregistered.begin(), vdb.unregistered.end(), true) > 0) {
+        openPath = copyWithout(path, layout, vdb.unregistered);
+        VdbLayout kept = layout;
+        kept.grids.clear();
+        kept.gridNames.clear();
+        for (std::size_t i = 0; i < layout.grids.size(); ++i)
+            if (!vdb.unregistered[i]) {
+                kept.grids.push_back(layout.grids[i]);
+                kept.gridNames.push_back(layout.gridNames[i]);
+            }
+        layout = std::move(kept);
+    } else {
+        vdb.unregistered.assign(layout.grids.size(), false);
+    }
     vdb.layout = std::move(layout);
-    vdb.file = std::make_unique<openvdb::io::File>(path);
+    vdb.file = std::make_unique<openvdb::io::File>(openPath);
     try {
         // Delayed loading would keep the file mapped and defer errors into the render.
         vdb.file->open(/*delayLoad=*/false);
     } catch (const std::exception& e) {
+        if (openPath != path) ::unlink(openPath.c_str());
         throw inputError(fmt::format("{}: not a readable VDB file ({})", path, singleLine(e.what())));
     }
+    // The open stream keeps the copy's bytes; its name goes at once.
+    if (openPath != path) ::unlink(openPath.c_str());
     return vdb;
 }
 

@@ -19,14 +19,20 @@ namespace vdbmarch {
 struct VdbFile {
     std::string path;
     std::unique_ptr<openvdb::io::File> file;
-    VdbLayout layout;
+    VdbLayout layout;        ///< the grids `file` holds
+    /// A grid of a tree type this OpenVDB does not register makes io::File refuse the
+    /// whole file, so such grids are left out of `file` (it opens a copy without them):
+    /// `fullLayout` is the file's, `unregistered[i]` whether its grid i was left out.
+    VdbLayout fullLayout;
+    std::vector<bool> unregistered;
 };
 
 /// @brief openvdb::initialize() once, with OpenVDB's own logging silenced.
 void initOpenVdb();
 
-/// @brief Opens `path` with OpenVDB (no delayed loading) after `layout` checked it;
-/// throws an Input error naming the file when OpenVDB cannot.
+/// @brief Opens `path` with OpenVDB (no delayed loading) after `layout` checked it,
+/// leaving out grids of unregistered types; throws an Input error naming the file when
+/// OpenVDB cannot.
 VdbFile openVdbFile(const std::string& path, VdbLayout layout);
 
 /// @brief The grids' metadata and transforms, in file order (OpenVDB sorts by name).

@@ -180,6 +180,7 @@ std::int32_t fileHeader(Reader& in, VdbLayout& layout) {
     in.setContext("file metadata: ");
     metadata(in, "file");
     in.setContext("");
+    layout.gridCountPos = in.pos();
     const auto gridCount = in.get<std::int32_t>("grid count");
     // A grid needs at least a descriptor (3 strings, 3 positions) and a stream.
     if (gridCount < 0 || std::uint32_t(gridCount) > VdbLayoutLimits::maxGrids ||
@@ -236,7 +237,7 @@ VdbGridLayout descriptor(Reader& in, const VdbLayout& layout, std::set<std::stri
 }
 
 /// io::Archive::readGrid: compression, metadata, transform, topology, buffers.
-void gridStream(Reader& in, const VdbLayout& layout, const GridPositions& at, VdbGridLayout& grid) {
+void gridStream(Reader& in, const VdbLayout& layout, const GridPositions& at, VdbGridLayout& grid, bool decode) {
     in.setContext(fmt::format("grid '{}': ", at.label));
     const auto compression = in.get<std::uint32_t>("grid compression flags");
     if (compression & ~(kCompressZip | kCompressMask | kCompressBlosc))
@@ -245,7 +246,7 @@ void gridStream(Reader& in, const VdbLayout& layout, const GridPositions& at, Vd
     transform(in, grid);
     TreeKind kind;
     if (!grid.instance && treeKind(grid.treeType, kind)) {
-        TreeWalk tree(in, kind, grid.halfFloat, compression, grid);
+        TreeWalk tree(in, kind, grid.halfFloat, compression, grid, decode);
         tree.topology();
         if (layout.hasGridOffsets && in.pos() != std::uint64_t(at.block))
             in.fail(fmt::format("topology ends at byte {}, the descriptor puts the buffers at {}", in.pos(), at.block));
@@ -266,7 +267,7 @@ void gridStream(Reader& in, const VdbLayout& layout, const GridPositions& at, Vd
     in.setContext("");
 }
 
-VdbLayout walk(Reader& in) {
+VdbLayout walk(Reader& in, bool decode) {
     VdbLayout layout;
     layout.fileBytes = in.size();
     const std::int32_t gridCount = fileHeader(in, layout);
@@ -274,8 +275,10 @@ VdbLayout walk(Reader& in) {
     for (std::int32_t g = 0; g < gridCount; ++g) {
         in.setContext(fmt::format("grid descriptor {}: ", g));
         GridPositions at;
+        const std::uint64_t descriptorStart = in.pos();
         VdbGridLayout grid = descriptor(in, layout, uniqueNames, at);
-        gridStream(in, layout, at, grid);
+        grid.descriptorStart = descriptorStart;
+        gridStream(in, layout, at, grid, decode);
         layout.gridNames.push_back(grid.name);
         layout.grids.push_back(std::move(grid));
     }
@@ -300,7 +303,7 @@ std::uint64_t VdbLayout::gridMemoryBound(std::size_t i) const {
     return 64 * std::max<std::uint64_t>(g.streamBytes, 1 << 20);
 }
 
-VdbLayout readVdbLayout(const std::string& path) {
+VdbLayout readVdbLayout(const std::string& path, bool decodeValues) {
     if (path.find('\0') != std::string::npos)
         throw inputError(fmt::format("{}: the path contains a NUL byte", singleLine(path)));
     // Through the file guard: a FIFO, a device or a directory is refused, never waited on.
@@ -308,13 +311,13 @@ VdbLayout readVdbLayout(const std::string& path) {
     if (!file.ok()) throw inputError(fmt::format("{}: {}", shownPath(path), file.problem()));
     FileSource src(path, file.fd(), file.size());
     Reader in(path, src, file.size());
-    return walk(in);
+    return walk(in, decodeValues);
 }
 
-VdbLayout checkVdbBytes(const std::string& name, const void* data, std::size_t size) {
+VdbLayout checkVdbBytes(const std::string& name, const void* data, std::size_t size, bool decodeValues) {
     MemorySource src(static_cast<const char*>(data));
     Reader in(name, src, size);
-    return walk(in);
+    return walk(in, decodeValues);
 }
 
 }  // namespace vdbmarch

@@ -15,6 +15,27 @@
 
 namespace vdbmarch {
 
+/// @brief The active values of a scalar grid, decoded by the pre-read when asked: an
+/// active tile counts its whole box. Non-finite values (model.md §1: read as 0) are
+/// counted apart, not in min, max or sum.
+struct VdbValueStats {
+    std::uint64_t count = 0;      ///< finite active values
+    std::uint64_t nonFinite = 0;  ///< NaN or ±Inf active values
+    double min = 0, max = 0, sum = 0;
+
+    void add(double v, std::uint64_t voxels) {
+        if (!(v - v == 0)) {  // NaN or ±Inf
+            nonFinite += voxels;
+            return;
+        }
+        if (count == 0 || v < min) min = v;
+        if (count == 0 || v > max) max = v;
+        sum += v * double(voxels);
+        count += voxels;
+    }
+    double mean() const { return count ? sum / double(count) : 0.0; }
+};
+
 /// @brief What the pre-read learned about one grid.
 struct VdbGridLayout {
     std::string uniqueName;       ///< the name stored on disk (with OpenVDB's suffix)
@@ -23,6 +44,7 @@ struct VdbGridLayout {
     bool halfFloat = false;
     bool instance = false;        ///< shares the tree of another grid
     bool treeChecked = false;     ///< topology and buffers were walked (known tree layout)
+    std::uint64_t descriptorStart = 0; ///< byte offset of its descriptor (name, type, positions)
     std::uint64_t streamStart = 0;     ///< byte offset of the grid's stream (after its descriptor)
     std::uint64_t streamBytes = 0;     ///< bytes of the grid's stream in the file
     std::uint64_t leafCount = 0, internalCount = 0;
@@ -32,6 +54,9 @@ struct VdbGridLayout {
     /// activeVoxelCount() and evalActiveVoxelBoundingBox() give, from the masks alone.
     std::uint64_t activeVoxels = 0;
     std::int32_t activeMin[3] = {0, 0, 0}, activeMax[3] = {0, 0, 0};
+    /// A float or double grid's active values, when readVdbLayout was asked to decode them.
+    bool valuesDecoded = false;
+    VdbValueStats values;
 
     /// What OpenVDB's GridBase reports from the grid's metadata: getName() (the "name"
     /// item), getGridClass() (a "class" string, trimmed and lower-cased, else unknown)
@@ -51,6 +76,7 @@ struct VdbLayout {
     unsigned fileVersion = 0;
     std::uint64_t fileBytes = 0;
     bool hasGridOffsets = false;        ///< false: a stream-written file, positions unknown
+    std::uint64_t gridCountPos = 0;     ///< byte offset of the int32 grid count (the header ends there)
     std::vector<std::string> gridNames;  ///< names without OpenVDB's suffix, in file order
     std::vector<VdbGridLayout> grids;   ///< in file order
 
@@ -69,10 +95,12 @@ struct VdbLayoutLimits {
 /// @brief Checks that `path` is a regular file whose every length, count and grid
 /// position lies inside it; throws an Input error naming the file and what is truncated
 /// or corrupt. Only file formats 222–224 (OpenVDB 1.1 and later) are accepted.
-VdbLayout readVdbLayout(const std::string& path);
+/// `decodeValues`: also decode the voxel values of float and double trees (zip, blosc,
+/// half) into VdbGridLayout::values, as `info` does; a render's pre-read skips them.
+VdbLayout readVdbLayout(const std::string& path, bool decodeValues = false);
 
 /// @brief The same check on bytes in memory (`name` is used in messages); for the
 /// fuzz target and tests.
-VdbLayout checkVdbBytes(const std::string& name, const void* data, std::size_t size);
+VdbLayout checkVdbBytes(const std::string& name, const void* data, std::size_t size, bool decodeValues = false);
 
 }  // namespace vdbmarch

@@ -12,12 +12,12 @@ bool isAffine(const std::string& t) { return t == "AffineMap" || t == "UnitaryMa
 bool isScale(const std::string& t) { return t == "ScaleMap" || t == "UniformScaleMap"; }
 bool isScaleTranslate(const std::string& t) { return t == "ScaleTranslateMap" || t == "UniformScaleTranslateMap"; }
 
-double det3(const std::array<std::array<double, 4>, 4>& m) {
+}  // namespace
+
+double determinant3(const std::array<std::array<double, 4>, 4>& m) {
     return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
            m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
 }
-
-}  // namespace
 
 bool LinearMap::keeps(const std::string& t) {
     return isAffine(t) || isScale(t) || isScaleTranslate(t) || t == "TranslationMap";
@@ -84,7 +84,7 @@ std::array<std::array<double, 4>, 4> LinearMap::matrix() const {
 
 bool LinearMap::openVdbRefuses() const {
     // AffineMap::updateAcceleration: |det| < 3 · math::Tolerance<double> (1e-15).
-    return mKind == Kind::Affine && !(std::abs(det3(matrix())) >= 3e-15);
+    return mKind == Kind::Affine && !(std::abs(determinant3(matrix())) >= 3e-15);
 }
 
 std::string transformProblem(const std::array<std::array<double, 4>, 4>& m) {
@@ -97,7 +97,7 @@ std::string transformProblem(const std::array<std::array<double, 4>, 4>& m) {
         len[a] = std::sqrt(m[a][0] * m[a][0] + m[a][1] * m[a][1] + m[a][2] * m[a][2]);
         if (!(len[a] >= 1e-15)) return fmt::format("voxel size {:g} along axis {}", len[a], a);
     }
-    const double det = det3(m);
+    const double det = determinant3(m);
     if (!(std::abs(det) >= 1e-9 * len[0] * len[1] * len[2]))
         return fmt::format("it is (nearly) singular (determinant {:g})", det);
     return "";

@@ -34,6 +34,9 @@ private:
     std::array<double, 18> mF;
 };
 
+/// @brief The determinant of the matrix's linear part: one voxel's signed world volume.
+double determinant3(const std::array<std::array<double, 4>, 4>& m);
+
 /// @brief Why a transform cannot place voxels (a matrix entry not finite or above 1e15, a
 /// voxel size under 1e-15, a (nearly) singular matrix), or "" when it can.
 std::string transformProblem(const std::array<std::array<double, 4>, 4>& m);

@@ -4,6 +4,7 @@
 /// tree types OpenVDB registers, and the topology and buffers of
 /// RootNode<InternalNode<InternalNode<LeafNode, 3>, 4>, 5> checked as OpenVDB 10's
 /// tree::RootNode, InternalNode and LeafNode read them.
+#include <Imath/half.h>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -26,11 +27,13 @@ struct TreeKind {
     std::uint32_t halfBytes = 0;   ///< stored size when saved as half (0: never half)
     Leaf leaf = Regular;
     bool boolValues = false;       ///< values are C++ bool (must be 0 or 1)
+    bool floating = false;         ///< float or double values (their statistics can be decoded)
 };
 
 inline bool treeKind(const std::string& type, TreeKind& k) {
     static const std::map<std::string, TreeKind> kinds = {
-        {"Tree_float_5_4_3", {4, 2, TreeKind::Regular, false}},  {"Tree_double_5_4_3", {8, 2, TreeKind::Regular, false}},
+        {"Tree_float_5_4_3", {4, 2, TreeKind::Regular, false, true}},
+        {"Tree_double_5_4_3", {8, 2, TreeKind::Regular, false, true}},
         {"Tree_int32_5_4_3", {4, 0, TreeKind::Regular, false}},  {"Tree_int64_5_4_3", {8, 0, TreeKind::Regular, false}},
         {"Tree_vec3i_5_4_3", {12, 0, TreeKind::Regular, false}}, {"Tree_vec3s_5_4_3", {12, 6, TreeKind::Regular, false}},
         {"Tree_vec3d_5_4_3", {24, 6, TreeKind::Regular, false}}, {"Tree_bool_5_4_3", {1, 0, TreeKind::Bool, true}},
@@ -57,8 +60,12 @@ inline std::uint64_t popcount(const std::vector<std::uint64_t>& words) {
 /// as OpenVDB reads it: topology in file order, then buffers in the root table's order.
 class TreeWalk {
 public:
-    TreeWalk(Reader& in, const TreeKind& kind, bool half, std::uint32_t compression, VdbGridLayout& out)
-        : mIn(in), mKind(kind), mHalf(half && kind.halfBytes > 0), mCompression(compression), mOut(out) {
+    /// `decode`: also decode a float or double tree's active values into out.values.
+    TreeWalk(Reader& in, const TreeKind& kind, bool half, std::uint32_t compression, VdbGridLayout& out,
+             bool decode = false)
+        : mIn(in), mKind(kind), mHalf(half && kind.halfBytes > 0), mCompression(compression), mOut(out),
+          mDecode(decode && kind.floating) {
+        mOut.valuesDecoded = mDecode;
         const std::uint64_t slot = 8 + kind.valueBytes;  // NodeUnion: a pointer or a value
         mInternal5Bytes = 32768 * slot + 2 * 4096 + 128;
         mInternal4Bytes = 4096 * slot + 2 * 512 + 128;
@@ -83,10 +90,13 @@ public:
         std::set<Coord3> keys;
         for (std::uint32_t i = 0; i < numTiles; ++i) {
             const Coord3 key = rootKey("root tile origin", keys);
-            readValue("root tile value");
+            const double value = readValue("root tile value");
             const auto active = mIn.get<std::uint8_t>("root tile state");
             if (active > 1) mIn.fail(fmt::format("root tile at ({}, {}, {}) has state byte {}", key.x, key.y, key.z, active));
-            if (active) addActiveBox(key, 4096);
+            if (active) {
+                addActiveBox(key, 4096);
+                if (mDecode) mOut.values.add(value, std::uint64_t(4096) * 4096 * 4096);
+            }
         }
         for (std::uint32_t i = 0; i < numChildren; ++i) {
             const Coord3 key = rootKey("root child origin", keys);
@@ -102,12 +112,16 @@ public:
     }
 
 private:
-    void readValue(const char* what) {
+    /// One value at full precision (RootNode writes them so); its number when decoding.
+    double readValue(const char* what) {
         if (mKind.boolValues) {
             if (mIn.get<std::uint8_t>(what) > 1) mIn.fail(fmt::format("{} is not a bool", what));
+        } else if (mDecode) {
+            return mKind.valueBytes == 4 ? double(mIn.get<float>(what)) : mIn.get<double>(what);
         } else {
             mIn.skip(mKind.valueBytes, what);
         }
+        return 0.0;
     }
 
     Coord3 rootKey(const char* what, std::set<Coord3>& keys) {
@@ -197,8 +211,10 @@ private:
         }
     }
 
-    /// io::readCompressedValues for `count` values under `valueMask`.
-    void compressedValues(std::uint64_t count, std::uint64_t activeCount, std::size_t maskBytes, const char* what) {
+    /// io::readCompressedValues for `count` values under `valueMask`; when decoding, the
+    /// active ones are added to the statistics, each standing for `voxels` voxels.
+    void compressedValues(std::uint64_t count, const std::uint64_t* valueMask, std::uint64_t activeCount,
+                          std::size_t maskBytes, std::uint64_t voxels, const char* what) {
         const bool maskCompressed = mCompression & kCompressMask;
         const auto meta = mIn.get<std::uint8_t>(what);
         if (meta > 6) mIn.fail(fmt::format("{}: compression header {} (0..6 expected)", what, meta));
@@ -206,12 +222,46 @@ private:
         if (meta == 5) readValue(what);                            // a second one
         if (meta == 3 || meta == 4 || meta == 5) mIn.skip(maskBytes, what);  // selection mask
         const std::uint64_t stored = (maskCompressed && meta != 6) ? activeCount : count;
+        if (mDecode) return decodeValues(count, valueMask, stored, voxels, what);
         if (mHalf) {
             if (stored == 0) return;  // HalfReader reads nothing for no values
             skipDataChunk(mIn, mCompression, stored * mKind.halfBytes, what);
         } else {
             skipDataChunk(mIn, mCompression, stored * mKind.valueBytes, what);
         }
+    }
+
+    /// The stored values read and their active ones added: either exactly the active
+    /// values in order (mask compression) or all `count`, of which the mask's are active.
+    void decodeValues(std::uint64_t count, const std::uint64_t* valueMask, std::uint64_t stored, std::uint64_t voxels,
+                      const char* what) {
+        if (stored == 0 && mHalf) return;  // HalfReader reads nothing for no values
+        const std::uint64_t width = mHalf ? mKind.halfBytes : mKind.valueBytes;
+        mRaw.resize(std::size_t(stored * width));
+        readDataChunk(mIn, mCompression, stored * width, what, mRaw.data());
+        auto valueAt = [&](std::uint64_t i) {
+            const char* p = mRaw.data() + i * width;
+            if (width == 2) {
+                imath_half_bits_t h;
+                std::memcpy(&h, p, 2);
+                return double(imath_half_to_float(h));
+            }
+            if (width == 4) {
+                float f;
+                std::memcpy(&f, p, 4);
+                return double(f);
+            }
+            double d;
+            std::memcpy(&d, p, 8);
+            return d;
+        };
+        if (stored != count) {
+            for (std::uint64_t i = 0; i < stored; ++i) mOut.values.add(valueAt(i), voxels);
+            return;
+        }
+        for (std::uint64_t w = 0; w < count / 64; ++w)
+            for (std::uint64_t bits = valueMask[w]; bits; bits &= bits - 1)
+                mOut.values.add(valueAt(w * 64 + std::uint64_t(__builtin_ctzll(bits))), voxels);
     }
 
     void internalTopology(int log2, const Coord3& origin, std::vector<Coord3>& leaves) {
@@ -224,7 +274,9 @@ private:
             if (childMask[w] & valueMask[w])
                 mIn.fail(fmt::format("{} at ({}, {}, {}): a slot is both a child and an active tile", what, origin.x,
                                      origin.y, origin.z));
-        compressedValues(numValues, popcount(valueMask), maskBytes, what);
+        // Tiles of a level-2 node are 128³ voxels, of a level-1 node 8³.
+        compressedValues(numValues, valueMask.data(), popcount(valueMask), maskBytes,
+                         log2 == 5 ? std::uint64_t(128) * 128 * 128 : 512, what);
         ++mOut.internalCount;
         addMemory(log2 == 5 ? mInternal5Bytes : mInternal4Bytes);
 
@@ -267,7 +319,7 @@ private:
             if (mKind.leaf == TreeKind::Bool) mIn.skip(64, "leaf values");  // bool values as a bit mask
             return;
         }
-        compressedValues(512, popcount(valueMask), 64, "leaf values");
+        compressedValues(512, valueMask.data(), popcount(valueMask), 64, 1, "leaf values");
     }
 
     Reader& mIn;
@@ -275,6 +327,8 @@ private:
     bool mHalf;
     std::uint32_t mCompression;
     VdbGridLayout& mOut;
+    bool mDecode;
+    std::vector<char> mRaw;  ///< one node's stored values, when decoding
     std::uint64_t mInternal5Bytes = 0, mInternal4Bytes = 0, mLeafBytes = 0;
     std::map<Coord3, std::vector<Coord3>> mChildren;  ///< root children and their leaves, DFS order
 };

@@ -1,6 +1,8 @@
 #include "vdbmarch/pipeline/io/openvdb/layout/VdbReader.h"
 
+#include <blosc.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -77,6 +79,34 @@ void skipDataChunk(Reader& in, std::uint32_t compression, std::uint64_t bytes, c
         return;
     }
     in.skip(bytes, what);
+}
+
+void readDataChunk(Reader& in, std::uint32_t compression, std::uint64_t bytes, const char* what, char* out) {
+    if (!(compression & (kCompressBlosc | kCompressZip))) return in.bytes(out, bytes, what);
+    const std::uint64_t at = in.pos();
+    const auto n = in.get<std::int64_t>(what);
+    if (n <= 0) {
+        in.seek(at);
+        skipDataChunk(in, compression, bytes, what);  // checks the raw block's size
+        in.seek(at + 8);
+        return in.bytes(out, bytes, what);
+    }
+    in.need(std::uint64_t(n), what);
+    if (compression & kCompressBlosc) checkBloscHeader(in, std::uint64_t(n), bytes, what);
+    std::vector<char> packed(static_cast<std::size_t>(n));
+    in.bytes(packed.data(), packed.size(), what);
+    if (compression & kCompressBlosc) {
+        const int got = blosc_decompress_ctx(packed.data(), out, bytes, 1);
+        if (got < 0 || std::uint64_t(got) != bytes)
+            in.fail(fmt::format("{}: blosc block of {} bytes does not decompress to {} bytes", what, n, bytes));
+        return;
+    }
+    uLongf got = uLongf(bytes);
+    const int rc = ::uncompress(reinterpret_cast<Bytef*>(out), &got, reinterpret_cast<const Bytef*>(packed.data()),
+                                uLong(n));
+    if (rc != Z_OK || got != bytes)
+        in.fail(fmt::format("{}: zip block of {} bytes does not inflate to {} bytes (zlib: {})", what, n, bytes,
+                            rc == Z_OK ? "short" : zError(rc)));
 }
 
 }  // namespace vdbmarch::vdbfile

@@ -120,4 +120,9 @@ void checkBloscHeader(Reader& in, std::uint64_t chunkBytes, std::uint64_t expect
 /// zero: that many raw bytes follow), or raw bytes.
 void skipDataChunk(Reader& in, std::uint32_t compression, std::uint64_t bytes, const char* what);
 
+/// The same chunk decoded into `out` (`bytes` of it): raw bytes copied, a zip block
+/// inflated with zlib, a blosc block decompressed with blosc, each checked to give exactly
+/// `bytes` (io::unzipFromStream, io::bloscFromStream).
+void readDataChunk(Reader& in, std::uint32_t compression, std::uint64_t bytes, const char* what, char* out);
+
 }  // namespace vdbmarch::vdbfile
