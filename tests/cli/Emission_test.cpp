@@ -96,6 +96,36 @@ TEST(Emission, FireWhereTheDensityIsZeroFromAGridOfAnotherVoxelSize) {
     EXPECT_EQ(scene["medium"]["emission_scale"], 1.0);
 }
 
+TEST(Emission, FireWithAnEmptyDensityRendersAlone) {
+    test::CliScratch dir;
+    // A simulation's first frames: flame before smoke. The empty density adds nothing:
+    // L = s e D from the emission grid's box alone (model.md §8, the union of supports),
+    // and the default camera frames that box.
+    auto empty = openvdb::FloatGrid::create();
+    empty->setName("density");
+    const std::string vdb = write(dir, {empty, box("heat", 0.05, 0, 31, 0.5f)});
+    std::string err;
+    const std::vector<float> px =
+        test::renderRgb(q(vdb) + kPixel + "--emission-grid heat --emission-scale 3 --sigma-a 2", &err);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(px[std::size_t(c)] / (3 * 0.5 * 1.6), 1.0, 1e-5) << c;
+    EXPECT_TRUE(contains(err, "grid 'density' is empty: the emission renders alone")) << err;
+    const std::string exr = dir.file("framed.exr");
+    ASSERT_EQ(test::runCli("render " + q(vdb) + " --res 32x18 --interpolation nearest --emission-grid heat -o " + q(exr),
+                           nullptr, &err),
+              0)
+        << err;
+    const auto scene = nlohmann::json::parse(test::readRawExr(exr).scene);
+    const auto lookat = scene.at("camera").at("lookat").get<std::vector<double>>();
+    for (double v : lookat) EXPECT_NEAR(v, 0.775, 1e-9);
+    // Both empty: the background, said once.
+    auto flame = openvdb::FloatGrid::create();
+    flame->setName("flame");
+    const std::string none = write(dir, {empty, flame});
+    const std::vector<float> bg = test::renderRgb(q(none) + kPixel + "--emission-grid flame --background 0.25", &err);
+    EXPECT_EQ(bg[0], 0.25f);
+    EXPECT_TRUE(contains(err, "grid 'density' is empty and so is the emission")) << err;
+}
+
 TEST(Emission, ATemperatureGridGivesTheBlackbodyColour) {
     test::CliScratch dir;
     // Emission 0.5 on the box; temperature 2.5 (2500 K at the default scale) over a larger

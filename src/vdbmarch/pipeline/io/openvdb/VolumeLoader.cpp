@@ -357,11 +357,11 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
         if (report.background != 0)
             report.warnings.push_back(fmt::format("grid '{}': non-zero background {} ignored (inactive space reads as 0)",
                                                   entry.label(), report.background));
-        if (empty)
+        if (empty && slots[kEmission] < 0)
             report.warnings.push_back(fmt::format("grid '{}' is empty (no active voxels or tiles; bounding-box "
                                                   "metadata is not trusted): the image is the background",
                                                   entry.label()));
-        else if (!counts.positive)
+        else if (!empty && !counts.positive)
             report.warnings.push_back(fmt::format("grid '{}' holds no value above 0 in its {} active voxels: it "
                                                   "renders as nothing", entry.label(), grid->activeVoxelCount()));
 
@@ -379,6 +379,21 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
         if (out.emission && slots[kTemperature] >= 0 && !out.temperature) {
             report.warnings.push_back("with an empty temperature grid every temperature is 0 K: there is no emission");
             out.emission.reset();
+        }
+        if (empty && slots[kEmission] >= 0) {
+            // Fire without smoke (model.md §8: the medium is the union of both supports):
+            // a density of 0 on the emission's own voxels, so the fire renders alone.
+            if (out.emission) {
+                const FloatGrid& e = out.emission->grid();
+                auto zero = FloatGrid::create(std::make_shared<FloatGrid::TreeType>(e.tree(), 0.0f, openvdb::TopologyCopy()));
+                zero->setTransform(e.transform().copy());
+                out.medium = std::make_shared<SparseField>(zero, out.emission->geometry());
+                report.warnings.push_back(fmt::format("grid '{}' is empty: the emission renders alone, without smoke",
+                                                      entry.label()));
+            } else {
+                report.warnings.push_back(fmt::format("grid '{}' is empty and so is the emission: the image is the "
+                                                      "background", entry.label()));
+            }
         }
         if (slots[kColorR] >= 0) {
             std::map<std::int32_t, std::uint64_t> nonFinite;  // per grid: a vec3 grid is one
