@@ -3,18 +3,23 @@
 # first the release build (build/), then the ASan+UBSan build (build-asan/).
 #   VDBMARCH_SANITIZE=1 scripts/test.sh   # the ASan+UBSan build only
 #   VDBMARCH_SANITIZE=0 scripts/test.sh   # the release build only
-# The sanitizer build is -O1 with line tables and runs every in-process test; the tests
-# that run the vdbmarch binary (tests/cli, tests/cluster, the corpus) run in the release
-# suite only. Build and test times are printed; on the 2-core reference machine a
-# fresh clone takes about 25 minutes in all (docs/testing.md).
+# The sanitizer build is -O1 with line tables, builds only the test executables and runs
+# every in-process test but LightCacheRealFiles (real-file image comparisons that take
+# minutes under ASan; the release suite runs them, and LightCache.* runs the same code on
+# generated media under ASan); the tests that run the vdbmarch binary (tests/cli,
+# tests/cluster, the corpus) run in the release suite only. Build and test times are
+# printed; on the 2-core reference machine a fresh clone takes about 25 minutes in all
+# (docs/testing.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 
 run_suite() {  # $1 = release | asan
-  local dir
+  local dir targets=() exclude=()
   if [ "$1" = asan ]; then
     dir=build-asan
+    targets=(--target vdbmarch_tests vdbmarch_image_tests)
+    exclude=(-E '^LightCacheRealFiles\.')
     cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVDBMARCH_SANITIZE=ON \
       "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
     export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
@@ -23,10 +28,10 @@ run_suite() {  # $1 = release | asan
     cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DVDBMARCH_WERROR=ON
   fi
   local start=$SECONDS
-  cmake --build "$dir"
+  cmake --build "$dir" "${targets[@]}"
   echo "scripts/test.sh: $1 build took $((SECONDS - start)) s"
   start=$SECONDS
-  ctest --test-dir "$dir" --output-on-failure -j "$(nproc)"
+  ctest --test-dir "$dir" --output-on-failure -j "$(nproc)" "${exclude[@]}"
   echo "scripts/test.sh: $1 suite passed in $((SECONDS - start)) s"
 }
 
