@@ -95,14 +95,24 @@ if(NOT _grid_sources)
   message(FATAL_ERROR "no grid types found in src/vdbmarch/core/openvdb/Grids.h")
 endif()
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/vdbmarch/core/openvdb/Grids.h)
-add_library(vdbmarch_openvdb_grids STATIC ${_grid_sources})
-set_target_properties(vdbmarch_openvdb_grids PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_include_directories(vdbmarch_openvdb_grids PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_compile_options(vdbmarch_openvdb_grids PRIVATE -O1)
-if(NOT VDBMARCH_FUZZ)
-  target_compile_options(vdbmarch_openvdb_grids PRIVATE -fno-sanitize=all)
+# The same flags in every build but the fuzz one, so the sanitizer build of scripts/test.sh
+# links the release build's archive (VDBMARCH_PREBUILT_GRIDS) instead of compiling the
+# eight types again (≈ 140 s on two cores).
+set(VDBMARCH_PREBUILT_GRIDS "" CACHE FILEPATH "an already built libvdbmarch_openvdb_grids.a of this source tree")
+if(VDBMARCH_PREBUILT_GRIDS AND NOT VDBMARCH_FUZZ)
+  add_library(vdbmarch_openvdb_grids STATIC IMPORTED)
+  set_target_properties(vdbmarch_openvdb_grids PROPERTIES IMPORTED_LOCATION ${VDBMARCH_PREBUILT_GRIDS})
+  target_link_libraries(vdbmarch_openvdb_grids INTERFACE OpenVDB::openvdb)
+else()
+  add_library(vdbmarch_openvdb_grids STATIC ${_grid_sources})
+  set_target_properties(vdbmarch_openvdb_grids PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_include_directories(vdbmarch_openvdb_grids PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_compile_options(vdbmarch_openvdb_grids PRIVATE -O1)
+  if(NOT VDBMARCH_FUZZ)
+    target_compile_options(vdbmarch_openvdb_grids PRIVATE -fno-sanitize=all)
+  endif()
+  target_link_libraries(vdbmarch_openvdb_grids PUBLIC OpenVDB::openvdb)
 endif()
-target_link_libraries(vdbmarch_openvdb_grids PUBLIC OpenVDB::openvdb)
 
 # Compiled once: the objects go into the executable (front), the volume module, and the
 # static library the tests and benchmarks link (both).

@@ -14,14 +14,15 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 
-run_suite() {  # $1 = release | asan
+run_suite() {  # $1 = release | asan, $2 = the release build's OpenVDB grid archive or ""
   local dir targets=() exclude=()
   if [ "$1" = asan ]; then
     dir=build-asan
     targets=(--target vdbmarch_tests vdbmarch_image_tests)
     exclude=(-E '^LightCacheRealFiles\.')
+    # OpenVDB's grid instantiations are built without sanitizers in both builds (CMakeLists.txt).
     cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVDBMARCH_SANITIZE=ON \
-      "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
+      "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" "-DVDBMARCH_PREBUILT_GRIDS=${2:-}"
     export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   else
     dir=build
@@ -36,7 +37,7 @@ run_suite() {  # $1 = release | asan
 }
 
 case "${VDBMARCH_SANITIZE:-both}" in
-  1) run_suite asan ;;
+  1) run_suite asan "" ;;
   0) run_suite release ;;
-  *) run_suite release; run_suite asan ;;
+  *) run_suite release; run_suite asan "$PWD/build/libvdbmarch_openvdb_grids.a" ;;
 esac

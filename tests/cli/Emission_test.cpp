@@ -252,6 +252,14 @@ TEST(Emission, ATemperatureRenderedAsTheDensityIsSaidOnce) {
                               "density; for fire, give it as --emission-grid temperature --temperature-grid temperature"))
         << err;
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    // A render that gives the grid its fire role itself is not told.
+    test::renderRgb(q(vdb) + " --res 16x9 --emission-grid temperature --temperature-grid temperature", &err);
+    EXPECT_FALSE(contains(err, "named like")) << err;
+    // An emission grid rendered as smoke is told the one flag it needs, with its article.
+    const std::string flames = write(dir, {box("flames", 0.1, 0, 15, 1.0f)});
+    test::renderRgb(q(flames) + " --res 16x9", &err);
+    EXPECT_TRUE(contains(err, "grid 'flames' is named like an emission grid but was rendered as the density; for "
+                              "fire, give it as --emission-grid flames\n")) << err;
 }
 
 TEST(Emission, BadValuesInAnyGridAreSanitisedAndATruncatedFileIsOneError) {

@@ -126,17 +126,22 @@ static RenderSummary renderRequest(RenderRequest request, const RenderLog& log) 
         if (std::string hint = densityScaleAdvice(scene.medium.density_scale, depth); !hint.empty())
             advice.push_back(std::move(hint));
     }
-    // A temperature-only file renders its temperature as density: say so, it is rarely meant.
-    if (const GridRole role = likelyRole(report.grid); volume.medium && role != GridRole::None && role != GridRole::Density)
-        advice.push_back(fmt::format("grid '{}' is named like a {} grid but was rendered as the density{}",
-                                     report.gridLabel, roleName(role),
-                                     role == GridRole::Emission || role == GridRole::Temperature
-                                         ? fmt::format("; for fire, give it as --emission-grid {0} --temperature-grid "
-                                                       "{0} beside a density grid", report.gridLabel)
-                                         : ""));
-    else if (!report.fireFlags.empty() && volume.medium)
+    // A temperature-only file renders its temperature as density: say so, it is rarely
+    // meant (unless the render gives the file's grids their fire roles itself).
+    const GridRole role = likelyRole(report.grid);
+    const bool firePicked = !scene.emission_grid.empty() || !scene.temperature_grid.empty();
+    if (volume.medium && role != GridRole::None && role != GridRole::Density && !firePicked) {
+        const std::string& g = report.gridLabel;
+        const std::string fire = role == GridRole::Temperature ? fmt::format("--emission-grid {0} --temperature-grid {0}", g)
+                                 : role == GridRole::Emission  ? fmt::format("--emission-grid {}", g)
+                                                               : "";
+        advice.push_back(fmt::format("grid '{}' is named like {} {} grid but was rendered as the density{}", g,
+                                     role == GridRole::Emission ? "an" : "a", roleName(role),
+                                     fire.empty() ? "" : "; for fire, give it as " + fire));
+    } else if (!report.fireFlags.empty() && volume.medium) {
         advice.push_back(fmt::format("grid '{}' rendered as smoke alone; the file has fire or colour grids too: add {} "
                                      "(docs/scene.md, 'Fire')", report.gridLabel, report.fireFlags));
+    }
 
     RenderOutput out = renderImage(scene, volume.fields(), request.options);
     checkPixels(out.image, request.exr);

@@ -297,7 +297,8 @@ TEST(FileInfo, DecodedValuesEqualOpenVdbForEveryCompressionTileAndHeader) {
     }
     // The NaN and the infinity are counted apart from the range.
     const std::string path = test::tempDir() + "/values-blosc-mask.vdb";
-    const VdbGridLayout& g = readVdbLayout(path, true).grids.at(0);
+    const VdbLayout layout = readVdbLayout(path, true);
+    const VdbGridLayout& g = layout.grids.at(0);
     EXPECT_EQ(g.values.nonFinite, 2u);
     EXPECT_EQ(g.values.max, 49.0);
 }

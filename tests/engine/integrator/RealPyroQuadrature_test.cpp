@@ -1,0 +1,131 @@
+/// @file RealPyroQuadrature_test.cpp
+/// Real pyro caches (tests/data/pyro/PROVENANCE.md: an EmberGen fire, an OpenUSD smoke
+/// with heat) rendered with an emission grid beside the density, against the tests' own
+/// quadrature of model.md §8's emission term: both grids read with OpenVDB's reader as §1
+/// says, each sampled with OpenVDB's BoxSampler in its own index space, and the camera
+/// rays of §4 integrated over the union of both grids' boxes with a fine midpoint rule,
+/// L = ∫ T(t) s e(t) dt with T = exp(−σa ∫ d). σs = 0, so no light enters: what is left is
+/// the emission, its absorption and the union of supports (EmberGen's temperature reaches
+/// past its flames).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "support/ReferencePhase.h"
+#include "support/ReferenceQuadrature.h"
+#include "vdbmarch/engine/frame/Renderer.h"
+#include "vdbmarch/pipeline/io/openvdb/VolumeLoader.h"
+
+namespace vdbmarch {
+namespace {
+
+using openvdb::Vec3d;
+using test::Quadrature;
+
+/// [t0, t1] of the world ray eye + t·w inside grid q's box, in world units; false if it misses.
+bool clipWorld(const Quadrature& q, const Vec3d& eye, const Vec3d& w, double& t0, double& t1) {
+    const openvdb::math::Transform& xf = q.grid.transform();
+    const Vec3d e = xf.worldToIndex(eye), wi = xf.worldToIndex(eye + w) - e;
+    return q.clip(e, wi, t0, t1);
+}
+
+/// L and T of one camera ray through density `d` (absorption σa) emitting s·e.
+void referenceRay(Quadrature& d, Quadrature& e, double sigmaA, double s, const Vec3d& eye, const Vec3d& w,
+                  double& L, double& T) {
+    L = 0;
+    T = 1;
+    double a0, a1, b0, b1;
+    const bool hitD = clipWorld(d, eye, w, a0, a1), hitE = clipWorld(e, eye, w, b0, b1);
+    if (!hitD && !hitE) return;
+    const double t0 = std::min(hitD ? a0 : b0, hitE ? b0 : a0), t1 = std::max(hitD ? a1 : b1, hitE ? b1 : a1);
+    const double voxel = std::min(d.voxel, e.voxel);
+    const int n = int(std::ceil((t1 - t0) / voxel * 8));  // 8 points a voxel
+    const double h = (t1 - t0) / n;
+    const openvdb::math::Transform &xd = d.grid.transform(), &xe = e.grid.transform();
+    double tau = 0;
+    for (int k = 0; k < n; ++k) {
+        const Vec3d x = eye + w * (t0 + (k + 0.5) * h);
+        const double dx = d.d(xd.worldToIndex(x)), ex = e.d(xe.worldToIndex(x));
+        L += std::exp(-(tau + 0.5 * h * sigmaA * dx)) * s * ex * h;
+        tau += h * sigmaA * dx;
+    }
+    T = std::exp(-tau);
+}
+
+struct Pyro {
+    const char* file;
+    const char* density;
+    const char* emission;
+    double sigmaA, scale;
+};
+
+TEST(RealPyroQuadrature, EmissionBesideTheDensityMatchesAnIndependentQuadrature) {
+    const Pyro files[] = {
+        {"openusd_densityAndHeat.vdb", "density", "heat", 1.0, 2.0},
+        {"embergen_fire_a_30.vdb", "flames", "temperature", 5.0, 0.5},
+    };
+    for (const Pyro& f : files) {
+        SCOPED_TRACE(f.file);
+        const std::string path = std::string(VDBMARCH_SOURCE_DIR) + "/tests/data/pyro/" + f.file;
+        const openvdb::FloatGrid::Ptr dg = test::referenceDensity(path, f.density, 0);
+        const openvdb::FloatGrid::Ptr eg = test::referenceDensity(path, f.emission, 0);
+        ASSERT_TRUE(dg && eg);
+        Quadrature qd(*dg), qe(*eg);
+        // A camera of our own: 1.4 box diagonals from the emission box's world centre.
+        const Vec3d c = eg->transform().indexToWorld((qe.lo + qe.hi) * 0.5);
+        const double diag = (eg->transform().indexToWorld(qe.hi) - eg->transform().indexToWorld(qe.lo)).length();
+        const Vec3d eye = c + Vec3d(0.1, 0.2, 1.0).unit() * 1.4 * diag;
+        const int W = 20, H = 12;
+        const double fov = 40;
+        RenderSettings s;
+        s.camera.eye = Vec3(eye.x(), eye.y(), eye.z());
+        s.camera.lookat = Vec3(c.x(), c.y(), c.z());
+        s.camera.fov = fov;
+        s.camera.width = W;
+        s.camera.height = H;
+        s.medium.sigma_a = Vec3(f.sigmaA);
+        s.medium.sigma_s = Vec3(0.0);
+        s.medium.emission_scale = f.scale;
+        s.render.step = 0.25;
+        s.render.min_transmittance = 0;
+        RenderOptions o;
+        o.threads = 2;
+        const LoadedVolume v =
+            loadVolume(path, f.density, Interpolation::Trilinear, LevelSetMode::Refuse, ExtraGridNames{f.emission, "", ""});
+        ASSERT_TRUE(v.medium && v.emission);
+        const Image img = renderImage(s, v.fields(), o).image;
+
+        const Vec3d fwd = (c - eye).unit(), right = fwd.cross(Vec3d(0, 1, 0)).unit(), up = right.cross(fwd);
+        const double tx = std::tan(fov * test::kPiRef / 360), ty = tx * H / W;
+        double num = 0, den = 0, sumA = 0, sumB = 0, sumAlphaA = 0, sumAlphaB = 0;
+        for (int j = 0; j < H; ++j)
+            for (int i = 0; i < W; ++i) {
+                const Vec3d w = (fwd + right * ((2 * (i + 0.5) / W - 1) * tx) + up * ((1 - 2 * (j + 0.5) / H) * ty)).unit();
+                double L, T;
+                referenceRay(qd, qe, f.sigmaA, f.scale, eye, w, L, T);
+                const float* px = img.pixel(i, j);
+                for (int k = 0; k < 3; ++k) {
+                    num += (px[k] - L) * (px[k] - L);
+                    den += L * L;
+                    sumA += px[k];
+                    sumB += L;
+                }
+                sumAlphaA += px[3];
+                sumAlphaB += 1 - T;
+            }
+        ASSERT_GT(sumB, 0);
+        const double rmse = std::sqrt(num / den), mean = sumA / sumB - 1, alpha = sumAlphaA / sumAlphaB - 1;
+        std::printf("%-32s relative RMSE %.4f, mean %+.4f, alpha mean %+.4f\n", f.file, rmse, mean, alpha);
+        // Bounds as RealFileQuadrature's: a lost factor (h, σ, a voxel size) or a support
+        // cut to the density's box is far outside them.
+        EXPECT_LT(std::abs(mean), 0.003);
+        EXPECT_LT(std::abs(alpha), 0.002);
+        EXPECT_LT(rmse, 0.005);
+    }
+}
+
+}  // namespace
+}  // namespace vdbmarch
