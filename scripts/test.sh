@@ -4,9 +4,10 @@
 #   VDBMARCH_SANITIZE=1 scripts/test.sh   # the ASan+UBSan build only
 #   VDBMARCH_SANITIZE=0 scripts/test.sh   # the release build only
 # The sanitizer build is -O1 with line tables, builds only the test executables and runs
-# every in-process test but LightCacheRealFiles (real-file image comparisons that take
-# minutes under ASan; the release suite runs them, and LightCache.* runs the same code on
-# generated media under ASan); the tests that run the vdbmarch binary (tests/cli,
+# every in-process test but LightCacheRealFiles and ImageAgreement (whole-image
+# consistency comparisons of traversals, threads and real files that take minutes under
+# ASan; the release suite runs them, and the traversal, cache and DDA unit tests run the
+# same code under ASan); the tests that run the vdbmarch binary (tests/cli,
 # tests/cluster, the corpus) run in the release suite only. Build and test times are
 # printed; on the 2-core reference machine a fresh clone takes about 25 minutes in all
 # (docs/testing.md).
@@ -19,14 +20,15 @@ run_suite() {  # $1 = release | asan, $2 = the release build's OpenVDB grid arch
   if [ "$1" = asan ]; then
     dir=build-asan
     targets=(--target vdbmarch_tests vdbmarch_image_tests)
-    exclude=(-E '^LightCacheRealFiles\.')
+    exclude=(-E '^(LightCacheRealFiles|ImageAgreement)\.')
     # OpenVDB's grid instantiations are built without sanitizers in both builds (CMakeLists.txt).
     cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVDBMARCH_SANITIZE=ON \
       "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" "-DVDBMARCH_PREBUILT_GRIDS=${2:-}"
     export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   else
     dir=build
-    cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DVDBMARCH_WERROR=ON
+    # The benchmark kernels are not tests (bench/kernels.sh builds them when asked).
+    cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DVDBMARCH_WERROR=ON -DVDBMARCH_BENCH=OFF
   fi
   local start=$SECONDS
   cmake --build "$dir" "${targets[@]}"

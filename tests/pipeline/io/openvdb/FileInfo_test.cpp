@@ -8,7 +8,7 @@
 /// stored as a number) is left to OpenVDB, and a transform that cannot place voxels is
 /// refused alike. The active values `info` decodes itself (zip, blosc, half, every
 /// per-node compression header, tiles at every level) are checked against OpenVDB's own
-/// tools::statistics over the same grids, and a grid OpenVDB cannot read is listed as
+/// decoding of the same grids (its value iterator), and a grid OpenVDB cannot read is listed as
 /// unreadable beside the others.
 #include <gtest/gtest.h>
 
@@ -21,7 +21,6 @@
 
 #include <openvdb/math/Maps.h>
 #include <openvdb/math/Transform.h>
-#include <openvdb/tools/Statistics.h>
 #include "vdbmarch/core/openvdb/Grids.h"
 
 #include "support/SharedData.h"
@@ -192,7 +191,7 @@ TEST(FileInfo, ATransformThatCannotPlaceVoxelsIsRefusedAlike) {
 namespace {
 
 /// The decoded values of every float and double grid of `path` against OpenVDB's
-/// tools::statistics of its active values (tiles weighted by their voxels); returns how
+/// iteration of its active values (tiles weighted by their voxels); returns how
 /// many grids were compared.
 int valuesMatchOpenVdb(const std::string& path) {
     openvdb::initialize();
@@ -209,32 +208,32 @@ int valuesMatchOpenVdb(const std::string& path) {
         const bool scalar = grid->isType<openvdb::FloatGrid>() || grid->isType<openvdb::DoubleGrid>();
         EXPECT_EQ(g.valuesDecoded, scalar);
         if (!scalar) continue;
-        openvdb::math::Stats ref;
-        std::uint64_t nonFinite = 0;
+        // OpenVDB's own decoding, summed here over its iterator of active values.
+        std::uint64_t count = 0, nonFinite = 0;
+        double lo = 0, hi = 0, sum = 0;
         auto add = [&](const auto& typed) {
             for (auto it = typed.cbeginValueOn(); it; ++it) {
                 const double v = double(*it);
-                if (!std::isfinite(v)) nonFinite += it.getVoxelCount();
+                const std::uint64_t n = it.getVoxelCount();
+                if (!std::isfinite(v)) {
+                    nonFinite += n;
+                    continue;
+                }
+                lo = count ? std::min(lo, v) : v;
+                hi = count ? std::max(hi, v) : v;
+                sum += v * double(n);
+                count += n;
             }
-            // OpenVDB's own statistics, over the finite values only.
-            ref = openvdb::tools::statistics(
-                typed.cbeginValueOn(),
-                [](const auto& it, openvdb::math::Stats& st) {
-                    const double v = double(*it);
-                    if (!std::isfinite(v)) return;
-                    if (it.isVoxelValue()) st.add(v);
-                    else st.add(v, it.getVoxelCount());
-                },
-                /*threaded=*/false);
         };
         if (auto f = openvdb::gridConstPtrCast<openvdb::FloatGrid>(grid)) add(*f);
         else add(*openvdb::gridConstPtrCast<openvdb::DoubleGrid>(grid));
-        EXPECT_EQ(g.values.count, ref.size());
+        EXPECT_EQ(g.values.count, count);
         EXPECT_EQ(g.values.nonFinite, nonFinite);
-        if (ref.size()) {
-            EXPECT_EQ(g.values.min, ref.min());
-            EXPECT_EQ(g.values.max, ref.max());
-            EXPECT_NEAR(g.values.mean(), ref.mean(), 1e-9 * std::max(1.0, std::abs(ref.mean())));
+        if (count) {
+            const double mean = sum / double(count);
+            EXPECT_EQ(g.values.min, lo);
+            EXPECT_EQ(g.values.max, hi);
+            EXPECT_NEAR(g.values.mean(), mean, 1e-9 * std::max(1.0, std::abs(mean)));
         }
         ++compared;
     }
