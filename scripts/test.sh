@@ -9,7 +9,7 @@
 # ASan; the release suite runs them, and the traversal, cache and DDA unit tests run the
 # same code under ASan); the tests that run the vdbmarch binary (tests/cli,
 # tests/cluster, the corpus) run in the release suite only. Build and test times are
-# printed; on the 2-core reference machine a fresh clone takes about 25 minutes in all
+# printed; on the 2-core reference machine a fresh clone takes 25–29 minutes in all
 # (docs/testing.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -12,7 +12,9 @@
 #include <cmath>
 #include <string>
 
+#include "support/ReferencePhase.h"
 #include "vdbmarch/core/openvdb/Grids.h"
+#include "vdbmarch/engine/RenderSettings.h"
 
 namespace vdbmarch::test {
 
@@ -84,6 +86,52 @@ struct Quadrature {
         for (int k = 0; k < n; ++k) sum += d(p + dir * (s0 + (k + 0.5) * h));
         return sum * h;
     }
+};
+
+/// A pinhole of the tests' own (model.md §4): 1.4 box diagonals from the box centre `c`
+/// along (0.1, 0.2, 1), looking at it, 20×12 pixels across a 40° horizontal field.
+struct ReferenceCamera {
+    static constexpr int W = 20, H = 12;
+    static constexpr double fov = 40;
+    Vec3d c, eye, fwd, right, up;
+    double tx, ty;
+
+    ReferenceCamera(const Vec3d& centre, double diagonal)
+        : c(centre), eye(centre + Vec3d(0.1, 0.2, 1.0).unit() * 1.4 * diagonal), fwd((c - eye).unit()),
+          right(fwd.cross(Vec3d(0, 1, 0)).unit()), up(right.cross(fwd)), tx(std::tan(fov * kPiRef / 360)),
+          ty(tx * H / W) {}
+
+    /// The unit direction through the centre of pixel (i, j), j = 0 at the top.
+    Vec3d ray(int i, int j) const {
+        return (fwd + right * ((2 * (i + 0.5) / W - 1) * tx) + up * ((1 - 2 * (j + 0.5) / H) * ty)).unit();
+    }
+    /// The same camera in the renderer's terms.
+    void apply(RenderSettings& s) const {
+        s.camera.eye = Vec3(eye.x(), eye.y(), eye.z());
+        s.camera.lookat = Vec3(c.x(), c.y(), c.z());
+        s.camera.fov = fov;
+        s.camera.width = W;
+        s.camera.height = H;
+    }
+};
+
+/// A rendered image against reference radiance L and transmittance T, pixel by pixel.
+struct ImageVsReference {
+    double num = 0, den = 0, sumA = 0, sumB = 0, alphaA = 0, alphaB = 0;
+
+    void add(const float* px, double L, double T) {
+        for (int k = 0; k < 3; ++k) {
+            num += (px[k] - L) * (px[k] - L);
+            den += L * L;
+            sumA += px[k];
+            sumB += L;
+        }
+        alphaA += px[3];
+        alphaB += 1 - T;
+    }
+    double rmse() const { return std::sqrt(num / den); }      ///< relative RMSE of RGB
+    double mean() const { return sumA / sumB - 1; }           ///< relative error of the mean
+    double alphaMean() const { return alphaA / alphaB - 1; }  ///< relative error of alpha's mean
 };
 
 }  // namespace vdbmarch::test

@@ -80,18 +80,10 @@ TEST(RealFileQuadrature, PixelsMatchAnIndependentQuadratureOfTheModel) {
         const openvdb::FloatGrid::Ptr grid = referenceDensity(path, f.grid, f.index);
         ASSERT_TRUE(grid) << f.file;
         Quadrature q(*grid);
-        // A camera of our own: 2.2 box diagonals in front of M's world centre, seen along −z.
-        const Vec3d c = grid->transform().indexToWorld((q.lo + q.hi) * 0.5);
-        const double diag = (grid->transform().indexToWorld(q.hi) - grid->transform().indexToWorld(q.lo)).length();
-        const Vec3d eye = c + Vec3d(0.1, 0.2, 1.0).unit() * 1.4 * diag;
-        const int W = 20, H = 12;
-        const double fov = 40;
+        const test::ReferenceCamera cam(grid->transform().indexToWorld((q.lo + q.hi) * 0.5),
+                                        (grid->transform().indexToWorld(q.hi) - grid->transform().indexToWorld(q.lo)).length());
         RenderSettings s;
-        s.camera.eye = Vec3(eye.x(), eye.y(), eye.z());
-        s.camera.lookat = Vec3(c.x(), c.y(), c.z());
-        s.camera.fov = fov;
-        s.camera.width = W;
-        s.camera.height = H;
+        cam.apply(s);
         s.render.step = 0.25;
         s.render.min_transmittance = 0;
         s.render.light_cache = LightCacheMode::Off;
@@ -101,26 +93,15 @@ TEST(RealFileQuadrature, PixelsMatchAnIndependentQuadratureOfTheModel) {
                                           Interpolation::Trilinear);
         const Image img = renderImage(s, *v.medium, o).image;
 
-        const Vec3d fwd = (c - eye).unit(), right = fwd.cross(Vec3d(0, 1, 0)).unit(), up = right.cross(fwd);
-        const double tx = std::tan(fov * test::kPiRef / 360), ty = tx * H / W;
         const Vec3d light = Vec3d(0.3, 0.8, 0.52).unit();
-        double num = 0, den = 0, sumA = 0, sumB = 0, sumAlphaA = 0, sumAlphaB = 0;
-        for (int j = 0; j < H; ++j)
-            for (int i = 0; i < W; ++i) {
-                const Vec3d w = (fwd + right * ((2 * (i + 0.5) / W - 1) * tx) + up * ((1 - 2 * (j + 0.5) / H) * ty)).unit();
+        test::ImageVsReference cmp;
+        for (int j = 0; j < cam.H; ++j)
+            for (int i = 0; i < cam.W; ++i) {
                 double L, T;
-                referenceRay(q, eye, w, light, 3.0, L, T);
-                const float* px = img.pixel(i, j);
-                for (int k = 0; k < 3; ++k) {
-                    num += (px[k] - L) * (px[k] - L);
-                    den += L * L;
-                    sumA += px[k];
-                    sumB += L;
-                }
-                sumAlphaA += px[3];
-                sumAlphaB += 1 - T;
+                referenceRay(q, cam.eye, cam.ray(i, j), light, 3.0, L, T);
+                cmp.add(img.pixel(i, j), L, T);
             }
-        const double rmse = std::sqrt(num / den), mean = sumA / sumB - 1, alpha = sumAlphaA / sumAlphaB - 1;
+        const double rmse = cmp.rmse(), mean = cmp.mean(), alpha = cmp.alphaMean();
         std::printf("%-48s relative RMSE %.4f, mean %+.4f, alpha mean %+.4f\n", f.file, rmse, mean, alpha);
         // Measured (2026-12-20): RMSE <= 0.0009, |mean| <= 0.0005, |alpha| <= 0.0005 over the
         // five files; the bounds leave about 5x for the camera step's jitter.

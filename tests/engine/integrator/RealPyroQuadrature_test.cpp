@@ -74,18 +74,10 @@ TEST(RealPyroQuadrature, EmissionBesideTheDensityMatchesAnIndependentQuadrature)
         const openvdb::FloatGrid::Ptr eg = test::referenceDensity(path, f.emission, 0);
         ASSERT_TRUE(dg && eg);
         Quadrature qd(*dg), qe(*eg);
-        // A camera of our own: 1.4 box diagonals from the emission box's world centre.
-        const Vec3d c = eg->transform().indexToWorld((qe.lo + qe.hi) * 0.5);
-        const double diag = (eg->transform().indexToWorld(qe.hi) - eg->transform().indexToWorld(qe.lo)).length();
-        const Vec3d eye = c + Vec3d(0.1, 0.2, 1.0).unit() * 1.4 * diag;
-        const int W = 20, H = 12;
-        const double fov = 40;
+        const test::ReferenceCamera cam(eg->transform().indexToWorld((qe.lo + qe.hi) * 0.5),
+                                        (eg->transform().indexToWorld(qe.hi) - eg->transform().indexToWorld(qe.lo)).length());
         RenderSettings s;
-        s.camera.eye = Vec3(eye.x(), eye.y(), eye.z());
-        s.camera.lookat = Vec3(c.x(), c.y(), c.z());
-        s.camera.fov = fov;
-        s.camera.width = W;
-        s.camera.height = H;
+        cam.apply(s);
         s.medium.sigma_a = Vec3(f.sigmaA);
         s.medium.sigma_s = Vec3(0.0);
         s.medium.emission_scale = f.scale;
@@ -98,26 +90,15 @@ TEST(RealPyroQuadrature, EmissionBesideTheDensityMatchesAnIndependentQuadrature)
         ASSERT_TRUE(v.medium && v.emission);
         const Image img = renderImage(s, v.fields(), o).image;
 
-        const Vec3d fwd = (c - eye).unit(), right = fwd.cross(Vec3d(0, 1, 0)).unit(), up = right.cross(fwd);
-        const double tx = std::tan(fov * test::kPiRef / 360), ty = tx * H / W;
-        double num = 0, den = 0, sumA = 0, sumB = 0, sumAlphaA = 0, sumAlphaB = 0;
-        for (int j = 0; j < H; ++j)
-            for (int i = 0; i < W; ++i) {
-                const Vec3d w = (fwd + right * ((2 * (i + 0.5) / W - 1) * tx) + up * ((1 - 2 * (j + 0.5) / H) * ty)).unit();
+        test::ImageVsReference cmp;
+        for (int j = 0; j < cam.H; ++j)
+            for (int i = 0; i < cam.W; ++i) {
                 double L, T;
-                referenceRay(qd, qe, f.sigmaA, f.scale, eye, w, L, T);
-                const float* px = img.pixel(i, j);
-                for (int k = 0; k < 3; ++k) {
-                    num += (px[k] - L) * (px[k] - L);
-                    den += L * L;
-                    sumA += px[k];
-                    sumB += L;
-                }
-                sumAlphaA += px[3];
-                sumAlphaB += 1 - T;
+                referenceRay(qd, qe, f.sigmaA, f.scale, cam.eye, cam.ray(i, j), L, T);
+                cmp.add(img.pixel(i, j), L, T);
             }
-        ASSERT_GT(sumB, 0);
-        const double rmse = std::sqrt(num / den), mean = sumA / sumB - 1, alpha = sumAlphaA / sumAlphaB - 1;
+        ASSERT_GT(cmp.sumB, 0);
+        const double rmse = cmp.rmse(), mean = cmp.mean(), alpha = cmp.alphaMean();
         std::printf("%-32s relative RMSE %.4f, mean %+.4f, alpha mean %+.4f\n", f.file, rmse, mean, alpha);
         // Bounds as RealFileQuadrature's: a lost factor (h, σ, a voxel size) or a support
         // cut to the density's box is far outside them.
