@@ -3,6 +3,9 @@
 /// the lookup of a `--grid` request. All checks are exact string / integer comparisons.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <tuple>
+
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -92,6 +95,37 @@ TEST(GridCatalog, FindGrid) {
     for (const char* bad : {"A", "a[", "a[]", "a[x]", "a[-1]", "a[1", "a [1]", "e", "[0]x", "a[99999999999]"})
         EXPECT_EQ(findGrid(grids, bad), -1) << bad;
     EXPECT_EQ(findGrid({}, "density"), -1);
+}
+
+TEST(GridCatalog, DefaultGridFollowsSceneMdsRule) {
+    auto pick = [](const std::vector<GridEntry>& g, LevelSetMode m, std::vector<int> empty = {}) {
+        std::vector<std::size_t> asked;
+        const DefaultGrid d = chooseDefaultGrid(g, m, [&](std::size_t i) {
+            asked.push_back(i);
+            return std::find(empty.begin(), empty.end(), int(i)) != empty.end();
+        });
+        return std::make_pair(d, asked);
+    };
+    const GridEntry vel = entry("vel", 0, 1, "vec3s", "unknown"), ls = entry("surface", 0, 1, "float", "level set");
+    // 'density' wins without any tree read.
+    auto [d, asked] = pick({vel, entry("smoke"), entry("density")}, LevelSetMode::Refuse);
+    EXPECT_EQ(d.index, 2);
+    EXPECT_TRUE(asked.empty());
+    // Else the first non-empty fog grid, asking only of candidates, in file order.
+    std::tie(d, asked) = pick({vel, ls, entry("a"), entry("b")}, LevelSetMode::Refuse, {2});
+    EXPECT_EQ(d.index, 3);
+    EXPECT_EQ(asked, (std::vector<std::size_t>{2, 3}));
+    EXPECT_TRUE(d.sawLevelSet);
+    // A level set counts as fog under LevelSetMode::Fog.
+    EXPECT_EQ(pick({vel, ls}, LevelSetMode::Fog).first.index, 1);
+    // All empty: the first, rendered as the background.
+    std::tie(d, asked) = pick({entry("a"), entry("b")}, LevelSetMode::Refuse, {0, 1});
+    EXPECT_EQ(d.index, 0);
+    EXPECT_TRUE(d.allEmpty);
+    // None: -1, saying whether refused level sets were all there was.
+    EXPECT_EQ(pick({vel, ls}, LevelSetMode::Refuse).first.index, -1);
+    EXPECT_TRUE(pick({vel, ls}, LevelSetMode::Refuse).first.sawLevelSet);
+    EXPECT_FALSE(pick({vel}, LevelSetMode::Refuse).first.sawLevelSet);
 }
 
 TEST(GridCatalog, UniqueReadName) {

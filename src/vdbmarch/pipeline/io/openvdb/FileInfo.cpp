@@ -38,19 +38,14 @@ void worldBox(const LinearMap& map, const GridReport& r, std::array<double, 3>& 
     }
 }
 
-/// The grid a render picks without --grid (scene.md `grid`): 'density', else the first
-/// non-empty fog grid (level sets refused), else -1.
+/// The grid a render picks without --grid (scene.md `grid`, level sets refused), or -1.
 int defaultGrid(const std::vector<GridReport>& grids) {
     std::vector<GridEntry> entries;
     for (const auto& g : grids) entries.push_back(g.entry);
-    if (const int d = findGrid(entries, "density"); d >= 0) return d;
-    for (std::size_t i = 0; i < grids.size(); ++i) {
-        const GridEntry& e = grids[i].entry;
-        if (e.isScalar() && (e.gridClass == "fog volume" || e.gridClass == "unknown") && !grids[i].empty &&
-            grids[i].unreadable.empty())
-            return int(i);
-    }
-    return -1;
+    const int i = chooseDefaultGrid(entries, LevelSetMode::Refuse, [&](std::size_t k) {
+                      return grids[k].empty || !grids[k].unreadable.empty();
+                  }).index;
+    return i >= 0 && grids[std::size_t(i)].unreadable.empty() ? i : -1;
 }
 
 /// τ across a grid at `medium`: for a fog grid that is not named like emission,

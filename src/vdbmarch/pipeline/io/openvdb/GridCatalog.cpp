@@ -30,6 +30,34 @@ std::string describeGrids(const std::vector<GridEntry>& grids) {
     return out;
 }
 
+DefaultGrid chooseDefaultGrid(const std::vector<GridEntry>& grids, LevelSetMode levelSets,
+                              const std::function<bool(std::size_t)>& isEmpty) {
+    DefaultGrid out;
+    if (const int density = findGrid(grids, "density"); density >= 0) {
+        out.index = density;
+        return out;
+    }
+    int firstEmpty = -1;
+    for (std::size_t i = 0; i < grids.size(); ++i) {
+        const GridEntry& g = grids[i];
+        if (!g.isScalar()) continue;
+        if (g.isLevelSet() && levelSets == LevelSetMode::Refuse) {
+            out.sawLevelSet = true;
+            continue;
+        }
+        if (g.gridClass != "fog volume" && g.gridClass != "unknown" && !g.isLevelSet()) continue;
+        if (isEmpty(i)) {
+            if (firstEmpty < 0) firstEmpty = static_cast<int>(i);
+            continue;
+        }
+        out.index = static_cast<int>(i);
+        return out;
+    }
+    out.index = firstEmpty;
+    out.allEmpty = firstEmpty >= 0;
+    return out;
+}
+
 std::vector<GridEntry> catalogFromLayout(const VdbLayout& layout) {
     std::vector<GridEntry> out;
     std::map<std::string, int> seen;

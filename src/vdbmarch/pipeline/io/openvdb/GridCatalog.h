@@ -2,6 +2,7 @@
 /// @file GridCatalog.h
 /// What a .vdb file holds, read from its grid descriptors and metadata only, and the
 /// choice of the grid to render (scene.md's `grid` row).
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,19 @@ std::string valueTypeOfTree(const std::string& treeType);
 
 /// @brief "a (float, fog volume), b (vec3s, unknown)" — for one-line error messages.
 std::string describeGrids(const std::vector<GridEntry>& grids);
+
+/// @brief scene.md's default grid: 'density', else the first non-empty fog (or unknown
+/// class) scalar grid, level sets counting as fog only under LevelSetMode::Fog, else the
+/// first empty one (`allEmpty`: it renders as the background); -1 when there is none
+/// (`sawLevelSet`: only refused level sets). `isEmpty(i)` is asked in file order, only
+/// of candidates, so a caller may read the tree to answer (metadata can lie).
+struct DefaultGrid {
+    int index = -1;
+    bool allEmpty = false;
+    bool sawLevelSet = false;
+};
+DefaultGrid chooseDefaultGrid(const std::vector<GridEntry>& grids, LevelSetMode levelSets,
+                              const std::function<bool(std::size_t)>& isEmpty);
 
 /// @brief Index of the grid that `request` names (`name` or `name[N]`) or -1.
 int findGrid(const std::vector<GridEntry>& grids, const std::string& request);

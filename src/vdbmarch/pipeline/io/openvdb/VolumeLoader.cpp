@@ -61,30 +61,16 @@ std::string unusableReason(const GridEntry& g, LevelSetMode levelSets) {
 /// grid comes back in `read` so it is not read twice.
 int chooseDefault(const std::string& path, const std::vector<GridEntry>& grids, openvdb::io::File& file,
                   LevelSetMode levelSets, openvdb::GridBase::Ptr& read) {
-    const int density = findGrid(grids, "density");
-    if (density >= 0) return density;
-    bool sawLevelSet = false;
-    int firstEmpty = -1;
-    for (std::size_t i = 0; i < grids.size(); ++i) {
-        const auto& g = grids[i];
-        if (!g.isScalar()) continue;
-        if (g.isLevelSet() && levelSets == LevelSetMode::Refuse) {
-            sawLevelSet = true;
-            continue;
-        }
-        if (g.gridClass != "fog volume" && g.gridClass != "unknown" && !g.isLevelSet()) continue;
+    const DefaultGrid choice = chooseDefaultGrid(grids, levelSets, [&](std::size_t i) {
         // Emptiness needs the tree: metadata such as file_bbox can lie.
-        auto grid = file.readGrid(uniqueReadName(g));
-        if (grid->activeVoxelCount() == 0) {
-            if (firstEmpty < 0) firstEmpty = static_cast<int>(i);
-            continue;
-        }
+        auto grid = file.readGrid(uniqueReadName(grids[i]));
+        if (grid->activeVoxelCount() == 0) return true;
         read = grid;
-        return static_cast<int>(i);
-    }
+        return false;
+    });
+    if (choice.index >= 0) return choice.index;  // every fog grid empty: the first one, rendered as the background
     if (grids.empty()) throw inputError(fmt::format("{}: the file holds no grids", path));
-    if (firstEmpty >= 0) return firstEmpty;  // every fog grid empty: the first one, rendered as the background
-    if (sawLevelSet)
+    if (choice.sawLevelSet)
         throw inputError(fmt::format("{}: no fog volume to render, only level set grids (render them as fog with "
                                      "--levelset fog, scene: medium.levelset); grids: {}", path, describeGrids(grids)));
     throw inputError(fmt::format("{}: no scalar grid (float or double fog volume) to render; grids: {}", path,
