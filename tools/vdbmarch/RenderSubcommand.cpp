@@ -11,6 +11,7 @@
 #include "SceneFlagTable.h"
 #include "Subcommand.h"
 #include "vdbmarch/core/Error.h"
+#include "vdbmarch/pipeline/commands/LayerFlags.h"
 #include "vdbmarch/pipeline/commands/SequenceCommand.h"
 #include "vdbmarch/pipeline/commands/WindowFlags.h"
 #include "vdbmarch/pipeline/io/PendingFile.h"
@@ -42,7 +43,7 @@ private:
     SceneFlagTable mScene;
     std::string mInput, mScenePath, mPreview, mCompression = "zip", mThreads = "0";
     std::string mFrames, mFraming = "first", mCrop, mTile, mLogFormat = "text", mLogFile, mProgress = "auto";
-    std::string mExposure;
+    std::string mExposure, mLayers, mDeepOpacity;
     bool mVerbose = false, mSkipExisting = false, mFailFast = false, mListDisplays = false;
 };
 
@@ -63,6 +64,14 @@ void RenderSubcommand::addOutputFlags() {
     mApp->add_flag("--half", mRequest.exr.half, "write 16-bit half channels (default: 32-bit float)");
     mApp->add_option("--compression", mCompression, "EXR compression: none, rle, zips, zip, piz, pxr24, b44, b44a, "
                                                     "dwaa, dwab (default: zip)");
+    mApp->add_option("--layers", mLayers, "also write output layers into the EXR (model.md §9, docs/compositing.md): "
+                                          "a comma-separated list of scatter, light0..lightN, emission, background, "
+                                          "transmittance, Z, or all; they add up to the beauty, which never changes");
+    mApp->add_option("--deep", mRequest.deep, "also write a deep scanline EXR (model.md §9): each pixel's ray split "
+                                              "into samples Z, ZBack, A and premultiplied RGB that flatten to the beauty; "
+                                              "written with the EXR, both or neither");
+    mApp->add_option("--deep-opacity", mDeepOpacity, "the most opacity one deep sample may gather, in (0, 1]: smaller "
+                                                     "means more samples and finer holdouts (default: 0.02)");
     mApp->add_option("--threads", mThreads, "worker threads, 0 = all cores, more are capped to the cores (default: 0); "
                                             "pixels do not depend on it");
     mApp->add_flag("-v,--verbose", mVerbose,
@@ -130,6 +139,13 @@ SequenceRequest RenderSubcommand::request(bool terminal, LogFormat format, Progr
         mRequest.display.exposure = stops;
     }
     mRequest.exr.compression = mCompression;
+    if (!mLayers.empty()) mRequest.options.layers = parseLayers(mLayers, mRequest.scene.lights.size());
+    if (!mDeepOpacity.empty()) {
+        mRequest.deepOpacity = parseNumberFlag("--deep-opacity", mDeepOpacity);
+        if (!(mRequest.deepOpacity > 0 && mRequest.deepOpacity <= 1))
+            throw usageError(fmt::format("--deep-opacity {}: expected a value in (0, 1]", mDeepOpacity));
+        if (mRequest.deep.empty()) throw usageError("--deep-opacity needs --deep FILE.exr");
+    }
     mRequest.options.threads = int(parseIntegerFlag("--threads", mThreads, 0, 4096));
     if (!mCrop.empty()) mRequest.options.window = parseCrop(mCrop, "--crop");
     if (!mTile.empty()) mRequest.options.window = parseTile(mTile, "--tile");

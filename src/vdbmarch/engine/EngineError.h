@@ -16,6 +16,7 @@ enum class EngineProblem {
     DenseCopyOverBudget,     ///< the dense DDA was required and its copy cannot fit
     CropOutsideFrame,        ///< a crop window reaches past the frame
     TilesOverRows,           ///< more row bands than the frame has rows
+    LayerOfMissingLight,     ///< a light<N> layer beyond the frame's lights
 };
 
 class EngineError : public Error {

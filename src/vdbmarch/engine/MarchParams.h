@@ -36,6 +36,11 @@ struct MarchParams {
     const SparseLightCache* lightCache = nullptr;  ///< set: shadow depths come from the cache where it has them
     /// Set: emission and colour grids (model.md §8) join each camera-ray step.
     const GridTerms* terms = nullptr;
+    /// Keep the terms apart along each ray for model.md §9's layers (RayMarcher::layers()).
+    bool splitTerms = false;
+    /// > 0: group each camera ray's steps into model.md §9's deep segments, none more
+    /// opaque than this (RayMarcher::deepSegments()).
+    double deepOpacity = 0;
 
     /// @brief Resolves steps, coefficients and light directions (model.md §1–2, §6); the
     /// steps are in voxels of `stepVoxel` (model.md §8: the smallest voxel edge of the

@@ -7,9 +7,11 @@
 #include <memory>
 #include <mutex>
 
+#include "vdbmarch/engine/EngineError.h"
 #include "vdbmarch/engine/field/dense/DenseField.h"
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/film/Camera.h"
+#include "vdbmarch/engine/film/LayerPixel.h"
 #include "vdbmarch/engine/frame/FramePlan.h"
 #include "vdbmarch/engine/frame/TileLoop.h"
 #include "vdbmarch/engine/integrator/RayMarcher.h"
@@ -87,6 +89,19 @@ void strata(int spp, int& rows, int& columns) {
     columns = spp / rows;
 }
 
+/// The film of options.window: the beauty's channels and the layers'.
+static Image filmFor(const Camera& camera, const RenderOptions& options, std::size_t lights) {
+    for (const int l : options.layers.lights)
+        if (l < 0 || std::size_t(l) >= lights)
+            throw EngineError(ErrorKind::Usage, EngineProblem::LayerOfMissingLight,
+                              "layer light" + std::to_string(l) + " asks for a light the scene does not have (it has " +
+                                  std::to_string(lights) + ")");
+    const PixelWindow window = options.window.resolve(camera.width(), camera.height());
+    std::vector<std::string> channels = Image::beauty();
+    for (std::string& c : options.layers.channels()) channels.push_back(std::move(c));
+    return Image(window.x0, window.y0, window.width(), window.height(), camera.width(), camera.height(), channels);
+}
+
 /// model.md §1 rev 3: no medium (an empty density grid), so every ray sees the background
 /// (T = 1: A = 0 over a background of 0, else an opaque background).
 RenderOutput renderEmpty(RenderSettings& settings, const RenderOptions& options) {
@@ -94,11 +109,33 @@ RenderOutput renderEmpty(RenderSettings& settings, const RenderOptions& options)
     const Camera camera = Camera::resolveEmpty(settings.camera);
     out.worldToCamera = camera.worldToCamera();
     out.worldToNDC = camera.worldToNDC();
-    const PixelWindow window = options.window.resolve(camera.width(), camera.height());
-    out.image = Image(window.x0, window.y0, window.width(), window.height(), camera.width(), camera.height());
+    out.image = filmFor(camera, options, settings.lights.size());
     const Rgb& bg = settings.background;
-    const float pixel[4] = {float(bg[0]), float(bg[1]), float(bg[2]), maxComponent(bg) > 0 ? 1.0f : 0.0f};
-    for (std::size_t i = 0; i < out.image.values.size(); ++i) out.image.values[i] = pixel[i % 4];
+    // Every ray: T = 1, no term but the background.
+    std::vector<float> pixel = {float(bg[0]), float(bg[1]), float(bg[2]), maxComponent(bg) > 0 ? 1.0f : 0.0f};
+    pixel.resize(out.image.channels.size());
+    LayerPixel layers(options.layers, out.image, bg);
+    RayLayers none;
+    none.reset(settings.lights.size());
+    layers.begin();
+    layers.add(none, Rgb(1.0));
+    layers.write(pixel.data(), 1);
+    for (std::size_t i = 0; i < out.image.values.size(); ++i) out.image.values[i] = pixel[i % pixel.size()];
+    if (options.deep) {
+        // No medium: no samples, but the background's where there is one (model.md §9).
+        const bool behind = maxComponent(bg) > 0;
+        for (int y = 0; y < out.image.height; y += kDeepBandRows) {
+            DeepBand band;
+            band.x = out.image.x;
+            band.y = out.image.y + y;
+            band.width = out.image.width;
+            band.rows = std::min(kDeepBandRows, out.image.height - y);
+            band.counts.assign(std::size_t(band.width) * band.rows, behind ? 1 : 0);
+            if (behind)
+                band.samples.assign(band.counts.size(), {kEmptyZ, kEmptyZ, 1.0f, float(bg.x), float(bg.y), float(bg.z)});
+            options.deep(band);
+        }
+    }
     return out;
 }
 
@@ -154,9 +191,10 @@ RenderOutput renderImage(RenderSettings& settings, const FieldSet& fields, const
     const Camera camera = resolveCamera(settings.camera, fields);
     out.worldToCamera = camera.worldToCamera();
     out.worldToNDC = camera.worldToNDC();
-    const PixelWindow window = options.window.resolve(camera.width(), camera.height());
-    out.image = Image(window.x0, window.y0, window.width(), window.height(), camera.width(), camera.height());
+    out.image = filmFor(camera, options, settings.lights.size());
     MarchParams params = MarchParams::fromSettings(settings, density.geometry(), stepVoxelOf(fields));
+    params.splitTerms = options.layers.splitsTerms();
+    params.deepOpacity = options.deep ? options.deepOpacity : 0;
     std::unique_ptr<BlackbodyTable> blackbody;
     const std::unique_ptr<GridTerms> terms = gridTermsOf(settings, fields, blackbody);
     params.terms = terms.get();

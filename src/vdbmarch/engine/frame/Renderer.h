@@ -8,7 +8,9 @@
 #include <functional>
 
 #include "vdbmarch/engine/field/FieldSet.h"
+#include "vdbmarch/engine/film/DeepBand.h"
 #include "vdbmarch/engine/film/Image.h"
+#include "vdbmarch/engine/film/Layers.h"
 #include "vdbmarch/engine/film/PixelWindow.h"
 #include "vdbmarch/engine/frame/Progress.h"
 #include "vdbmarch/engine/field/openvdb/Densify.h"
@@ -28,6 +30,12 @@ struct RenderOptions {
     std::function<void(const RenderProgress&)> progress;
     double progressInterval = 10;  ///< seconds, > 0
     WindowRequest window;  ///< the part of the frame to render (default: all of it)
+    LayerRequest layers;   ///< model.md §9's layers, as film channels after the beauty's
+    /// model.md §9's deep output: when set (and deepOpacity > 0), called with each band of
+    /// rows' deep samples, top band first, from the calling thread; what it throws ends
+    /// the render.
+    std::function<void(const DeepBand&)> deep;
+    double deepOpacity = 0.02;  ///< deep_opacity, in (0, 1]
 };
 
 struct RenderStats {

@@ -12,6 +12,8 @@
 #include <vector>
 
 #include "vdbmarch/engine/MarchParams.h"
+#include "vdbmarch/engine/integrator/DeepSegments.h"
+#include "vdbmarch/engine/integrator/RayLayers.h"
 #include "vdbmarch/engine/integrator/SampleHash.h"
 #include "vdbmarch/engine/majorant/Ray.h"
 #include "vdbmarch/engine/majorant/Span.h"
@@ -47,12 +49,17 @@ class RayMarcher {
 public:
     RayMarcher(const FieldT& field, const MarchParams& params)
         : mField(field), mParams(params), mSampler(field.sampler()), mShadow(field, params),
-          mPhaseE(params.lights.size()) {
+          mPhaseE(params.lights.size()), mLightIn(params.lights.size()) {
         if (params.terms) mTerms.emplace(*params.terms);
     }
 
     /// @brief Radiance and transmittance along the world ray eye + t·dir, |dir| = 1.
     Radiance radiance(const Vec3& eye, const Vec3& dir, const SampleKey& key);
+
+    /// @brief The last ray's terms apart; filled only with MarchParams::splitTerms.
+    const RayLayers& layers() const { return mLayers; }
+    /// @brief The last ray's deep segments; filled only with MarchParams::deepOpacity > 0.
+    const std::vector<DeepSegment>& deepSegments() const { return mDeep.segments(); }
 
     MarchCounters counters() const { return {mSamples, mShadow.samples()}; }
 
@@ -63,6 +70,8 @@ private:
     Rgb inscatter(const Vec3& x, const SampleKey& key, std::int64_t k);
     Rgb pointLight(const Vec3& x, const Light& light, const SampleKey& key, std::int64_t k, int l);
     Rgb transmittanceOf(double opticalDepthPerSigma) const;
+    void addLightLayers(const double T[3], const Rgb& albedo, const Rgb& absorbed);
+    void noteDepth(double t, const double T[3]);
 
     const FieldT& mField;
     const MarchParams& mParams;
@@ -72,6 +81,9 @@ private:
     SpanList mEmissionSpans;
     std::optional<GridTermSampler> mTerms;  // set when the frame has grid terms
     std::vector<Rgb> mPhaseE;  // p(cosθ_l)·E_l of the current camera ray (directional lights)
+    std::vector<Rgb> mLightIn;  // each light's p·E·T_l at the current sample (inscatter)
+    RayLayers mLayers;
+    DeepSegmenter mDeep;
     Vec3 mDir;                 // the current camera ray's world direction
     SparseLightCache::Cursor mCacheCursor;
     std::uint64_t mSamples = 0;
@@ -81,6 +93,8 @@ template <class FieldT, ShadowEstimator Estimator, bool Cached>
 Radiance RayMarcher<FieldT, Estimator, Cached>::radiance(const Vec3& eye, const Vec3& dir, const SampleKey& key) {
     Radiance out;
     const MarchParams& p = mParams;
+    if (p.splitTerms) mLayers.reset(p.lights.size());
+    if (p.deepOpacity > 0) mDeep.begin(0, p.h, 0, p.deepOpacity);  // a ray that misses has none
     Ray ray;
     double t0, t1;
     if (!findSpans(eye, dir, ray, t0, t1)) return out;
@@ -94,7 +108,7 @@ Radiance RayMarcher<FieldT, Estimator, Cached>::radiance(const Vec3& eye, const 
     const double u = hashUniform(p.seed, key.pixel, key.sample, 0);
     const double h = p.h;
     double L[3] = {0, 0, 0}, T[3] = {1, 1, 1};
-    forEachStep(mSpans, t0, t1, h, u, [&](double t, std::int64_t k) {
+    auto step = [&](double t, std::int64_t k) {
         const Vec3 x = ray.at(t);
         const double raw = mSampler.density(x);
         const double d = raw * p.densityScale;
@@ -104,22 +118,45 @@ Radiance RayMarcher<FieldT, Estimator, Cached>::radiance(const Vec3& eye, const 
         const Rgb in = inscatter(x, key, k);
         if (p.greySigmaT) {
             const double tau = p.sigmaT[0] * d * h, absorbed = -std::expm1(-tau), kept = std::exp(-tau);
+            if (p.splitTerms) addLightLayers(T, p.albedo, Rgb(absorbed));
             for (int c = 0; c < 3; ++c) {
                 L[c] += T[c] * p.albedo[c] * absorbed * in[c];
                 T[c] *= kept;
             }
         } else {
+            if (p.splitTerms) {
+                const Rgb tau = p.sigmaT * (d * h);
+                addLightLayers(T, p.albedo, Rgb(-std::expm1(-tau.x), -std::expm1(-tau.y), -std::expm1(-tau.z)));
+            }
             for (int c = 0; c < 3; ++c) {
                 const double tau = p.sigmaT[c] * d * h;
                 L[c] += T[c] * p.albedo[c] * -std::expm1(-tau) * in[c];
                 T[c] *= std::exp(-tau);
             }
         }
+        if (p.splitTerms) noteDepth(t, T);
         // Early termination (model.md §6).
         return !(std::max(T[0], std::max(T[1], T[2])) < p.minT);
-    });
+    };
+    if (p.deepOpacity > 0) {
+        // model.md §9: the steps that changed L or T, grouped into deep segments.
+        mDeep.begin(t0, h, u, p.deepOpacity);
+        forEachStep(mSpans, t0, t1, h, u, [&](double t, std::int64_t k) {
+            const double Tb[3] = {T[0], T[1], T[2]}, Lb[3] = {L[0], L[1], L[2]};
+            const bool go = step(t, k);
+            if (T[0] != Tb[0] || T[1] != Tb[1] || T[2] != Tb[2] || L[0] != Lb[0] || L[1] != Lb[1] || L[2] != Lb[2]) {
+                const double dL[3] = {L[0] - Lb[0], L[1] - Lb[1], L[2] - Lb[2]};
+                mDeep.add(k, Tb, T, dL);
+            }
+            return go;
+        });
+    } else {
+        forEachStep(mSpans, t0, t1, h, u, step);
+    }
     out.L = Rgb(L[0], L[1], L[2]);
     out.T = Rgb(T[0], T[1], T[2]);
+    // Without grid terms, L is all scatter: the very same sum, so the same bits.
+    if (p.splitTerms && !mTerms) mLayers.scatter = out.L;
     return out;
 }
 
@@ -161,6 +198,8 @@ bool RayMarcher<FieldT, Estimator, Cached>::termStep(double t, const Vec3& x, do
     const Rgb j = p.terms->emits() ? mTerms->source(t, raw) : Rgb(0.0);
     if (!(d > 0)) {
         for (int c = 0; c < 3; ++c) L[c] += T[c] * j[c] * p.h;
+        if (p.splitTerms)
+            for (int c = 0; c < 3; ++c) mLayers.emission[c] += T[c] * j[c] * p.h;
         return true;
     }
     const Rgb in = inscatter(x, key, k);
@@ -168,17 +207,36 @@ bool RayMarcher<FieldT, Estimator, Cached>::termStep(double t, const Vec3& x, do
     if (p.greySigmaT) {
         const double st = p.sigmaT[0] * d, tau = st * p.h, absorbed = -std::expm1(-tau), kept = std::exp(-tau);
         const double w = st > 0 ? absorbed / st : p.h;
+        if (p.splitTerms) {
+            addLightLayers(T, albedo, Rgb(absorbed));
+            for (int c = 0; c < 3; ++c) {
+                mLayers.scatter[c] += T[c] * (albedo[c] * absorbed * in[c]);
+                mLayers.emission[c] += T[c] * (j[c] * w);
+            }
+        }
         for (int c = 0; c < 3; ++c) {
             L[c] += T[c] * (albedo[c] * absorbed * in[c] + j[c] * w);
             T[c] *= kept;
         }
     } else {
+        if (p.splitTerms) {
+            Rgb absorbed, w;
+            for (int c = 0; c < 3; ++c) {
+                const double st = p.sigmaT[c] * d;
+                absorbed[c] = -std::expm1(-st * p.h);
+                w[c] = st > 0 ? absorbed[c] / st : p.h;
+                mLayers.scatter[c] += T[c] * (albedo[c] * absorbed[c] * in[c]);
+                mLayers.emission[c] += T[c] * (j[c] * w[c]);
+            }
+            addLightLayers(T, albedo, absorbed);
+        }
         for (int c = 0; c < 3; ++c) {
             const double st = p.sigmaT[c] * d, tau = st * p.h, absorbed = -std::expm1(-tau);
             L[c] += T[c] * (albedo[c] * absorbed * in[c] + j[c] * (st > 0 ? absorbed / st : p.h));
             T[c] *= std::exp(-tau);
         }
     }
+    if (p.splitTerms) noteDepth(t, T);
     return !(std::max(T[0], std::max(T[1], T[2])) < p.minT);
 }
 
@@ -189,7 +247,8 @@ Rgb RayMarcher<FieldT, Estimator, Cached>::inscatter(const Vec3& x, const Sample
     Rgb sum(0.0);
     for (std::size_t l = 0; l < p.lights.size(); ++l) {
         if (p.lights[l].point) {
-            sum += pointLight(x, p.lights[l], key, k, int(l));
+            mLightIn[l] = pointLight(x, p.lights[l], key, k, int(l));
+            sum += mLightIn[l];
             continue;
         }
         // Negative: no cache, or none here (a brick it left to exact shadow rays).
@@ -204,9 +263,24 @@ Rgb RayMarcher<FieldT, Estimator, Cached>::inscatter(const Vec3& x, const Sample
                 ul = hashUniform(p.seed, key.pixel, key.sample, shadowStream(k, int(l)));
             depth = mShadow.depth(x, p.lights[l], ul);
         }
-        sum += mPhaseE[l] * transmittanceOf(depth);
+        mLightIn[l] = mPhaseE[l] * transmittanceOf(depth);
+        sum += mLightIn[l];
     }
     return sum;
+}
+
+/// Each light's share of a step's in-scattered term, T·albedo·(1 − e^−τ)·(p E T_l), with
+/// the T before the step: the weights of L itself, light by light.
+template <class FieldT, ShadowEstimator Estimator, bool Cached>
+void RayMarcher<FieldT, Estimator, Cached>::addLightLayers(const double T[3], const Rgb& albedo, const Rgb& absorbed) {
+    for (std::size_t l = 0; l < mLightIn.size(); ++l)
+        for (int c = 0; c < 3; ++c) mLayers.light[l][c] += T[c] * albedo[c] * absorbed[c] * mLightIn[l][c];
+}
+
+/// model.md §9's Z: the first step t after which mean_rgb T is 0.5 or less.
+template <class FieldT, ShadowEstimator Estimator, bool Cached>
+void RayMarcher<FieldT, Estimator, Cached>::noteDepth(double t, const double T[3]) {
+    if (mLayers.z == std::numeric_limits<double>::infinity() && (T[0] + T[1] + T[2]) / 3.0 <= 0.5) mLayers.z = t;
 }
 
 /// p(cos θ)·E·T_l from a point light at the sample x (index space): its direction and

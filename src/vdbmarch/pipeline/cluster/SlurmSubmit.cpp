@@ -21,6 +21,7 @@ struct RenderArgs {
     std::vector<std::string> common;
     std::string output, frames;
     bool preview = false;
+    bool deep = false;
     bool framing = false;  ///< the command chose its own --framing
 };
 
@@ -67,6 +68,7 @@ RenderArgs splitRenderArgs(const SubmitRequest& r) {
         if (a[i] == "--skip-existing") continue;  // every task has it
         if (a[i] == "--framing" || a[i].rfind("--framing=", 0) == 0) out.framing = true;
         if (a[i] == "--preview" || a[i].rfind("--preview=", 0) == 0) out.preview = true;
+        if (a[i] == "--deep" || a[i].rfind("--deep=", 0) == 0) out.deep = true;
         out.common.push_back(a[i]);
     }
     if (out.output.empty()) throw usageError("submit: the render command has no -o OUT.exr");
@@ -131,6 +133,8 @@ SubmitPlan writeSubmitPlan(const SubmitRequest& r) {
     const bool tiled = r.tiles > 1;
     if (tiled && args.preview)
         throw usageError("submit: --tiles with --preview: tiles have no preview; make it from the merged EXR");
+    if (tiled && args.deep)
+        throw usageError("submit: --tiles with --deep: merge joins flat tiles only; submit deep frames whole");
     const std::string frameText = !r.frames.empty() ? r.frames : args.frames;
     const FramePattern output = FramePattern::parse(args.output, "-o");
     std::vector<int> frames;

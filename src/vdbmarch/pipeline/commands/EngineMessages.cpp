@@ -19,6 +19,8 @@ std::string engineMessage(const EngineError& e, const Scene& scene) {
             return "--crop " + detail;
         case EngineProblem::TilesOverRows:
             return "--tile " + detail;
+        case EngineProblem::LayerOfMissingLight:
+            return "--layers: " + detail;
     }
     return detail;
 }

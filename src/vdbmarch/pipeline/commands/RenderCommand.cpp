@@ -8,11 +8,13 @@
 #include <optional>
 
 #include "vdbmarch/pipeline/commands/EngineMessages.h"
+#include "vdbmarch/pipeline/commands/LayerFlags.h"
 #include "vdbmarch/pipeline/commands/RenderLimits.h"
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/core/OpticalDepth.h"
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/pipeline/io/PendingFile.h"
+#include "vdbmarch/pipeline/io/exr/DeepExrWriter.h"
 #include "vdbmarch/pipeline/io/preview/Preview.h"
 #include "vdbmarch/engine/film/Camera.h"
 #include "vdbmarch/pipeline/scene/SceneJson.h"
@@ -38,6 +40,33 @@ void checkOutputPaths(const RenderRequest& request) {
     if (!request.preview.empty() && !hasPreviewExtension(request.preview))
         throw usageError(fmt::format("--preview {}: unsupported preview format; accepted extensions: {}",
                                      request.preview, fmt::join(previewExtensions(), ", ")));
+    if (request.deep.empty()) return;
+    if (!hasExrExtension(request.deep))
+        throw usageError(fmt::format("--deep {}: the deep output must be an OpenEXR file ending in .exr", request.deep));
+    const auto same = [](const std::string& a, const std::string& b) {
+        return std::filesystem::absolute(a) == std::filesystem::absolute(b);
+    };
+    if (same(request.deep, request.output)) throw usageError(fmt::format("--deep {} is the same file as -o", request.deep));
+    if (!request.preview.empty() && same(request.deep, request.preview))
+        throw usageError(fmt::format("--deep {} is the same file as --preview", request.deep));
+    if (!(request.deepOpacity > 0 && request.deepOpacity <= 1))
+        throw usageError(fmt::format("--deep-opacity {:g}: expected a value in (0, 1]", request.deepOpacity));
+}
+
+/// The deep EXR's writer over the frame's window, its header the flat one's (less the
+/// render time, unknown when the file opens) with the camera resolved ahead of the render.
+std::unique_ptr<DeepExrWriter> openDeep(const RenderRequest& request, Scene& scene, const FieldSet& fields,
+                                        bool empty, const PendingFile& file) {
+    const Camera camera = resolveCamera(scene.camera, fields);
+    ExrMetadata meta;
+    meta.sceneJson = sceneToJson(scene);
+    meta.worldToCamera = camera.worldToCamera();
+    meta.worldToNDC = camera.worldToNDC();
+    meta.emptyMedium = empty;
+    const PixelWindow w = request.options.window.resolve(camera.width(), camera.height());
+    return std::make_unique<DeepExrWriter>(file.tempPath(), request.deep, w.x0, w.y0, w.width(), w.height(),
+                                           camera.width(), camera.height(), request.exr.compression, meta,
+                                           request.deepOpacity);
 }
 
 }  // namespace
@@ -56,10 +85,16 @@ static std::optional<DisplayConfig> checkRequest(const RenderRequest& request) {
     if (!request.preview.empty() &&
         std::filesystem::absolute(request.preview) == std::filesystem::absolute(request.output))
         throw usageError(fmt::format("--preview {} is the same file as -o", request.preview));
-    checkFrameLimits(scene, request.exr, !request.preview.empty());
+    for (const int l : request.options.layers.lights)
+        if (std::size_t(l) >= scene.lights.size())
+            throw usageError(fmt::format("--layers light{}: the scene has {} light{}", l, scene.lights.size(),
+                                         scene.lights.size() == 1 ? "" : "s"));
+    checkFrameLimits(scene, request.exr, !request.preview.empty(), 4 + int(request.options.layers.channels().size()),
+                     !request.deep.empty());
     request.options.window.resolve(scene.camera.width, scene.camera.height);  // a crop or tile that fits
     // Fail on unwritable outputs and a broken colour config before a long render.
     checkWritableDirectory(request.output);
+    if (!request.deep.empty()) checkWritableDirectory(request.deep);
     const DisplayChoice& d = request.display;
     if (request.preview.empty()) {
         // Named without a preview: still checked, so a typo is not silently ignored.
@@ -143,7 +178,17 @@ static RenderSummary renderRequest(RenderRequest request, const RenderLog& log) 
                                      "(docs/scene.md, 'Fire')", report.gridLabel, report.fireFlags));
     }
 
+    // The deep file streams during the render: opened first, committed with the others.
+    std::optional<PendingFile> deepFile;
+    std::unique_ptr<DeepExrWriter> deep;
+    if (!request.deep.empty()) {
+        deepFile.emplace(request.deep);
+        deep = openDeep(request, scene, volume.fields(), !volume.medium, *deepFile);
+        request.options.deep = [&deep](const DeepBand& band) { deep->write(band); };
+        request.options.deepOpacity = request.deepOpacity;
+    }
     RenderOutput out = renderImage(scene, volume.fields(), request.options);
+    if (deep) deep->finish();
     checkPixels(out.image, request.exr);
     const RenderStats& st = out.stats;
     if (log.verbose) {
@@ -173,19 +218,31 @@ static RenderSummary renderRequest(RenderRequest request, const RenderLog& log) 
     meta.worldToNDC = out.worldToNDC;
     meta.renderSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     meta.emptyMedium = !volume.medium;
+    meta.layers = layerMeanings(request.options.layers, scene);
 
     // Both temporaries are written first and then committed together: all or none.
     PendingFile exr(request.output);
     writeExr(exr.tempPath(), out.image, request.exr, meta, request.output);
     std::optional<PendingFile> preview;
+    std::vector<PendingFile*> outputs = {&exr};
     if (display) {
         preview.emplace(request.preview);
         writePreview(preview->tempPath(), out.image, *display, request.preview);
-        commitTogether({&exr, &*preview});
-    } else {
-        commitTogether({&exr});
+        outputs.push_back(&*preview);
     }
-    if (log.verbose) log.verbose(fmt::format("wrote {}{}", request.output, preview ? " and " + request.preview : ""));
+    if (deepFile) outputs.push_back(&*deepFile);
+    commitTogether(outputs);
+    if (log.verbose) {
+        log.verbose(fmt::format("wrote {}{}{}", request.output, preview ? ", " + request.preview : "",
+                                deep ? ", " + request.deep : ""));
+        if (deep) {
+            std::error_code ec;
+            const auto bytes = std::filesystem::file_size(request.deep, ec);
+            log.verbose(fmt::format("deep: {} samples, {:.2f} a pixel (deep opacity {:g}), {}", deep->samples(),
+                                    double(deep->samples()) / std::max<double>(1.0, double(out.image.width) * out.image.height),
+                                    request.deepOpacity, ec ? std::string("size unknown") : mib(double(bytes))));
+        }
+    }
     for (const std::string& a : advice) log.warning(a);
     RenderSummary summary;
     summary.scene = std::move(scene);

@@ -17,6 +17,8 @@ struct RenderRequest {
     Scene scene;
     std::string output;   ///< the EXR
     std::string preview;  ///< optional display-referred image
+    std::string deep;     ///< optional deep EXR (model.md §9)
+    double deepOpacity = 0.02;  ///< its deep_opacity, in (0, 1]
     DisplayChoice display;  ///< its OCIO config, display and view (defaults when empty)
     ExrOptions exr;
     RenderOptions options;

@@ -6,10 +6,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/core/MemoryBudget.h"
 #include "vdbmarch/pipeline/io/preview/Preview.h"
+#include "vdbmarch/engine/film/DeepBand.h"
 #include "vdbmarch/engine/medium/Phase.h"
 
 namespace vdbmarch {
@@ -36,18 +38,21 @@ void checkStep(double step, double voxelSize, double diag, const char* field, co
 
 }  // namespace
 
-std::uint64_t frameBytes(const CameraSpec& camera, const ExrOptions& exr, bool preview) {
-    const std::uint64_t writer = exrWriteBytes(camera.width, camera.height, exr);
+std::uint64_t frameBytes(const CameraSpec& camera, const ExrOptions& exr, bool preview, int channels, bool deep) {
+    const std::uint64_t writer = exrWriteBytes(camera.width, camera.height, exr, channels);
     const std::uint64_t display = preview ? previewBytes(camera.width, camera.height) : 0;
-    return Image::bytesFor(camera.width, camera.height) + std::max(writer, display);
+    const std::uint64_t band = deep ? DeepBand::worstBytes(camera.width, kDeepBandRows) : 0;
+    return Image::bytesFor(camera.width, camera.height, channels) + std::max(writer, display) + band;
 }
 
-void checkFrameLimits(const Scene& scene, const ExrOptions& exr, bool preview) {
+void checkFrameLimits(const Scene& scene, const ExrOptions& exr, bool preview, int channels, bool deep) {
     const CameraSpec& c = scene.camera;
-    const std::uint64_t bytes = frameBytes(c, exr, preview);
+    const std::uint64_t bytes = frameBytes(c, exr, preview, channels, deep);
     if (!fitsMemoryBudget(bytes))
-        throw usageError(overBudgetMessage(fmt::format("a {}x{} frame (film{})", c.width, c.height,
-                                                       preview ? ", EXR and preview buffers" : " and EXR buffer"),
+        throw usageError(overBudgetMessage(fmt::format("a {}x{} frame ({} channels: film{}{})", c.width, c.height,
+                                                       channels,
+                                                       preview ? ", EXR and preview buffers" : " and EXR buffer",
+                                                       deep ? ", a band of deep samples" : ""),
                                            bytes));
     const double rays = double(c.width) * double(c.height) * double(scene.render.spp);
     if (rays > kMaxCameraRays)
@@ -101,12 +106,13 @@ void checkMediumLimits(const Scene& scene, const MediumGeometry& geometry) {
 }
 
 void checkPixels(const Image& image, const ExrOptions& exr) {
-    const double limit = exr.half ? kHalfMax : kFloatMax;
+    std::vector<double> limit;
+    for (const std::string& name : image.channels) limit.push_back(isHalfChannel(name, exr) ? kHalfMax : kFloatMax);
     for (int j = 0; j < image.height; ++j)
         for (int i = 0; i < image.width; ++i) {
             const float* p = image.pixel(i, j);
             for (int c = 0; c < image.channelCount(); ++c) {
-                if (std::isfinite(p[c]) && std::abs(p[c]) <= limit) continue;
+                if (std::isfinite(p[c]) && std::abs(p[c]) <= limit[std::size_t(c)]) continue;
                 throw usageError(fmt::format(
                     "pixel ({}, {}) {} = {:g} {}; lower the irradiance, background or coefficients{}", i, j,
                     image.channels[std::size_t(c)], p[c],

@@ -17,14 +17,17 @@ inline constexpr double kMaxSamplesPerRay = 1048576;
 /// Camera rays of one frame, width x height x spp: 2^32 (e.g. 3840x2160 at 512 spp).
 inline constexpr double kMaxCameraRays = 4294967296.0;
 
-/// @brief Bytes the frame needs at its peak: the film plus the larger of the EXR writer's
-/// and (when `preview`) the preview's buffers.
-std::uint64_t frameBytes(const CameraSpec& camera, const ExrOptions& exr, bool preview);
+/// @brief Bytes the frame needs at its peak: the film of `channels` channels (the beauty's
+/// four and the layers') plus the larger of the EXR writer's and (when `preview`) the
+/// preview's buffers.
+/// With `deep`, plus one band of deep samples at their most (DeepBand::worstBytes).
+std::uint64_t frameBytes(const CameraSpec& camera, const ExrOptions& exr, bool preview, int channels = 4,
+                         bool deep = false);
 
-/// @brief Before loading: the frame's memory against memoryBudgetBytes(), the camera rays
+/// @brief Before loading: the frame's memory (`channels` a pixel) against memoryBudgetBytes(), the camera rays
 /// against kMaxCameraRays, and the brightest pixel the scene can produce
 /// (Σ irradiance × max phase(g) + background) against 32-bit float's range.
-void checkFrameLimits(const Scene& scene, const ExrOptions& exr, bool preview);
+void checkFrameLimits(const Scene& scene, const ExrOptions& exr, bool preview, int channels = 4, bool deep = false);
 
 /// @brief After loading: samples per ray, reach / (step × voxel size), against
 /// kMaxSamplesPerRay for `step` and (with the `lattice` estimator) `shadow_step`, where
@@ -33,8 +36,8 @@ void checkFrameLimits(const Scene& scene, const ExrOptions& exr, bool preview);
 /// density_scale × FLT_MAX × diagonal, which must stay finite in double.
 void checkMediumLimits(const Scene& scene, const MediumGeometry& geometry);
 
-/// @brief After rendering: every value finite and within the EXR's channel type (half:
-/// 65504), naming the first pixel that is not.
+/// @brief After rendering: every value finite and within its EXR channel's type (half:
+/// 65504; Z is float, its empty value the largest float), naming the first pixel that is not.
 void checkPixels(const Image& image, const ExrOptions& exr);
 
 /// @brief `requested` worker threads, 0 (all cores) and values above the machine's

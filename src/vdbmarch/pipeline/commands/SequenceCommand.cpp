@@ -16,12 +16,17 @@ namespace vdbmarch {
 
 SequencePatterns patternsOf(const SequenceRequest& r) {
     return {FramePattern::parse(r.render.scene.vdb, "input"), FramePattern::parse(r.render.output, "-o"),
-            FramePattern::parse(r.render.preview, "--preview")};
+            FramePattern::parse(r.render.preview, "--preview"), FramePattern::parse(r.render.deep, "--deep")};
 }
 
 bool outputsComplete(const RenderRequest& r) {
     const PixelWindow w = r.options.window.resolve(r.scene.camera.width, r.scene.camera.height);
-    return isCompleteExr(r.output, {w.x0, w.y0, w.width(), w.height(), r.scene.camera.width, r.scene.camera.height}) &&
+    std::vector<std::string> channels = Image::beauty();
+    for (std::string& c : r.options.layers.channels()) channels.push_back(std::move(c));
+    return isCompleteExr(r.output, {w.x0, w.y0, w.width(), w.height(), r.scene.camera.width, r.scene.camera.height,
+                                    std::move(channels)}) &&
+           (r.deep.empty() || isCompleteDeepExr(r.deep, {w.x0, w.y0, w.width(), w.height(), r.scene.camera.width,
+                                                         r.scene.camera.height, {}})) &&
            (r.preview.empty() || GuardedInput(r.preview).ok());
 }
 
@@ -69,6 +74,9 @@ std::vector<int> planFrames(const SequenceRequest& request, const SequenceLog& l
         if (!request.render.preview.empty() && !p.preview.hasField())
             throw usageError(fmt::format("--preview {}: {} frames need a frame field in the preview too",
                                          request.render.preview, frames.size()));
+        if (!request.render.deep.empty() && !p.deep.hasField())
+            throw usageError(fmt::format("--deep {}: {} frames need a frame field in the deep output too",
+                                         request.render.deep, frames.size()));
     }
     return frames;
 }

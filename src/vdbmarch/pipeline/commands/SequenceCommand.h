@@ -67,12 +67,12 @@ struct SequenceResult {
 
 /// @brief The frame fields of a request's input, output and preview paths.
 struct SequencePatterns {
-    FramePattern input, output, preview;
+    FramePattern input, output, preview, deep;
 };
 SequencePatterns patternsOf(const SequenceRequest& request);
 
-/// @brief Whether `request`'s EXR is complete on disk and its preview, if asked, exists:
-/// what --skip-existing leaves alone.
+/// @brief Whether `request`'s EXR is complete on disk with the channels asked for, its deep
+/// EXR too if asked, and its preview, if asked, exists: what --skip-existing leaves alone.
 bool outputsComplete(const RenderRequest& request);
 
 /// @brief Whether the request names a sequence: a frame field in the input or the output,

@@ -23,6 +23,7 @@ RenderRequest frameRequest(const RenderRequest& base, const SequencePatterns& p,
     r.scene.frames.clear();
     r.output = p.output.at(frame);
     r.preview = p.preview.at(frame);
+    r.deep = p.deep.at(frame);
     return r;
 }
 

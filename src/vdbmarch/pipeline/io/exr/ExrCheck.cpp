@@ -4,6 +4,8 @@
 #include "vdbmarch/pipeline/io/exr/ExrLibrary.h"
 
 #include <ImfChannelList.h>
+#include <ImfDeepFrameBuffer.h>
+#include <ImfDeepScanLineInputFile.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
@@ -32,9 +34,16 @@ bool isCompleteExr(const std::string& path, const ExrWindows& w) {
             height != w.height || display.min.x != 0 || display.min.y != 0 ||
             display.max.x + 1 != w.fullWidth || display.max.y + 1 != w.fullHeight)
             return false;
+        const Imf::ChannelList& channels = in.header().channels();
+        if (!w.channels.empty()) {
+            std::vector<std::string> want = w.channels, have;
+            for (auto c = channels.begin(); c != channels.end(); ++c) have.emplace_back(c.name());
+            std::sort(want.begin(), want.end());
+            std::sort(have.begin(), have.end());
+            if (want != have) return false;
+        }
         // A band of rows at a time, as float: a header may claim any size.
         constexpr int kRows = 64;
-        const Imf::ChannelList& channels = in.header().channels();
         const std::size_t plane = std::size_t(width) * kRows;
         std::size_t count = 0;
         for (auto c = channels.begin(); c != channels.end(); ++c) ++count;
@@ -49,6 +58,38 @@ bool isCompleteExr(const std::string& path, const ExrWindows& w) {
                                                sizeof(float) * std::size_t(width)));
             in.setFrameBuffer(fb);
             in.readPixels(y, end);
+        }
+        return true;
+    } catch (...) {
+        return false;
+    }
+}
+
+bool isCompleteDeepExr(const std::string& path, const ExrWindows& w) {
+    try {
+        GuardedInput file(path);
+        if (!file.ok()) return false;
+        ExrInputStream stream(file, path);
+        bool tiled = false, deep = false, multiPart = false;
+        if (!Imf::isOpenExrFile(stream, tiled, deep, multiPart) || !deep || tiled || multiPart) return false;
+        stream.seekg(0);
+        useExrThreads();
+        Imf::DeepScanLineInputFile in(stream);
+        const Imath::Box2i data = in.header().dataWindow(), display = in.header().displayWindow();
+        const int width = data.max.x - data.min.x + 1, height = data.max.y - data.min.y + 1;
+        if (width != w.width || height != w.height || data.min.x != w.x || data.min.y != w.y || display.min.x != 0 ||
+            display.min.y != 0 || display.max.x + 1 != w.fullWidth || display.max.y + 1 != w.fullHeight)
+            return false;
+        // A band of rows at a time: the counts are what a cut-short file lacks.
+        constexpr int kRows = 64;
+        std::vector<unsigned int> counts(std::size_t(width) * kRows);
+        for (int y = data.min.y; y <= data.max.y; y += kRows) {
+            Imf::DeepFrameBuffer fb;
+            const std::ptrdiff_t origin = std::ptrdiff_t(y) * width + data.min.x;
+            fb.insertSampleCountSlice(Imf::Slice(Imf::UINT, (char*)(counts.data() - origin), sizeof(unsigned),
+                                                 sizeof(unsigned) * std::size_t(width)));
+            in.setFrameBuffer(fb);
+            in.readPixelSampleCounts(y, std::min(y + kRows - 1, data.max.y));
         }
         return true;
     } catch (...) {

@@ -78,19 +78,14 @@ bool sameType(const Imf::ChannelList& a, const Imf::ChannelList& b) {
     return true;
 }
 
-bool oneType(const Imf::ChannelList& channels) {
-    for (auto c = channels.begin(); c != channels.end(); ++c)
-        if (c.channel().type != channels.begin().channel().type) return false;
-    return true;
-}
-
 std::vector<std::string> namesOf(const Imf::ChannelList& channels) {
     std::vector<std::string> out;
     for (auto c = channels.begin(); c != channels.end(); ++c) out.emplace_back(c.name());
     return out;
 }
 
-/// Same frame: scene, display window, channels and pixel type.
+/// Same frame: scene, display window, channels and their pixel types (with layers, Z is
+/// float beside half channels: model.md §9).
 void checkSameFrame(const Tile& first, const Tile& t) {
     const auto differ = [&](const std::string& what) {
         return inputError(fmt::format("merge: tile '{}' is not of the same frame as '{}': its {} differs", t.name,
@@ -101,7 +96,7 @@ void checkSameFrame(const Tile& first, const Tile& t) {
     if (a.x0 != b.x0 || a.y0 != b.y0 || a.x1 != b.x1 || a.y1 != b.y1) throw differ("display window");
     const Imf::ChannelList &ca = first.header.channels(), &cb = t.header.channels();
     if (namesOf(ca) != namesOf(cb)) throw differ("channel list");
-    if (!sameType(ca, cb) || !oneType(ca) || !oneType(cb)) throw differ("pixel type");
+    if (!sameType(ca, cb)) throw differ("pixel type");
 }
 
 bool overlap(const Window& a, const Window& b) { return a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1; }

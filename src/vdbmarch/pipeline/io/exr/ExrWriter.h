@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace vdbmarch {
@@ -25,7 +26,14 @@ struct ExrMetadata {
     std::array<float, 16> worldToNDC = kIdentity4x4;  ///< same convention
     double renderSeconds = 0;  ///< wall time, stored as "vdbmarch:renderSeconds"
     bool emptyMedium = false;  ///< the grid was empty: stored as "vdbmarch:medium" = "empty"
+    /// model.md §9's layers the image holds, in order, each with what it means: stored as
+    /// "vdbmarch:layers" (their names, space-separated) and "vdbmarch:layer.<name>".
+    std::vector<std::pair<std::string, std::string>> layers;
 };
+
+/// @brief The pixel type of channel `name` in a file written with `options`: Z is 32-bit
+/// float always (model.md §9), the others half with --half.
+bool isHalfChannel(const std::string& name, const ExrOptions& options);
 
 /// @brief The compression names OpenEXR supports, in its own order.
 const std::vector<std::string>& exrCompressionNames();
@@ -36,10 +44,10 @@ void validateExrCompression(const std::string& name);
 /// @brief Whether `path` ends in ".exr" (any case): the only format of the linear output.
 bool hasExrExtension(const std::string& path);
 
-/// @brief Bytes writing a width x height EXR may allocate beyond the film: a whole-frame
-/// copy of the beauty (four channels) in the file's channel type (half is converted a band
-/// at a time: an upper bound).
-std::uint64_t exrWriteBytes(int width, int height, const ExrOptions& options);
+/// @brief Bytes writing a width x height EXR of `channels` channels may allocate beyond the
+/// film: a whole-frame copy in the file's channel type (half is converted a band at a
+/// time: an upper bound).
+std::uint64_t exrWriteBytes(int width, int height, const ExrOptions& options, int channels = 4);
 
 /// @brief Writes every channel of `image` to `path` under its name (the beauty: linear,
 /// premultiplied R,G,B,A), with vdbmarch's metadata; throws usageError for a bad

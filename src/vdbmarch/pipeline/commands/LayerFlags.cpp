@@ -1,0 +1,106 @@
+#include "vdbmarch/pipeline/commands/LayerFlags.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cctype>
+
+#include "vdbmarch/core/ClosestName.h"
+#include "vdbmarch/core/Error.h"
+
+namespace vdbmarch {
+namespace {
+
+std::string trimmed(const std::string& s) {
+    std::size_t a = 0, b = s.size();
+    while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
+    while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
+    return s.substr(a, b - a);
+}
+
+/// "light<N>" with N decimal and no sign or leading zero: N, else −1.
+long lightIndexOf(const std::string& word) {
+    if (word.rfind("light", 0) != 0) return -1;
+    const std::string digits = word.substr(5);
+    if (digits.empty() || digits.size() > 6 ||
+        digits.find_first_not_of("0123456789") != std::string::npos || (digits.size() > 1 && digits[0] == '0'))
+        return -1;
+    return std::stol(digits);
+}
+
+std::string lightList(std::size_t count) {
+    if (count == 0) return "no lights";
+    if (count == 1) return "1 light, light0";
+    return fmt::format("{} lights, light0 to light{}", count, count - 1);
+}
+
+std::string rgbText(const Rgb& c) { return c.x == c.y && c.y == c.z ? fmt::format("{:g}", c.x) : fmt::format("({:g}, {:g}, {:g})", c.x, c.y, c.z); }
+
+}  // namespace
+
+LayerRequest parseLayers(const std::string& text, std::size_t lightCount, const std::string& what) {
+    LayerRequest r;
+    const std::vector<std::string> known = {"scatter", "light0", "emission", "background", "transmittance", "Z", "all"};
+    std::size_t start = 0;
+    bool any = false;
+    while (start <= text.size()) {
+        const std::size_t comma = std::min(text.find(',', start), text.size());
+        const std::string word = trimmed(text.substr(start, comma - start));
+        start = comma + 1;
+        if (word.empty()) {
+            if (comma == text.size() && any) break;
+            throw usageError(fmt::format("{} '{}': an empty name; expected a comma-separated list of scatter, "
+                                         "light<N>, emission, background, transmittance, Z or all",
+                                         what, text));
+        }
+        any = true;
+        if (word == "scatter") r.scatter = true;
+        else if (word == "emission") r.emission = true;
+        else if (word == "background") r.background = true;
+        else if (word == "transmittance") r.transmittance = true;
+        else if (word == "Z") r.z = true;
+        else if (word == "all") {
+            r.scatter = r.emission = r.background = r.transmittance = r.z = true;
+            for (std::size_t l = 0; l < lightCount; ++l) r.lights.push_back(int(l));
+        } else if (const long l = lightIndexOf(word); l >= 0) {
+            if (std::size_t(l) >= lightCount)
+                throw usageError(fmt::format("{} {}: the scene has {}", what, word, lightList(lightCount)));
+            r.lights.push_back(int(l));
+        } else {
+            const std::string close = closeName(word == "z" ? "Z" : word, known);
+            throw usageError(fmt::format("{}: unknown layer '{}'{}; expected scatter, light<N>, emission, background, "
+                                         "transmittance, Z or all",
+                                         what, word, close.empty() ? "" : fmt::format(" (did you mean '{}'?)", close)));
+        }
+        if (comma == text.size()) break;
+    }
+    std::sort(r.lights.begin(), r.lights.end());
+    r.lights.erase(std::unique(r.lights.begin(), r.lights.end()), r.lights.end());
+    return r;
+}
+
+std::vector<std::pair<std::string, std::string>> layerMeanings(const LayerRequest& request, const Scene& scene) {
+    std::vector<std::pair<std::string, std::string>> out;
+    for (const std::string& name : request.names()) {
+        std::string meaning;
+        if (name == "scatter") meaning = "single-scattered light of every light (the sum of the light layers)";
+        else if (name == "emission") meaning = "light emitted by the medium, attenuated to the camera";
+        else if (name == "background") meaning = "the background seen through the medium, T(0,inf) x background";
+        else if (name == "transmittance") meaning = "transmittance of the camera ray through the medium, T(0,inf)";
+        else if (name == "Z") meaning = "distance along the camera ray where mean_rgb T first falls to 0.5 (largest float: never)";
+        else {
+            const LightSpec& l = scene.lights[std::size_t(std::stoul(name.substr(5)))];
+            meaning = l.isPoint() ? fmt::format("single-scattered light of point light {} at ({:g}, {:g}, {:g}), "
+                                                "intensity {}",
+                                                name.substr(5), l.position.x, l.position.y, l.position.z,
+                                                rgbText(l.intensity))
+                                  : fmt::format("single-scattered light of directional light {} toward ({:g}, {:g}, "
+                                                "{:g}), irradiance {}",
+                                                name.substr(5), l.dir.x, l.dir.y, l.dir.z, rgbText(l.irradiance));
+        }
+        out.emplace_back(name, meaning);
+    }
+    return out;
+}
+
+}  // namespace vdbmarch
