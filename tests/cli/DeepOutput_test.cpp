@@ -317,6 +317,32 @@ TEST(DeepOutput, BothOrNeitherAndOneLineErrors) {
     EXPECT_TRUE(test::filesContaining(b.dir.path(), "vdbmarch-tmp").empty());
 }
 
+// docs/compositing.md's command: oiiotool flattens the deep file back to the beauty.
+TEST(DeepOutput, OiiotoolFlattensItToo) {
+    Blob b;
+    b.render("--sigma-s 2 --spp 2");
+    const std::string again = b.dir.file("again.exr");
+    std::string out;
+    ASSERT_EQ(test::shell("oiiotool " + q(b.deep) + " --flatten -o " + q(again), &out), 0) << out;
+    const double gap = worstGap(flatOf(again), flatOf(b.flat), 4, 1e-3);
+    std::printf("oiiotool --flatten vs flat: RGBA %.2e\n", gap);
+    EXPECT_LT(gap, 1e-5);
+}
+
+// One band of deep samples at its worst is budgeted before loading, with the film.
+TEST(DeepOutput, ABandCountsAgainstTheMemoryBudget) {
+    Blob b;
+    const std::string run = "VDBMARCH_MEMORY_BUDGET=300M " + std::string(VDBMARCH_BINARY) + " render " + q(b.vdb) +
+                            " --res 1000x1000 --crop 0,0,8,8 -o " + q(b.flat);
+    std::string said;
+    EXPECT_EQ(test::shell(run, &said), 0) << said;  // 32 MB of film and EXR buffer
+    // + 3 copies of 16 rows x 1000 pixels x 512 samples x 24 bytes: 590 MB.
+    EXPECT_EQ(test::shell(run + " --deep " + q(b.deep), &said), 2);
+    EXPECT_TRUE(contains(said, "a band of deep samples")) << said;
+    EXPECT_TRUE(test::isOneErrorLine(said)) << said;
+    EXPECT_FALSE(std::filesystem::exists(b.deep));
+}
+
 TEST(DeepOutput, EmptyGridsAndSkipExisting) {
     test::CliScratch dir;
     const std::string vdb = dir.file("empty.vdb"), flat = dir.file("o.exr"), deep = dir.file("d.exr");

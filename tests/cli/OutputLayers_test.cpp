@@ -2,6 +2,7 @@
 // the layers add up to the beauty for every traversal, estimator, cache mode, spp,
 // thread count and pixel type; crops, tiles, merge, --skip-existing and replay from the
 // header carry them; the header explains them; bad lists are one-line usage errors.
+#include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
@@ -84,7 +85,7 @@ Gaps gapsOf(const Channels& c, int lights) {
 TEST(OutputLayers, AddUpToTheBeautyForEveryWayOfRendering) {
     Scene s;
     for (const char* flags : {"", "--traversal dda", "--shadow-estimator lattice --light-cache off", "--light-cache on",
-                              "--light-cache off --spp 4", "--threads 1 --seed 7", "--half"}) {
+                              "--light-cache off --spp 4", "--threads 1 --seed 7", "--half", "--crop 5,3,40,25"}) {
         const std::string out = s.dir.file("o.exr");
         s.render(out, std::string("--layers all ") + flags);
         const Channels c(out);
@@ -148,6 +149,13 @@ TEST(OutputLayers, OiiotoolRebuildsTheBeautyFromThem) {
         "oiiotool " + q(out) + " --ch scatter.R,scatter.G,scatter.B " + q(out) + " --ch emission.R,emission.G,emission.B --add " +
         q(out) + " --ch background.R,background.G,background.B --add --chnames R,G,B -o " + q(rebuilt);
     ASSERT_EQ(test::shell(cmd), 0) << cmd;
+    // OIIO's ImageBuf reads every channel of the file, by the names the header lists.
+    OIIO::ImageBuf buf(out);
+    ASSERT_TRUE(buf.read(0, 0, true, OIIO::TypeFloat)) << buf.geterror();
+    EXPECT_EQ(buf.nchannels(), 4 + 9);
+    for (const char* name : {"R", "G", "B", "A", "scatter.R", "scatter.G", "scatter.B", "emission.R", "emission.G",
+                             "emission.B", "background.R", "background.G", "background.B"})
+        EXPECT_GE(buf.spec().channelindex(name), 0) << name;
     const Channels a(out), b(rebuilt);
     double worst = 0;
     for (int p = 0; p < a.pixels(); ++p)
@@ -221,6 +229,23 @@ TEST(OutputLayers, AnEmptyGridIsBackgroundInEveryLayer) {
         EXPECT_EQ(c.at(p % 8, p / 8, "light0.R"), 0.0f);
         EXPECT_EQ(c.at(p % 8, p / 8, "Z"), FLT_MAX);
     }
+}
+
+// The film grows by the layers' channels, and the budget check before loading counts them
+// (it counts the whole frame: a crop keeps the test's render small).
+TEST(OutputLayers, CountAgainstTheMemoryBudget) {
+    Scene s;
+    std::string base = s.base;
+    base.replace(base.find("--res 48x28"), 11, "--res 1000x1000 --crop 0,0,8,8");
+    const std::string run = "VDBMARCH_MEMORY_BUDGET=100M " + std::string(VDBMARCH_BINARY) + " " + base + " -o " +
+                            q(s.dir.file("big.exr"));
+    std::string said;
+    // The beauty: 4 floats of film and 4 of EXR buffer a pixel, 32 MB.
+    EXPECT_EQ(test::shell(run, &said), 0) << said;
+    // Every layer of two lights: 4 + 6 × 3 + 1 = 23 channels, 184 MB.
+    EXPECT_EQ(test::shell(run + " --layers all", &said), 2);
+    EXPECT_TRUE(contains(said, "23 channels")) << said;
+    EXPECT_TRUE(test::isOneErrorLine(said)) << said;
 }
 
 TEST(OutputLayers, BadListsAreOneLineUsageErrors) {

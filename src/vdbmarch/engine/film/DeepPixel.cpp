@@ -141,8 +141,9 @@ void DeepPixel::close() {
 }
 
 /// Pairs of neighbours merged until the pixel fits kMaxDeepSamples (one kept for the
-/// background): A = 1 − (1 − A₁)(1 − A₂) and C = C₁ + (1 − A₁)·C₂, the pair's own
-/// flattening, so that the pixel flattens as before.
+/// background): A = A₁ + A₂ − A₁A₂ and C = C₁ + (1 − A₁)·C₂, the pair's own flattening,
+/// in double (1 − (1 − A₁)(1 − A₂) in float would lose a thin sample's opacity), so that
+/// the pixel flattens as before.
 void DeepPixel::coarsen(std::vector<DeepSample>& out, std::size_t first) {
     while (out.size() - first > kMaxDeepSamples - 1) {
         std::size_t w = first;
@@ -150,12 +151,12 @@ void DeepPixel::coarsen(std::vector<DeepSample>& out, std::size_t first) {
             DeepSample m = out[i];
             if (i + 1 < out.size()) {
                 const DeepSample& b = out[i + 1];
-                const float keep = 1.0f - m.a;
+                const double a1 = m.a, a2 = b.a, keep = 1.0 - a1;
                 m.zBack = b.zBack;
-                m.r += keep * b.r;
-                m.g += keep * b.g;
-                m.b += keep * b.b;
-                m.a = 1.0f - keep * (1.0f - b.a);
+                m.r = float(double(m.r) + keep * double(b.r));
+                m.g = float(double(m.g) + keep * double(b.g));
+                m.b = float(double(m.b) + keep * double(b.b));
+                m.a = float(a1 + a2 - a1 * a2);
             }
             out[w] = m;
         }
