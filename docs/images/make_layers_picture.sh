@@ -10,7 +10,7 @@ trap 'rm -rf "$tmp"' EXIT
 "$build/vdbmarch_make_sample" "$tmp/plume.vdb" --fire
 "$build/vdbmarch" render "$tmp/plume.vdb" --res 240x270 --sigma-s 6 --sigma-a 2 \
     --emission-grid flame --emission-scale 6 --temperature-grid temperature \
-    --light 0.3,0.8,0.52,3 --light -0.8,0.1,-0.6,2,2.4,3 --background 0.02,0.03,0.06 \
+    --light 0.3,0.8,0.52,8 --light -0.8,0.1,-0.6,4,4.8,6 --background 0.02,0.03,0.06 \
     --layers all -o "$tmp/o.exr"
 config="$build/share/vdbmarch/ocio/config.ocio"
 view() {  # view LAYER-CHANNELS OUT

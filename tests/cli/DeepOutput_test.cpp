@@ -343,6 +343,20 @@ TEST(DeepOutput, ABandCountsAgainstTheMemoryBudget) {
     EXPECT_FALSE(std::filesystem::exists(b.deep));
 }
 
+TEST(DeepOutput, ASequenceWritesOneDeepFilePerFrame) {
+    test::CliScratch dir;
+    for (int f : {1, 2}) test::writeMovingBlob(dir.file("blob." + std::to_string(f) + ".vdb"), f);
+    const std::string cmd = "render " + q(dir.file("blob.#.vdb")) + " --res 24x16 -o " + q(dir.file("o.#.exr"));
+    std::string err;
+    ASSERT_EQ(test::runCli(cmd + " --deep " + q(dir.file("d.#.exr")), nullptr, &err), 0) << err;
+    for (int f : {1, 2}) {
+        const std::string flat = dir.file("o." + std::to_string(f) + ".exr"), deep = dir.file("d." + std::to_string(f) + ".exr");
+        EXPECT_LT(worstGap(flattenedByOpenExr(deep), flatOf(flat), 4, 1e-3), 1e-5) << f;
+    }
+    EXPECT_EQ(test::runCli(cmd + " --deep " + q(dir.file("d.exr")), nullptr, &err), 2);
+    EXPECT_TRUE(contains(err, "need a frame field in the deep output too")) << err;
+}
+
 TEST(DeepOutput, EmptyGridsAndSkipExisting) {
     test::CliScratch dir;
     const std::string vdb = dir.file("empty.vdb"), flat = dir.file("o.exr"), deep = dir.file("d.exr");

@@ -253,7 +253,14 @@ INSTANTIATE_TEST_SUITE_P(Trees, HddaWalkPath,
 
 TEST(HddaWalkPath, AxisParallelAndGrazingRaysBesideLeaves) {
     // Rays parallel to the axes at every offset around a leaf's faces: inside the dilation
-    // (o − 1 < y < o + 8), exactly on its faces, and just outside, in walked nodes.
+    // (o − 1 < y < o + 8), exactly on its faces, and just outside, in walked nodes. Under
+    // the sanitizers (which check memory, not geometry, and run it 6× slower) 6 leaves of
+    // each tree instead of 20: the same code paths, a third of the rays.
+#if defined(__SANITIZE_ADDRESS__)
+    constexpr int kLeaves = 6;
+#else
+    constexpr int kLeaves = 20;
+#endif
     for (const auto& [p, under] : {std::pair{Pattern::Sparse, Under::Hdda}, std::pair{Pattern::Dense, Under::Hdda},
                                    std::pair{Pattern::Borders, Under::Hdda}, std::pair{Pattern::Sparse, Under::BrickMap},
                                    std::pair{Pattern::Dense, Under::BrickMap}, std::pair{Pattern::Borders, Under::BrickMap}}) {
@@ -262,7 +269,7 @@ TEST(HddaWalkPath, AxisParallelAndGrazingRaysBesideLeaves) {
         const std::vector<double> offsets{-1.5, -1.0 - 1e-7, -1.0, -1.0 + 1e-7, -0.5, 0.0, 3.5,
                                           7.0, 8.0 - 1e-7, 8.0, 8.0 + 1e-7, 8.5, 9.0};
         int count = 0;
-        for (auto leaf = tree.cbeginLeaf(); leaf && count < 20; ++leaf) {
+        for (auto leaf = tree.cbeginLeaf(); leaf && count < kLeaves; ++leaf) {
             if (leaf->isEmpty()) continue;
             ++count;
             const Coord o = leaf->origin();
@@ -290,7 +297,7 @@ TEST(HddaWalkPath, AxisParallelAndGrazingRaysBesideLeaves) {
                         }
                     }
         }
-        ASSERT_GT(count, 10);
+        ASSERT_GT(count, kLeaves / 2);
     }
 }
 
