@@ -132,6 +132,7 @@ TEST(SlurmSubmitPlan, RefusesWhatEachTaskSetsItself) {
         {job + "render x.vdb -o o.exr --tile 0/2", "cannot take --tile"},
         {job + "render x.vdb -o o.exr --log-file=l", "cannot take --log-file"},
         {" --tiles 2" + job + "render x.vdb -o o.exr --preview p.png", "tiles have no preview"},
+        {" --tiles 2" + job + "render x.vdb -o o.exr --deep d.exr", "merge joins flat tiles only"},
         {" --chunk 0" + job + "render x.vdb -o o.exr", "--chunk"},
         {job + "render x.vdb -o 'o.####.exr' --frames 3-1", "--frames '3-1'"},
         {" --job-name 'a b'" + job + "render x.vdb -o o.exr", "--job-name 'a b'"},
