@@ -300,6 +300,9 @@ TEST(DeepOutput, BothOrNeitherAndOneLineErrors) {
     EXPECT_TRUE(contains(err, "--deep-opacity 0: expected a value in (0, 1]")) << err;
     err = b.render("--deep-opacity 1.5", 2);
     EXPECT_TRUE(contains(err, "(0, 1]")) << err;
+    std::string e1;
+    EXPECT_EQ(test::runCli("render " + q(b.vdb) + " -o " + q(b.flat) + " --deep ''", nullptr, &e1), 2);
+    EXPECT_TRUE(contains(e1, "--deep: expected FILE.exr")) << e1;
     std::string e2;
     EXPECT_EQ(test::runCli("render " + q(b.vdb) + " -o " + q(b.flat) + " --deep " + q(b.dir.file("d.png")), nullptr, &e2), 2);
     EXPECT_TRUE(contains(e2, "--deep")) << e2;
@@ -382,6 +385,10 @@ TEST(DeepOutput, EmptyGridsAndSkipExisting) {
                            " --skip-existing -v", nullptr, &err), 0);
     EXPECT_FALSE(contains(err, "skipped")) << err;
     EXPECT_TRUE(std::filesystem::exists(deep));
+    // Another deep opacity is another deep file.
+    ASSERT_EQ(test::runCli("render " + q(vdb) + " --res 8x6 --background 0.25 --deep " + q(deep) + " -o " + q(flat) +
+                           " --deep-opacity 0.05 --skip-existing -v", nullptr, &err), 0);
+    EXPECT_FALSE(contains(err, "skipped")) << err;
 }
 
 }  // namespace

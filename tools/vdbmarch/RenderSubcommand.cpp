@@ -140,6 +140,7 @@ SequenceRequest RenderSubcommand::request(bool terminal, LogFormat format, Progr
     }
     mRequest.exr.compression = mCompression;
     if (!mLayers.empty()) mRequest.options.layers = parseLayers(mLayers, mRequest.scene.lights.size());
+    if (mApp->count("--deep") > 0 && mRequest.deep.empty()) throw usageError("--deep: expected FILE.exr, got an empty path");
     if (!mDeepOpacity.empty()) {
         mRequest.deepOpacity = parseNumberFlag("--deep-opacity", mDeepOpacity);
         if (!(mRequest.deepOpacity > 0 && mRequest.deepOpacity <= 1))

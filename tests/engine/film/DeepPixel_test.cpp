@@ -108,6 +108,39 @@ TEST(DeepPixel, TheBackgroundIsAnOpaqueSampleAtTheLargestFloat) {
     EXPECT_NEAR(f.A, 1.0, 1e-12);
 }
 
+// A strongly chromatic σ drives A = 1 − mean_rgb(ratio) to 1 while red still passes: the
+// product Π(1 − A) in front falls below what a float divides by (10⁻³⁰) long before red's
+// transmittance does. Later light and the background then join the last sample, so that
+// flattening still gives L + T·background.
+TEST(DeepPixel, AChromaticMediumKeepsItsBackgroundWhenMeanOpacityReachesOne) {
+    DeepSegmenter seg;
+    seg.begin(0.0, 0.01, 0.5, 0.02);
+    const double kept[3] = {0.99, 0.6, 0.05};
+    double T[3] = {1, 1, 1}, L[3] = {0, 0, 0};
+    for (std::int64_t k = 0; k < 200; ++k) {
+        const double before[3] = {T[0], T[1], T[2]};
+        double dL[3];
+        for (int c = 0; c < 3; ++c) {
+            dL[c] = 0.3 * T[c] * (1 - kept[c]);
+            L[c] += dL[c];
+            T[c] *= kept[c];
+        }
+        seg.add(k, before, T, dL);
+    }
+    DeepPixel pixel;
+    pixel.begin(0.02);
+    pixel.addStratum(seg.segments());
+    const Rgb bg(0.5, 0.4, 0.3);
+    std::vector<DeepSample> out;
+    pixel.finish(Rgb(T[0], T[1], T[2]) * bg, out);
+    const Flattened f = flatten(out);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(f.C[c], L[c] + T[c] * bg[c], 1e-5 * (L[c] + T[c] * bg[c])) << c;
+    for (const DeepSample& s : out) {
+        EXPECT_TRUE(std::isfinite(s.r) && std::isfinite(s.g) && std::isfinite(s.b));
+    }
+    EXPECT_GT(T[0], 0.1);  // red still passes behind the medium
+}
+
 TEST(DeepPixel, PastTheCapNeighboursMergeAndFlatteningHolds) {
     // Many thin runs split by gaps: more samples than kMaxDeepSamples.
     std::mt19937 rng(11);

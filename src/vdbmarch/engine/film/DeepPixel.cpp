@@ -44,6 +44,11 @@ std::uint32_t DeepPixel::finish(const Rgb& background, std::vector<DeepSample>& 
     mFirst = out.size();
     mOpen = false;
     mFront = mLastFront = 1;
+    if (mStrata == 1) {
+        // One stratum: its segments are the pieces already, in order (no sort, no split).
+        for (const DeepSegment& s : mSegments) interval(s.z0, s.z1, s.T0, s.T1, s.L);
+        return finishSamples(background, out);
+    }
     mEvents.clear();
     for (std::uint32_t i = 0; i < mSegments.size(); ++i) {
         mEvents.push_back({mSegments[i].z0, int(mStratumOf[i]), i, true});
@@ -96,11 +101,22 @@ std::uint32_t DeepPixel::finish(const Rgb& background, std::vector<DeepSample>& 
         }
         prev = b;
     }
+    return finishSamples(background, out);
+}
+
+std::uint32_t DeepPixel::finishSamples(const Rgb& background, std::vector<DeepSample>& out) {
     close();
     coarsen(out, mFirst);
     if (maxComponent(background) > 0) {
-        const Rgb c = background / std::max(mFront, kOpaqueFront);
-        out.push_back({kEmptyZ, kEmptyZ, 1.0f, float(c.x), float(c.y), float(c.z)});
+        if (mFront > kOpaqueFront || out.size() == mFirst) {
+            const Rgb c = background / std::max(mFront, kOpaqueFront);
+            out.push_back({kEmptyZ, kEmptyZ, 1.0f, float(c.x), float(c.y), float(c.z)});
+        } else {
+            // Π(1 − A) in front is below what a float can divide by (a strongly chromatic
+            // σ drives the mean-based A to 1 while a channel still lets light through):
+            // the background joins the last sample, like late light does in close().
+            addToLast(background);
+        }
     }
     return std::uint32_t(out.size() - mFirst);
 }
@@ -125,12 +141,9 @@ void DeepPixel::close() {
     if (!mOpen) return;
     mOpen = false;
     if (mFront <= kOpaqueFront && mOut->size() > mFirst) {
-        // Nothing behind can show: keep its light (flattening must give the pixel's L) in
-        // the last sample, which is in front of it.
-        DeepSample& last = mOut->back();
-        last.r += float(mL.x / mLastFront);
-        last.g += float(mL.y / mLastFront);
-        last.b += float(mL.z / mLastFront);
+        // Π(1 − A) in front is too small to divide by in float: keep the light
+        // (flattening must give the pixel's L) in the last sample, in front of it.
+        addToLast(mL);
         return;
     }
     const double A = std::clamp(DeepSegmenter::opacity(mT0, mT1), 0.0, 1.0);
@@ -138,6 +151,15 @@ void DeepPixel::close() {
     mOut->push_back({float(mZ0), float(mZ1), float(A), float(c.x), float(c.y), float(c.z)});
     mLastFront = mFront;
     mFront *= 1 - A;
+    // Merged as they come, so that a pixel never holds more than twice the cap.
+    if (mOut->size() - mFirst >= 2 * std::size_t(kMaxDeepSamples)) coarsen(*mOut, mFirst);
+}
+
+void DeepPixel::addToLast(const Rgb& light) {
+    DeepSample& last = mOut->back();
+    last.r += float(light.x / mLastFront);
+    last.g += float(light.y / mLastFront);
+    last.b += float(light.z / mLastFront);
 }
 
 /// Pairs of neighbours merged until the pixel fits kMaxDeepSamples (one kept for the

@@ -55,6 +55,8 @@ private:
     };
     void interval(double a, double b, const Rgb& Ta, const Rgb& Tb, const Rgb& dL);
     void close();
+    void addToLast(const Rgb& light);
+    std::uint32_t finishSamples(const Rgb& background, std::vector<DeepSample>& out);
     void coarsen(std::vector<DeepSample>& out, std::size_t first);
 
     double mMaxOpacity = 0.02;

@@ -26,7 +26,8 @@ bool outputsComplete(const RenderRequest& r) {
     return isCompleteExr(r.output, {w.x0, w.y0, w.width(), w.height(), r.scene.camera.width, r.scene.camera.height,
                                     std::move(channels)}) &&
            (r.deep.empty() || isCompleteDeepExr(r.deep, {w.x0, w.y0, w.width(), w.height(), r.scene.camera.width,
-                                                         r.scene.camera.height, {}})) &&
+                                                         r.scene.camera.height, {}},
+                                                  r.deepOpacity)) &&
            (r.preview.empty() || GuardedInput(r.preview).ok());
 }
 

@@ -10,6 +10,7 @@
 #include <cstddef>
 
 #include "vdbmarch/core/Error.h"
+#include "vdbmarch/pipeline/io/exr/ExrCheck.h"
 #include "vdbmarch/pipeline/io/exr/ExrHeader.h"
 #include "vdbmarch/pipeline/io/exr/ExrLibrary.h"
 
@@ -34,7 +35,8 @@ std::string deepCompressionFor(const std::string& name) {
 DeepExrWriter::DeepExrWriter(const std::string& path, const std::string& shownPath, int x, int y, int width,
                              int height, int fullWidth, int fullHeight, const std::string& compression,
                              const ExrMetadata& metadata, double deepOpacity)
-    : mShownPath(shownPath), mPath(path), mX(x), mY(y), mWidth(width), mHeight(height), mNextRow(y) {
+    : mShownPath(shownPath), mPath(path), mX(x), mY(y), mWidth(width), mHeight(height), mFullWidth(fullWidth),
+      mFullHeight(fullHeight), mNextRow(y) {
     useExrThreads();
     try {
         Imf::Header header = vdbmarchHeader({x, y, width, height, fullWidth, fullHeight},
@@ -65,6 +67,7 @@ void DeepExrWriter::write(const DeepBand& band) {
     mPointers.assign(pixels * std::size(kFields), nullptr);
     std::size_t next = 0;
     for (std::size_t p = 0; p < pixels; ++p) {
+        if (band.counts[p] == 0) continue;  // no samples: OpenEXR reads no pointer
         char* sample = reinterpret_cast<char*>(const_cast<DeepSample*>(band.samples.data() + next));
         for (std::size_t f = 0; f < std::size(kFields); ++f) mPointers[f * pixels + p] = sample + kFields[f].offset;
         next += band.counts[p];
@@ -88,11 +91,11 @@ void DeepExrWriter::finish() {
     if (mNextRow != mY + mHeight)
         throw Error(ErrorKind::Other, fmt::format("cannot write '{}': {} of its {} rows were rendered", mShownPath,
                                                   mNextRow - mY, mHeight));
-    try {
-        mFile.reset();  // the destructor writes the line offset table
-    } catch (const std::exception& e) {
-        throw outputError("cannot write '" + mShownPath + "': " + exrMessage(e.what(), mPath, mShownPath));
-    }
+    // The destructor writes the line offset table and swallows its own errors (a full
+    // disk): the file is read back before it may be committed.
+    mFile.reset();
+    if (!isCompleteDeepExr(mPath, {mX, mY, mWidth, mHeight, mFullWidth, mFullHeight, {}}))
+        throw outputError("cannot write '" + mShownPath + "': the deep file did not read back complete");
 }
 
 }  // namespace vdbmarch

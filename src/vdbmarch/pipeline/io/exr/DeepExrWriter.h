@@ -32,7 +32,8 @@ public:
 
     /// @brief The next band of rows (top to bottom, covering the window once); outputError on failure.
     void write(const DeepBand& band);
-    /// @brief Closes the file once every row is written; outputError otherwise.
+    /// @brief Closes the file once every row is written and it reads back complete;
+    /// outputError otherwise.
     void finish();
 
     std::uint64_t samples() const { return mSamples; }
@@ -40,7 +41,7 @@ public:
 private:
     std::unique_ptr<Imf::DeepScanLineOutputFile> mFile;
     std::string mShownPath, mPath;
-    int mX, mY, mWidth, mHeight, mNextRow;
+    int mX, mY, mWidth, mHeight, mFullWidth, mFullHeight, mNextRow;
     std::uint64_t mSamples = 0;
     std::vector<unsigned int> mCounts;
     std::vector<char*> mPointers;

@@ -7,6 +7,7 @@
 #include <ImfDeepFrameBuffer.h>
 #include <ImfDeepScanLineInputFile.h>
 #include <ImfFrameBuffer.h>
+#include <ImfFloatAttribute.h>
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
 #include <ImfStringAttribute.h>
@@ -65,7 +66,7 @@ bool isCompleteExr(const std::string& path, const ExrWindows& w) {
     }
 }
 
-bool isCompleteDeepExr(const std::string& path, const ExrWindows& w) {
+bool isCompleteDeepExr(const std::string& path, const ExrWindows& w, double deepOpacity) {
     try {
         GuardedInput file(path);
         if (!file.ok()) return false;
@@ -80,6 +81,10 @@ bool isCompleteDeepExr(const std::string& path, const ExrWindows& w) {
         if (width != w.width || height != w.height || data.min.x != w.x || data.min.y != w.y || display.min.x != 0 ||
             display.min.y != 0 || display.max.x + 1 != w.fullWidth || display.max.y + 1 != w.fullHeight)
             return false;
+        if (deepOpacity > 0) {
+            const auto* a = in.header().findTypedAttribute<Imf::FloatAttribute>("vdbmarch:deepOpacity");
+            if (!a || a->value() != float(deepOpacity)) return false;
+        }
         // A band of rows at a time: the counts are what a cut-short file lacks.
         constexpr int kRows = 64;
         std::vector<unsigned int> counts(std::size_t(width) * kRows);

@@ -19,8 +19,9 @@ struct ExrWindows {
 bool isCompleteExr(const std::string& path, const ExrWindows& windows);
 
 /// @brief True when `path` opens as a deep scanline OpenEXR with `windows` (its channels
-/// unchecked) whose every row's sample counts read back. Never throws.
-bool isCompleteDeepExr(const std::string& path, const ExrWindows& windows);
+/// unchecked) whose every row's sample counts read back, and, when `deepOpacity` > 0, its
+/// `vdbmarch:deepOpacity` is that value (as a float). Never throws.
+bool isCompleteDeepExr(const std::string& path, const ExrWindows& windows, double deepOpacity = 0);
 
 /// @brief The `vdbmarch:scene` header of the EXR at `path`, or "" when it has none or
 /// cannot be read. Never throws.
