@@ -85,6 +85,7 @@ TEST(DeepExrWriter, BandsReadBackThroughOpenExr) {
         fb.insert(names[c], Imf::DeepSlice(Imf::FLOAT, (char*)(pointers[std::size_t(c)].data() - origin), sizeof(char*),
                                            sizeof(char*) * w, sizeof(DeepSample)));
     in.setFrameBuffer(fb);
+    in.readPixelSampleCounts(y, y + h - 1);  // again, for this frame buffer
     in.readPixels(y, y + h - 1);
     for (std::size_t i = 0; i < expected.size(); ++i) {
         EXPECT_EQ(read[i].z, expected[i].z) << i;

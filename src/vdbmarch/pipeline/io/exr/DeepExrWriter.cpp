@@ -28,6 +28,11 @@ const Field kFields[] = {{"R", offsetof(DeepSample, r)}, {"G", offsetof(DeepSamp
 
 }  // namespace
 
+struct DeepExrWriter::File {
+    Imf::DeepScanLineOutputFile out;
+    File(const char* path, const Imf::Header& header) : out(path, header) {}
+};
+
 std::string deepCompressionFor(const std::string& name) {
     return name == "none" || name == "rle" ? name : "zips";
 }
@@ -44,7 +49,7 @@ DeepExrWriter::DeepExrWriter(const std::string& path, const std::string& shownPa
         header.setType(Imf::DEEPSCANLINE);
         for (const Field& f : kFields) header.channels().insert(f.name, Imf::Channel(Imf::FLOAT));
         header.insert("vdbmarch:deepOpacity", Imf::FloatAttribute(float(deepOpacity)));
-        mFile = std::make_unique<Imf::DeepScanLineOutputFile>(path.c_str(), header);
+        mFile = std::make_unique<File>(path.c_str(), header);
     } catch (const std::exception& e) {
         throw outputError("cannot write '" + shownPath + "': " + exrMessage(e.what(), path, shownPath));
     }
@@ -78,8 +83,8 @@ void DeepExrWriter::write(const DeepBand& band) {
                                  reinterpret_cast<char*>(mPointers.data() + f * pixels) - origin * std::ptrdiff_t(sizeof(char*)),
                                  sizeof(char*), sizeof(char*) * std::size_t(band.width), sizeof(DeepSample)));
     try {
-        mFile->setFrameBuffer(fb);
-        mFile->writePixels(band.rows);
+        mFile->out.setFrameBuffer(fb);
+        mFile->out.writePixels(band.rows);
     } catch (const std::exception& e) {
         throw outputError("cannot write '" + mShownPath + "': " + exrMessage(e.what(), mPath, mShownPath));
     }

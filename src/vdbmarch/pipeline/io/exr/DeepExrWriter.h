@@ -3,8 +3,6 @@
 /// `--deep`: model.md §9's deep samples streamed into a deep scanline OpenEXR as the
 /// renderer hands over each band of rows (channels R, G, B, A, Z, ZBack, 32-bit float,
 /// premultiplied), so that a frame's deep buffer is one band, never the whole frame.
-#include <ImfForward.h>
-
 #include <memory>
 #include <string>
 #include <vector>
@@ -39,7 +37,8 @@ public:
     std::uint64_t samples() const { return mSamples; }
 
 private:
-    std::unique_ptr<Imf::DeepScanLineOutputFile> mFile;
+    struct File;  // OpenEXR's deep scanline output file, kept out of this header
+    std::unique_ptr<File> mFile;
     std::string mShownPath, mPath;
     int mX, mY, mWidth, mHeight, mFullWidth, mFullHeight, mNextRow;
     std::uint64_t mSamples = 0;
