@@ -35,17 +35,36 @@ struct Flat {
     const float* at(int i, int j) const { return &rgba[(std::size_t(j) * width + i) * 4]; }
 };
 
-Flat flatOf(const std::string& path) {
-    Imf::InputFile in(path.c_str());
-    const Imath::Box2i dw = in.header().dataWindow();
+/// An RGBA float buffer over data window `dw`.
+Flat flatOver(const Imath::Box2i& dw) {
     Flat f{dw.min.x, dw.min.y, dw.max.x - dw.min.x + 1, dw.max.y - dw.min.y + 1, {}};
     f.rgba.resize(std::size_t(f.width) * f.height * 4);
+    return f;
+}
+
+/// `f`'s R, G, B, A as OpenEXR slices addressed by absolute pixel.
+Imf::FrameBuffer slicesOf(Flat& f) {
     Imf::FrameBuffer fb;
-    const std::ptrdiff_t origin = (std::ptrdiff_t(dw.min.y) * f.width + dw.min.x) * 4;
+    const std::ptrdiff_t origin = (std::ptrdiff_t(f.y) * f.width + f.x) * 4;
     const char* names[4] = {"R", "G", "B", "A"};
     for (int c = 0; c < 4; ++c)
         fb.insert(names[c], Imf::Slice(Imf::FLOAT, (char*)(f.rgba.data() + c - origin), 4 * sizeof(float),
                                        4 * sizeof(float) * std::size_t(f.width)));
+    return fb;
+}
+
+/// A box of density 1 on voxels [0, n]³ of 0.1 world units, written as `path`.
+void writeBox(const std::string& path, int n) {
+    auto grid = test::makeBox({0, 0, 0}, {n, n, n}, 1.0f);
+    grid->setTransform(openvdb::math::Transform::createLinearTransform(0.1));
+    test::writeGridFile(path, grid);
+}
+
+Flat flatOf(const std::string& path) {
+    Imf::InputFile in(path.c_str());
+    const Imath::Box2i dw = in.header().dataWindow();
+    Flat f = flatOver(dw);
+    const Imf::FrameBuffer fb = slicesOf(f);
     in.setFrameBuffer(fb);
     in.readPixels(dw.min.y, dw.max.y);
     return f;
@@ -56,16 +75,10 @@ Flat flatOf(const std::string& path) {
 Flat flattenedByOpenExr(const std::string& path) {
     Imf::DeepScanLineInputFile file(path.c_str());
     const Imath::Box2i dw = file.header().dataWindow();
-    Flat f{dw.min.x, dw.min.y, dw.max.x - dw.min.x + 1, dw.max.y - dw.min.y + 1, {}};
-    f.rgba.resize(std::size_t(f.width) * f.height * 4);
+    Flat f = flatOver(dw);
     Imf::CompositeDeepScanLine comp;
     comp.addSource(&file);
-    Imf::FrameBuffer fb;
-    const std::ptrdiff_t origin = (std::ptrdiff_t(dw.min.y) * f.width + dw.min.x) * 4;
-    const char* names[4] = {"R", "G", "B", "A"};
-    for (int c = 0; c < 4; ++c)
-        fb.insert(names[c], Imf::Slice(Imf::FLOAT, (char*)(f.rgba.data() + c - origin), 4 * sizeof(float),
-                                       4 * sizeof(float) * std::size_t(f.width)));
+    const Imf::FrameBuffer fb = slicesOf(f);
     comp.setFrameBuffer(fb);
     comp.readPixels(dw.min.y, dw.max.y);
     return f;
@@ -149,11 +162,7 @@ TEST(DeepOutput, StrataMergeWithinTheDocumentedBound) {
 TEST(DeepOutput, SampleCountsFollowTheDeepOpacity) {
     test::CliScratch dir;
     const std::string vdb = dir.file("box.vdb"), flat = dir.file("flat.exr"), deep = dir.file("deep.exr");
-    auto grid = test::makeBox({0, 0, 0}, {19, 19, 19}, 1.0f);
-    grid->setTransform(openvdb::math::Transform::createLinearTransform(0.1));
-    openvdb::io::File f(vdb);
-    f.write({grid});
-    f.close();
+    writeBox(vdb, 19);
     const double sigma = 0.4, step = 0.1, h = step * 0.1, alphaStep = 1 - std::exp(-sigma * h);  // α < δ
     for (const double delta : {0.02, 0.1}) {
         std::string err;
@@ -216,11 +225,7 @@ void referenceTo(const Vec3& eye, const Vec3& w, double lo, double hi, double si
 TEST(DeepOutput, AHoldoutAtDepthMatchesRaysThatStopThere) {
     test::CliScratch dir;
     const std::string vdb = dir.file("box.vdb"), flat = dir.file("flat.exr"), deep = dir.file("deep.exr");
-    auto grid = test::makeBox({0, 0, 0}, {15, 15, 15}, 1.0f);
-    grid->setTransform(openvdb::math::Transform::createLinearTransform(0.1));
-    openvdb::io::File f(vdb);
-    f.write({grid});
-    f.close();
+    writeBox(vdb, 15);
     const Vec3 eye(0.75, 1.0, 4.0), lookat(0.75, 0.75, 0.75), light = normalize(Vec3(0.3, 0.8, 0.52));
     const int W = 32, H = 24;
     const double sigma = 1.5, lo = -0.05, hi = 1.55;
@@ -363,12 +368,7 @@ TEST(DeepOutput, ASequenceWritesOneDeepFilePerFrame) {
 TEST(DeepOutput, EmptyGridsAndSkipExisting) {
     test::CliScratch dir;
     const std::string vdb = dir.file("empty.vdb"), flat = dir.file("o.exr"), deep = dir.file("d.exr");
-    openvdb::initialize();
-    openvdb::io::File f(vdb);
-    auto grid = openvdb::FloatGrid::create(0.0f);
-    grid->setName("density");
-    f.write({grid});
-    f.close();
+    test::writeGridFile(vdb, test::makeEmptyDensity());
     std::string err;
     ASSERT_EQ(test::runCli("render " + q(vdb) + " --res 8x6 --background 0.25 --deep " + q(deep) + " -o " + q(flat), nullptr, &err), 0)
         << err;

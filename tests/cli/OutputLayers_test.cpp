@@ -212,12 +212,7 @@ TEST(OutputLayers, SkipExistingRendersAgainWhenTheLayersDiffer) {
 TEST(OutputLayers, AnEmptyGridIsBackgroundInEveryLayer) {
     test::CliScratch dir;
     const std::string vdb = dir.file("empty.vdb"), out = dir.file("o.exr");
-    openvdb::initialize();
-    openvdb::io::File f(vdb);
-    auto grid = openvdb::FloatGrid::create(0.0f);
-    grid->setName("density");
-    f.write({grid});
-    f.close();
+    test::writeGridFile(vdb, test::makeEmptyDensity());
     std::string err;
     ASSERT_EQ(test::runCli("render " + q(vdb) + " --res 8x6 --background 0.25 --layers all -o " + q(out), nullptr, &err), 0)
         << err;
@@ -256,7 +251,8 @@ TEST(OutputLayers, BadListsAreOneLineUsageErrors) {
     };
     for (const Bad& b : {Bad{"light2", "the scene has 2 lights, light0 to light1"},
                          Bad{"scater", "did you mean 'scatter'"}, Bad{"z", "did you mean 'Z'"},
-                         Bad{"scatter,,Z", "an empty name"}, Bad{"light01", "unknown layer 'light01'"}}) {
+                         Bad{"scatter,,Z", "an empty name"}, Bad{"Z,", "an empty name"},
+                         Bad{"light01", "unknown layer 'light01'"}}) {
         std::string err;
         EXPECT_EQ(test::runCli(s.base + " --layers " + q(b.layers) + " -o " + q(s.dir.file("x.exr")), nullptr, &err), 2)
             << b.layers;

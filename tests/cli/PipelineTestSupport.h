@@ -47,6 +47,21 @@ inline RawExr readRawExr(const std::string& path) {
     return r;
 }
 
+/// @brief `grid` alone in a .vdb file at `path`.
+inline void writeGridFile(const std::string& path, const openvdb::GridBase::Ptr& grid) {
+    openvdb::initialize();
+    openvdb::io::File f(path);
+    f.write({grid});
+    f.close();
+}
+
+/// @brief A float grid named "density" with no active voxel: a frame before the smoke.
+inline openvdb::FloatGrid::Ptr makeEmptyDensity() {
+    auto grid = openvdb::FloatGrid::create(0.0f);
+    grid->setName("density");
+    return grid;
+}
+
 /// @brief Frame `frame` of a blob that moves +x and grows with the frame number, written
 /// as `path` (a 0.1-voxel grid, a few thousand voxels: renders take milliseconds).
 inline void writeMovingBlob(const std::string& path, int frame) {

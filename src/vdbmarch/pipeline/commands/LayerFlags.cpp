@@ -41,19 +41,13 @@ std::string rgbText(const Rgb& c) { return c.x == c.y && c.y == c.z ? fmt::forma
 LayerRequest parseLayers(const std::string& text, std::size_t lightCount, const std::string& what) {
     LayerRequest r;
     const std::vector<std::string> known = {"scatter", "light0", "emission", "background", "transmittance", "Z", "all"};
-    std::size_t start = 0;
-    bool any = false;
-    while (start <= text.size()) {
-        const std::size_t comma = std::min(text.find(',', start), text.size());
-        const std::string word = trimmed(text.substr(start, comma - start));
-        start = comma + 1;
-        if (word.empty()) {
-            if (comma == text.size() && any) break;
+    for (std::size_t start = 0;;) {
+        const std::size_t comma = text.find(',', start);
+        const std::string word = trimmed(text.substr(start, comma == std::string::npos ? comma : comma - start));
+        if (word.empty())
             throw usageError(fmt::format("{} '{}': an empty name; expected a comma-separated list of scatter, "
                                          "light<N>, emission, background, transmittance, Z or all",
                                          what, text));
-        }
-        any = true;
         if (word == "scatter") r.scatter = true;
         else if (word == "emission") r.emission = true;
         else if (word == "background") r.background = true;
@@ -72,7 +66,8 @@ LayerRequest parseLayers(const std::string& text, std::size_t lightCount, const 
                                          "transmittance, Z or all",
                                          what, word, close.empty() ? "" : fmt::format(" (did you mean '{}'?)", close)));
         }
-        if (comma == text.size()) break;
+        if (comma == std::string::npos) break;
+        start = comma + 1;
     }
     std::sort(r.lights.begin(), r.lights.end());
     r.lights.erase(std::unique(r.lights.begin(), r.lights.end()), r.lights.end());

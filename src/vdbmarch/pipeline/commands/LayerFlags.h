@@ -14,7 +14,8 @@ namespace vdbmarch {
 
 /// @brief A comma-separated list of scatter, light<N> (N < lightCount), emission,
 /// background, transmittance, Z or all (every one of them, each light included); repeats
-/// are one. Errors (usage) name `what`, the word, and the closest known one.
+/// are one, an empty name ("a,,b", a trailing comma) is an error. Errors (usage) name
+/// `what`, the word, and the closest known one.
 LayerRequest parseLayers(const std::string& text, std::size_t lightCount, const std::string& what = "--layers");
 
 /// @brief The layers of `request` in the film's order, each with one line saying what it

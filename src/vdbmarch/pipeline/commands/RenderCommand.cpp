@@ -85,10 +85,6 @@ static std::optional<DisplayConfig> checkRequest(const RenderRequest& request) {
     if (!request.preview.empty() &&
         std::filesystem::absolute(request.preview) == std::filesystem::absolute(request.output))
         throw usageError(fmt::format("--preview {} is the same file as -o", request.preview));
-    for (const int l : request.options.layers.lights)
-        if (std::size_t(l) >= scene.lights.size())
-            throw usageError(fmt::format("--layers light{}: the scene has {} light{}", l, scene.lights.size(),
-                                         scene.lights.size() == 1 ? "" : "s"));
     checkFrameLimits(scene, request.exr, !request.preview.empty(), 4 + int(request.options.layers.channels().size()),
                      !request.deep.empty());
     request.options.window.resolve(scene.camera.width, scene.camera.height);  // a crop or tile that fits
