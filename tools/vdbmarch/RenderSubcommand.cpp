@@ -83,7 +83,7 @@ void RenderSubcommand::addOutputFlags() {
 void RenderSubcommand::addSequenceFlags() {
     mApp->add_option("--frames", mFrames, "frames of a sequence: 1001-1240, 1001-1240x4 or lists like 1,5,9-12 "
                                           "(default: the scene's \"frames\", else the input's files on disk); the "
-                                          "input, -o and --preview take a frame field: ####, %04d, $F or $F4");
+                                          "input, -o, --preview and --deep take a frame field: ####, %04d, $F or $F4");
     mApp->add_flag("--skip-existing", mSkipExisting, "leave frames whose EXR (and preview) are complete alone, so a "
                                                      "killed job resumes");
     mApp->add_flag("--fail-fast", mFailFast, "stop at the first failed frame (default: report it and go on)");

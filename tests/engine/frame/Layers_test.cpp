@@ -12,6 +12,7 @@
 
 #include "support/ReferenceBox.h"
 #include "support/TestVolumes.h"
+#include "vdbmarch/engine/EngineError.h"
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/film/Layers.h"
 #include "vdbmarch/engine/frame/Renderer.h"
@@ -220,6 +221,19 @@ TEST(Layers, ZIsWhereTheMeanTransmittanceFallsToOneHalf) {
     std::printf("Z: %d pixels against the closed form (worst %.5f, step %.3f), %d empty\n", hits, worst, 0.2 * kVoxel, empty);
     EXPECT_GT(hits, 200);
     EXPECT_GT(empty, 100);
+}
+
+TEST(Layers, ALayerOfALightTheSceneLacksIsRefused) {
+    RenderSettings s = settingsWith({{kSun, Rgb(1.0)}}, Rgb(0.0), Rgb(1.0), Rgb(0.0), 1);
+    RenderOptions o;
+    o.layers.lights = {1};
+    try {
+        renderImage(s, box(), o);
+        FAIL() << "rendered a layer for light 1 of 1";
+    } catch (const EngineError& e) {
+        EXPECT_EQ(e.problem(), EngineProblem::LayerOfMissingLight);
+        EXPECT_EQ(e.kind(), ErrorKind::Usage);
+    }
 }
 
 }  // namespace
