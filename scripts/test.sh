@@ -8,7 +8,8 @@
 # consistency comparisons of traversals, threads and real files that take minutes under
 # ASan; the release suite runs them, and the traversal, cache and DDA unit tests run the
 # same code under ASan); the tests that run the vdbmarch binary (tests/cli,
-# tests/cluster, the corpus) run in the release suite only. Build and test times are
+# tests/cluster, the corpus) run in the release suite only, but for tests/cli/guard (the
+# binary's guards against hostile input and farm limits), which runs the ASan binary too. Build and test times are
 # printed; on the 2-core reference machine a fresh clone takes 25–29 minutes in all
 # (docs/testing.md).
 set -euo pipefail
@@ -19,7 +20,7 @@ run_suite() {  # $1 = release | asan, $2 = the release build's OpenVDB grid arch
   local dir targets=() exclude=()
   if [ "$1" = asan ]; then
     dir=build-asan
-    targets=(--target vdbmarch_tests vdbmarch_image_tests)
+    targets=(--target vdbmarch_tests vdbmarch_image_tests vdbmarch_guard_tests)
     exclude=(-E '^(LightCacheRealFiles|ImageAgreement)\.')
     # OpenVDB's grid instantiations are built without sanitizers in both builds (CMakeLists.txt).
     cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVDBMARCH_SANITIZE=ON \

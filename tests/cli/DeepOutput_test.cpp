@@ -307,7 +307,7 @@ TEST(DeepOutput, BothOrNeitherAndOneLineErrors) {
     EXPECT_TRUE(contains(err, "(0, 1]")) << err;
     std::string e1;
     EXPECT_EQ(test::runCli("render " + q(b.vdb) + " -o " + q(b.flat) + " --deep ''", nullptr, &e1), 2);
-    EXPECT_TRUE(contains(e1, "--deep: expected FILE.exr")) << e1;
+    EXPECT_TRUE(contains(e1, "--deep: an empty value")) << e1;  // docs/cli.md: one rule for empty values
     std::string e2;
     EXPECT_EQ(test::runCli("render " + q(b.vdb) + " -o " + q(b.flat) + " --deep " + q(b.dir.file("d.png")), nullptr, &e2), 2);
     EXPECT_TRUE(contains(e2, "--deep")) << e2;

@@ -87,6 +87,17 @@ std::vector<Malformed> generate(const std::string& vdb) {
                                "[{\"irradiance\": \"x\"}]", "[{\"dir\": [0, 0, 0]}]", "[{\"type\": \"point\"}]",
                                "[{\"bogus\": 1}]", "[{\"irradiance\": -1}]", "[{\"dir\": [1, 2]}]"})
         addJson("lights", with(base(vdb), {"lights"}, json::parse(lights)));
+    // Issue #23: a type in the wrong case or one we lack is named as the type, not as its
+    // fields; an empty string is never "the default"; a point light too bright for float.
+    for (const char* lights : {R"([{"type": "Point", "position": [0, 0, 0], "intensity": 1}])",
+                               R"([{"type": "spot", "position": [0, 0, 0], "intensity": 1}])",
+                               R"([{"type": ""}])",
+                               R"([{"type": "point", "position": [0, 0, 0], "intensity": 1e300}])"})
+        addJson("lights", with(base(vdb), {"lights"}, json::parse(lights)));
+    for (const std::vector<std::string>& path :
+         {std::vector<std::string>{"grid"}, {"vdb"}, {"medium", "emission_grid"}, {"medium", "color_grid"},
+          {"medium", "levelset"}, {"render", "traversal"}, {"render", "light_cache"}})
+        addJson("empty-" + joined(path), with(base(vdb), path, ""));
 
     // ---- out of range, huge and tiny numbers
     struct Range {

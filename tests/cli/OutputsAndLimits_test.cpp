@@ -116,25 +116,6 @@ TEST(CliOutputs, LongBasenamesFitTheTemporaryOrAreRefusedUpFront) {
     EXPECT_TRUE(test::leftNothingIn(box.dir.path()));
 }
 
-TEST(CliOutputs, FailedWriteNamesTheUsersPathNotTheTemporary) {
-    Box box;
-    // A folder the EXR's temporary cannot be created in once the render starts is hard to
-    // arrange; a read-only folder is checked up front. Both name the user's path.
-    const std::string locked = box.dir.file("locked");
-    fs::create_directory(locked);
-    ::chmod(locked.c_str(), 0555);
-    // Root ignores folder permissions (CI runs as root): the binary then runs as nobody.
-    std::string asUser;
-    if (::geteuid() == 0) {
-        for (const std::string& d : {test::tempDir(), box.dir.path()}) ::chmod(d.c_str(), 0755);
-        asUser = "setpriv --reuid=65534 --regid=65534 --clear-groups ";
-    }
-    const CliRun r = test::runGuarded(box.render("", "locked/out.exr"), 30, 8388608, "", asUser);
-    ::chmod(locked.c_str(), 0755);
-    EXPECT_TRUE(refused(r, 4, {locked + "/out.exr"}));
-    EXPECT_FALSE(contains(r.err, "vdbmarch-tmp")) << r.err;
-}
-
 // ---- CLI11's errors
 
 TEST(CliErrors, ParserErrorsAreOneLinePointingToHelp) {

@@ -121,6 +121,9 @@ ProgressStyle RenderSubcommand::openLog(bool terminal, LogFormat format) {
     // Until the log is open, a JSON log's errors are JSON lines on stderr.
     if (format == LogFormat::Json) cli.useJsonOnStderr();
     const ProgressStyle style = parseProgressStyle(mProgress, "--progress");
+    // Before it is opened: a log appended to an image or an input would ruin it.
+    requireLogApart(mLogFile, {{"-o", mRequest.output}, {"--preview", mPreview}, {"--deep", mRequest.deep}},
+                    {{"the input", mInput}, {"--scene", mScenePath}});
     std::FILE* file = mLogFile.empty() ? nullptr : cli.openFile(mLogFile);
     cli.use(std::make_unique<EventLog>(format, file ? file : stderr, stdout, style, file ? false : terminal, mVerbose));
     return style;
@@ -133,6 +136,8 @@ SequenceRequest RenderSubcommand::request(bool terminal, LogFormat format, Progr
     mScene.apply(*mApp, mRequest.scene);
     if (!mInput.empty()) mRequest.scene.vdb = mInput;
     mRequest.preview = mPreview;
+    mRequest.logFile = mLogFile;
+    mRequest.sceneFile = mScenePath;
     if (!mExposure.empty()) {
         const double stops = parseNumberFlag("--exposure", mExposure);
         if (!(std::abs(stops) <= 64)) throw usageError(fmt::format("--exposure {}: expected stops in [-64, 64]", mExposure));

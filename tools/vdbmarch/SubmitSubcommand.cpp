@@ -30,7 +30,8 @@ public:
                                                        "node sees (default: ./vdbmarch-jobs/NAME-TIME)");
         mApp->add_option("--sbatch-arg", mRequest.sbatchArgs, "an sbatch option for both jobs, repeatable, e.g. "
                                                               "--sbatch-arg=--partition=farm")
-            ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+            ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+            ->allow_extra_args(false);  // one value each time: `--sbatch-arg X -- render ...` keeps its `--`
         mApp->add_flag("--dry-run", mDryRun, "write the scripts and print their paths; submit nothing");
         mApp->add_option("command", mRequest.renderArgs, "the render command after --")->required();
     }

@@ -7,11 +7,14 @@
 #include <array>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "CliLog.h"
+#include "EmptyValues.h"
 #include "Subcommand.h"
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/pipeline/commands/Versions.h"
+#include "vdbmarch/pipeline/io/PendingFile.h"
 #include "vdbmarch/pipeline/io/preview/Preview.h"
 
 namespace {
@@ -46,7 +49,9 @@ int runMain(int argc, char** argv) {
 
     CliLog& log = CliLog::instance();
     try {
-        app.parse(argc, argv);
+        app.name(argv[0]);
+        std::vector<std::string> args = argumentsToParse(argc, argv);
+        app.parse(args);
     } catch (const CLI::CallForHelp& e) {
         return app.exit(e);
     } catch (const CLI::CallForAllHelp& e) {
@@ -64,7 +69,15 @@ int runMain(int argc, char** argv) {
 
     try {
         for (const auto& command : table)
-            if (command->app()->parsed()) return command->run();
+            if (command->app()->parsed()) {
+                try {
+                    refuseEmptyValues(*command->app());
+                } catch (const Error&) {
+                    if (asksJsonLog(argc, argv)) log.useJsonOnStderr();
+                    throw;
+                }
+                return command->run();
+            }
         return 1;  // require_subcommand(1): not reached
     } catch (const Error& e) {
         return log.fail(e.what(), e.exitCode());
@@ -77,4 +90,8 @@ int runMain(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return CliLog::instance().close(runMain(argc, argv)); }
+int main(int argc, char** argv) {
+    // Before any file is written, for every subcommand (info --json > file too).
+    vdbmarch::installFileSizeLimitHandler();
+    return CliLog::instance().close(runMain(argc, argv));
+}

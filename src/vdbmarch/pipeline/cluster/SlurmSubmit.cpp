@@ -3,11 +3,14 @@
 #include <fmt/format.h>
 #include <sys/wait.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
 #include "vdbmarch/core/Error.h"
+#include "vdbmarch/pipeline/io/PendingFile.h"
 #include "vdbmarch/pipeline/sequence/FrameList.h"
 #include "vdbmarch/pipeline/sequence/FramePattern.h"
 
@@ -88,15 +91,29 @@ std::string quoted(const std::vector<std::string>& args) {
     return out;
 }
 
+// Through a PendingFile like every output: a script is whole or absent (a file-size
+// limit or a full disk is exit 4), and a FIFO or a link left at its name is replaced,
+// never opened.
 void writeScript(const std::string& path, const std::string& header, const std::vector<std::string>& tasks) {
-    std::ofstream f(path);
-    f << header << "case \"$SLURM_ARRAY_TASK_ID\" in\n";
-    for (std::size_t i = 0; i < tasks.size(); ++i) f << i << ") " << tasks[i] << " ;;\n";
-    f << "*) echo \"vdbmarch submit: no task $SLURM_ARRAY_TASK_ID in this array\" >&2; exit 2 ;;\nesac\n";
-    f.close();
-    if (!f) throw outputError(fmt::format("submit: cannot write '{}'", path));
-    fs::permissions(path, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec | fs::perms::others_read |
-                              fs::perms::others_exec);
+    PendingFile pending(path);
+    {
+        errno = 0;  // the first failed write's cause survives in it: a failed stream writes no more
+        std::ofstream f(pending.tempPath());
+        f << header << "case \"$SLURM_ARRAY_TASK_ID\" in\n";
+        for (std::size_t i = 0; i < tasks.size(); ++i) f << i << ") " << tasks[i] << " ;;\n";
+        f << "*) echo \"vdbmarch submit: no task $SLURM_ARRAY_TASK_ID in this array\" >&2; exit 2 ;;\nesac\n";
+        f.close();
+        if (!f)
+            throw outputError(fmt::format("submit: cannot write '{}'{}", path,
+                                          errno ? std::string(": ") + std::strerror(errno) : std::string()));
+    }
+    std::error_code ec;
+    fs::permissions(pending.tempPath(),
+                    fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec | fs::perms::others_read |
+                        fs::perms::others_exec,
+                    ec);
+    if (ec) throw outputError(fmt::format("submit: cannot make '{}' executable: {}", path, ec.message()));
+    pending.commit();
 }
 
 std::string scriptHeader(const SubmitRequest& r, const std::string& role) {

@@ -13,6 +13,7 @@
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/core/OpticalDepth.h"
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
+#include "vdbmarch/pipeline/io/DistinctFiles.h"
 #include "vdbmarch/pipeline/io/PendingFile.h"
 #include "vdbmarch/pipeline/io/exr/DeepExrWriter.h"
 #include "vdbmarch/pipeline/io/preview/Preview.h"
@@ -43,12 +44,6 @@ void checkOutputPaths(const RenderRequest& request) {
     if (request.deep.empty()) return;
     if (!hasExrExtension(request.deep))
         throw usageError(fmt::format("--deep {}: the deep output must be an OpenEXR file ending in .exr", request.deep));
-    const auto same = [](const std::string& a, const std::string& b) {
-        return std::filesystem::absolute(a) == std::filesystem::absolute(b);
-    };
-    if (same(request.deep, request.output)) throw usageError(fmt::format("--deep {} is the same file as -o", request.deep));
-    if (!request.preview.empty() && same(request.deep, request.preview))
-        throw usageError(fmt::format("--deep {} is the same file as --preview", request.deep));
     if (!(request.deepOpacity > 0 && request.deepOpacity <= 1))
         throw usageError(fmt::format("--deep-opacity {:g}: expected a value in (0, 1]", request.deepOpacity));
 }
@@ -71,6 +66,15 @@ std::unique_ptr<DeepExrWriter> openDeep(const RenderRequest& request, Scene& sce
 
 }  // namespace
 
+std::vector<NamedFile> outputFiles(const RenderRequest& request) {
+    return {{"-o", request.output}, {"--preview", request.preview}, {"--deep", request.deep},
+            {"--log-file", request.logFile}};
+}
+
+std::vector<NamedFile> inputFiles(const RenderRequest& request) {
+    return {{"the input", request.scene.vdb}, {"--scene", request.sceneFile}};
+}
+
 static std::optional<DisplayConfig> checkRequest(const RenderRequest& request) {
     const Scene& scene = request.scene;
     if (scene.vdb.empty()) throw usageError("no input .vdb: give IN.vdb or a scene file with a \"vdb\" field");
@@ -82,9 +86,7 @@ static std::optional<DisplayConfig> checkRequest(const RenderRequest& request) {
         throw usageError(std::string("--compression: ") + e.what());
     }
     checkOutputPaths(request);
-    if (!request.preview.empty() &&
-        std::filesystem::absolute(request.preview) == std::filesystem::absolute(request.output))
-        throw usageError(fmt::format("--preview {} is the same file as -o", request.preview));
+    requireDistinctFiles(outputFiles(request), inputFiles(request));
     checkFrameLimits(scene, request.exr, !request.preview.empty(), 4 + int(request.options.layers.channels().size()),
                      !request.deep.empty());
     request.options.window.resolve(scene.camera.width, scene.camera.height);  // a crop or tile that fits
@@ -146,6 +148,17 @@ static RenderSummary renderRequest(RenderRequest request, const RenderLog& log) 
             checkMediumLimits(scene, d);
             checkMediumLimits(scene, e);
         }
+        // Emission and point lights depend on the grids' values and voxels: bounded here,
+        // before the render, not found as an Inf pixel after it.
+        SourceExtent extent;
+        extent.density = &geom;
+        if (volume.emission) {
+            extent.emission = &volume.emission->geometry();
+            extent.emissionMax = report.emissionMax;
+            extent.temperature = volume.temperature != nullptr;
+            extent.temperatureMax = report.temperatureMax;
+        }
+        checkSourceLimits(scene, extent);
     }
     // Advice, printed once the frame is written: a refused render prints its one error only.
     std::vector<std::string> advice;
@@ -188,9 +201,12 @@ static RenderSummary renderRequest(RenderRequest request, const RenderLog& log) 
     checkPixels(out.image, request.exr);
     const RenderStats& st = out.stats;
     if (log.verbose) {
-        log.verbose(fmt::format("traversal: {}; occupancy {:.1f}%, dense copy {} (budget {})", st.traversal.reason,
-                                100.0 * st.traversal.occupancy, mib(double(st.traversal.denseBytes)),
-                                mib(double(st.traversal.budgetBytes))));
+        if (!volume.medium)
+            log.verbose("traversal: none (the grid is empty: every pixel is the background)");
+        else
+            log.verbose(fmt::format("traversal: {}; occupancy {:.1f}%, dense copy {} (budget {})", st.traversal.reason,
+                                    100.0 * st.traversal.occupancy, mib(double(st.traversal.denseBytes)),
+                                    mib(double(st.traversal.budgetBytes))));
         if (st.traversal.dense) log.verbose(fmt::format("dense copy built in {:.3f} s", st.setupSeconds));
         if (!st.lightCacheNote.empty()) log.verbose(st.lightCacheNote);
         if (st.lightCache.bricks > 0) {

@@ -5,7 +5,9 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
+#include "vdbmarch/pipeline/io/DistinctFiles.h"
 #include "vdbmarch/pipeline/io/exr/ExrWriter.h"
 #include "vdbmarch/pipeline/io/preview/Preview.h"
 #include "vdbmarch/engine/frame/Renderer.h"
@@ -18,6 +20,8 @@ struct RenderRequest {
     std::string output;   ///< the EXR
     std::string preview;  ///< optional display-referred image
     std::string deep;     ///< optional deep EXR (model.md §9)
+    std::string logFile;    ///< --log-file, opened by the caller: only checked to be none of the outputs
+    std::string sceneFile;  ///< --scene, already read: only checked to be none of the outputs
     double deepOpacity = 0.02;  ///< its deep_opacity, in (0, 1]
     DisplayChoice display;  ///< its OCIO config, display and view (defaults when empty)
     ExrOptions exr;
@@ -38,6 +42,11 @@ struct RenderSummary {
     double seconds = 0;
     bool emptyMedium = false;  ///< the grid was empty: the image is the background
 };
+
+/// @brief The files `request` writes (-o, --preview, --deep, --log-file) and those it reads
+/// (the input, the scene file), named by their flags, for requireDistinctFiles.
+std::vector<NamedFile> outputFiles(const RenderRequest& request);
+std::vector<NamedFile> inputFiles(const RenderRequest& request);
 
 /// @brief The checks runRender makes before it reads the volume (paths, formats, scene
 /// ranges, frame limits, writable folders, the colour config); throws as runRender would.

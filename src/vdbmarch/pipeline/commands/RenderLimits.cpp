@@ -12,6 +12,7 @@
 #include "vdbmarch/core/MemoryBudget.h"
 #include "vdbmarch/pipeline/io/preview/Preview.h"
 #include "vdbmarch/engine/film/DeepBand.h"
+#include "vdbmarch/engine/medium/Blackbody.h"
 #include "vdbmarch/engine/medium/Phase.h"
 
 namespace vdbmarch {
@@ -105,6 +106,96 @@ void checkMediumLimits(const Scene& scene, const MediumGeometry& geometry) {
                                      scene.medium.density_scale, diag));
 }
 
+namespace {
+
+/// One source's share of the brightest pixel, and what to tell the user about it.
+struct SourceTerm {
+    Rgb bound;
+    std::string what, lower;
+};
+
+/// The largest of each channel of the blackbody colour at temperatures up to `kelvin`:
+/// at it and at 64 temperatures spread geometrically below it (the colour is smooth and
+/// its brightness grows with K in the physical mode).
+Rgb brightestBlackbody(double kelvin, BlackbodyMode mode) {
+    Rgb most = blackbodyColor(kelvin, mode);
+    for (int i = 0; i < 64 && kelvin > 500; ++i) {
+        const Rgb c = blackbodyColor(500 * std::pow(kelvin / 500, i / 64.0), mode);
+        for (int k = 0; k < 3; ++k) most[k] = std::max(most[k], c[k]);
+    }
+    return most;
+}
+
+}  // namespace
+
+void checkSourceLimits(const Scene& scene, const SourceExtent& extent) {
+    if (!extent.density) return;
+    const double pMax = henyeyGreensteinMax(scene.medium.g);
+    std::vector<SourceTerm> terms;
+    // checkFrameLimits' terms, repeated so the sum is the whole pixel.
+    SourceTerm fixed{scene.background, "the directional lights and background", "their irradiance or the background"};
+    for (const LightSpec& l : scene.lights)
+        if (!l.isPoint()) fixed.bound = fixed.bound + l.irradiance * pMax;
+    terms.push_back(fixed);
+    double voxel = extent.density->voxelSize;
+    if (extent.emission) voxel = std::min(voxel, extent.emission->voxelSize);
+    const double closest = 0.5 * voxel;  // MarchParams: r is never taken below this
+    for (std::size_t i = 0, point = 0; i < scene.lights.size(); ++i) {
+        const LightSpec& l = scene.lights[i];
+        if (!l.isPoint()) continue;
+        ++point;
+        terms.push_back({l.intensity * (pMax / (closest * closest)),
+                         fmt::format("point light #{} (lights[{}].intensity, --point-light) of intensity {:g} seen "
+                                     "from half a voxel ({:g} world units) away",
+                                     point, i, maxComponent(l.intensity), closest),
+                         "its intensity"});
+    }
+    if (extent.emission) {
+        Vec3 lo, hi, elo, ehi;
+        extent.density->worldBounds(lo, hi);
+        extent.emission->worldBounds(elo, ehi);
+        const Vec3 ulo(std::min(lo.x, elo.x), std::min(lo.y, elo.y), std::min(lo.z, elo.z));
+        const Vec3 uhi(std::max(hi.x, ehi.x), std::max(hi.y, ehi.y), std::max(hi.z, ehi.z));
+        const Vec3 d = uhi - ulo;
+        const double m = std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)});
+        const double path = 2 * (m > 0 && std::isfinite(m) ? m * length(d / m) : m);
+        const MediumSpec& med = scene.medium;
+        Rgb colour = med.emission_color;
+        std::string colourText = fmt::format("emission colour {:g} (--emission-color)", maxComponent(colour));
+        std::string lower = "--emission-scale or --emission-color";
+        if (extent.temperature) {
+            const double kelvin = med.temperature_scale * (extent.temperatureMax - med.temperature_offset);
+            colour = brightestBlackbody(kelvin, med.blackbody_mode);
+            if (!std::isfinite(maxComponent(colour)))
+                throw usageError(fmt::format("the temperature grid's largest value {:g} at medium.temperature_scale "
+                                             "(--temperature-scale) {:g} and offset {:g} is {:g} K, where the {} "
+                                             "blackbody colour is not finite; lower --temperature-scale",
+                                             extent.temperatureMax, med.temperature_scale, med.temperature_offset,
+                                             kelvin, toString(med.blackbody_mode)));
+            colourText = fmt::format("the {} blackbody colour {:.4g} at the grid's hottest, {:g} K "
+                                     "(--temperature-scale {:g}, --blackbody-mode)",
+                                     toString(med.blackbody_mode), maxComponent(colour), kelvin, med.temperature_scale);
+            lower = "--emission-scale, --temperature-scale or --blackbody-mode";
+        }
+        terms.push_back({colour * (med.emission_scale * extent.emissionMax * path),
+                         fmt::format("emission: medium.emission_scale (--emission-scale) {:g} x the emission grid's "
+                                     "largest value {:g} x {} along {:g} world units",
+                                     med.emission_scale, extent.emissionMax, colourText, path),
+                         lower});
+    }
+    for (int ch = 0; ch < 3; ++ch) {
+        double sum = 0;
+        const SourceTerm* largest = &terms.front();
+        for (const SourceTerm& t : terms) {
+            sum += t.bound[ch];
+            if (!(t.bound[ch] <= largest->bound[ch])) largest = &t;
+        }
+        if (sum <= kFloatMax) continue;
+        throw usageError(fmt::format("{} can make a pixel as bright as {:.4g}, beyond 32-bit float's {:.4g}; lower {}",
+                                     largest->what, largest->bound[ch], kFloatMax, largest->lower));
+    }
+}
+
 void checkPixels(const Image& image, const ExrOptions& exr) {
     std::vector<double> limit;
     for (const std::string& name : image.channels) limit.push_back(isHalfChannel(name, exr) ? kHalfMax : kFloatMax);
@@ -114,7 +205,7 @@ void checkPixels(const Image& image, const ExrOptions& exr) {
             for (int c = 0; c < image.channelCount(); ++c) {
                 if (std::isfinite(p[c]) && std::abs(p[c]) <= limit[std::size_t(c)]) continue;
                 throw usageError(fmt::format(
-                    "pixel ({}, {}) {} = {:g} {}; lower the irradiance, background or coefficients{}", i, j,
+                    "pixel ({}, {}) {} = {:g} {}; lower the lights, emission, background or coefficients{}", i, j,
                     image.channels[std::size_t(c)], p[c],
                     std::isfinite(p[c]) ? fmt::format("is beyond the half-float maximum {:g}", kHalfMax)
                                         : std::string("is not finite"),

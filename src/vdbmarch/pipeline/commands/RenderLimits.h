@@ -36,6 +36,25 @@ void checkFrameLimits(const Scene& scene, const ExrOptions& exr, bool preview, i
 /// density_scale × FLT_MAX × diagonal, which must stay finite in double.
 void checkMediumLimits(const Scene& scene, const MediumGeometry& geometry);
 
+/// What bounds the brightest pixel once the grids are read: the boxes rays cross and
+/// the largest sanitised value of model.md §8's source grids.
+struct SourceExtent {
+    const MediumGeometry* density = nullptr;   ///< the medium; null: none (empty grid)
+    const MediumGeometry* emission = nullptr;  ///< null: no emission grid
+    double emissionMax = 0;                    ///< of the emission grid
+    bool temperature = false;                  ///< with a temperature grid...
+    double temperatureMax = 0;                 ///< ...its largest value
+};
+
+/// @brief After loading, before rendering: the brightest pixel the sources can produce
+/// against 32-bit float's range, channel by channel, naming the flag of the term that
+/// dominates: point lights at their closest (I × max phase / (half a voxel)²), emission
+/// (emission_scale × the grid's largest value × the largest colour, emission or
+/// blackbody at the grid's hottest, along twice the media's diagonal), beside the
+/// lights and background that checkFrameLimits bounded. A blackbody colour that is not
+/// finite at the hottest temperature is refused too.
+void checkSourceLimits(const Scene& scene, const SourceExtent& extent);
+
 /// @brief After rendering: every value finite and within its EXR channel's type (half:
 /// 65504; Z is float, its empty value the largest float), naming the first pixel that is not.
 void checkPixels(const Image& image, const ExrOptions& exr);

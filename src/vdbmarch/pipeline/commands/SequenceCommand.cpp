@@ -1,10 +1,12 @@
 #include "vdbmarch/pipeline/commands/SequenceCommand.h"
 
+#include "vdbmarch/pipeline/io/DistinctFiles.h"
 #include "vdbmarch/pipeline/io/GuardedFile.h"
 
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <optional>
 
 #include "vdbmarch/pipeline/log/Progress.h"
 #include "vdbmarch/core/Error.h"
@@ -80,6 +82,31 @@ std::vector<int> planFrames(const SequenceRequest& request, const SequenceLog& l
                                          request.render.deep, frames.size()));
     }
     return frames;
+}
+
+void requireLogApart(const std::string& log, const std::vector<NamedFile>& outputs,
+                     const std::vector<NamedFile>& inputs) {
+    if (log.empty()) return;
+    requireDistinctFiles({{"--log-file", log}}, inputs);
+    std::vector<NamedFile> written = outputs;
+    written.push_back({"--log-file", log});  // last: the error names the log as the culprit
+    requireDistinctFiles(written, {});
+    std::vector<NamedFile> files = outputs;
+    files.insert(files.end(), inputs.begin(), inputs.end());
+    const std::string name = normalisedPath(log);
+    for (const NamedFile& f : files) {
+        std::optional<FramePattern> pattern;
+        try {
+            pattern = FramePattern::parse(normalisedPath(f.path), f.role);
+        } catch (const Error&) {
+            continue;  // two fields: refused, naming the flag, once the request is read
+        }
+        if (!pattern->hasField()) continue;
+        if (const int frame = pattern->match(name); frame >= 0)
+            throw usageError(fmt::format("--log-file '{}' is the file of frame {} of {} '{}': every file a run "
+                                         "writes must be a file of its own",
+                                         shownPath(log), frame, f.role, shownPath(f.path)));
+    }
 }
 
 int SequenceResult::exitCode() const {

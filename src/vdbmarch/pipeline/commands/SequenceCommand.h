@@ -85,6 +85,13 @@ bool isSequence(const SequenceRequest& request);
 /// are no frames.
 std::vector<int> planFrames(const SequenceRequest& request, const SequenceLog& log);
 
+/// @brief Before `log` (--log-file) is opened, and so before the frames are known: throws
+/// usageError when it is one of `outputs` (-o, --preview, --deep) or `inputs` (the input,
+/// the scene file) or, for one holding a frame field, that file of some frame. Opening it
+/// would append to an image or an input.
+void requireLogApart(const std::string& log, const std::vector<NamedFile>& outputs,
+                     const std::vector<NamedFile>& inputs);
+
 /// @brief Renders the frames (SequenceRun.cpp, in the volume module); usage errors common to every frame are thrown before the
 /// first (flags, paths, scene checks), a frame's own failure is its outcome.
 SequenceResult runSequence(SequenceRequest request, const SequenceLog& log);

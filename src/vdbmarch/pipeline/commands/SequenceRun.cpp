@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "vdbmarch/core/Error.h"
+#include "vdbmarch/pipeline/io/DistinctFiles.h"
 #include "vdbmarch/pipeline/io/exr/ExrCheck.h"
 #include "vdbmarch/pipeline/log/Progress.h"
 #include "vdbmarch/pipeline/scene/SceneJson.h"
@@ -25,6 +26,19 @@ RenderRequest frameRequest(const RenderRequest& base, const SequencePatterns& p,
     r.preview = p.preview.at(frame);
     r.deep = p.deep.at(frame);
     return r;
+}
+
+/// Every frame's outputs, each a file of its own and none of the inputs: `-o o.####.exr
+/// --deep o.###.exr` collide at frame 1000, which a check of one frame would not see.
+void requireDistinctFrames(const RenderRequest& base, const SequencePatterns& p, const std::vector<int>& frames) {
+    std::vector<NamedFile> outputs = {{"--log-file", base.logFile}}, inputs = {{"--scene", base.sceneFile}};
+    for (const int f : frames) {
+        outputs.push_back({fmt::format("-o (frame {})", f), p.output.at(f)});
+        if (!base.preview.empty()) outputs.push_back({fmt::format("--preview (frame {})", f), p.preview.at(f)});
+        if (!base.deep.empty()) outputs.push_back({fmt::format("--deep (frame {})", f), p.deep.at(f)});
+        inputs.push_back({fmt::format("the input (frame {})", f), p.input.at(f)});
+    }
+    requireDistinctFiles(outputs, inputs);
 }
 
 /// The resolved camera in a finished frame's header, if it has one with eye and lookat.
@@ -63,6 +77,7 @@ SequenceResult runSequence(SequenceRequest request, const SequenceLog& log) {
     // Mistakes common to every frame (flags, formats, ranges, folders) end the run before
     // its first frame, as they would a still.
     checkRenderRequest(frameRequest(request.render, patterns, frames.front()));
+    requireDistinctFrames(request.render, patterns, frames);
 
     SequenceResult result;
     result.planned = frames.size();

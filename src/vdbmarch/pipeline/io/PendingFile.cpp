@@ -37,7 +37,11 @@ std::atomic<unsigned> gCounter{0};
 enum Phase : int { Idle = 0, Committing = 1, Dying = 2 };
 std::atomic<int> gPhase{Idle};
 std::atomic<int> gDeferredSignal{0};
-constexpr int kCleanedSignals[] = {SIGINT, SIGTERM, SIGHUP};
+// Every signal whose default action ends the process without a core dump being the
+// point, as farms, shells and pipes send them: SIGQUIT (Ctrl-\), SIGPIPE (a progress
+// reader gone), SIGXCPU (a CPU-time limit), SIGALRM and the user signals (schedulers'
+// warnings) besides the usual three. SIGKILL cannot be caught.
+constexpr int kCleanedSignals[] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE, SIGXCPU, SIGALRM, SIGUSR1, SIGUSR2};
 
 int registerTemp(const std::string& path) {
     if (path.size() >= kPathMax) return -1;  // still atomic, just not signal-cleaned
@@ -287,9 +291,31 @@ void checkWritableDirectory(const std::string& outputPath) {
     }
 }
 
+// A handler that does nothing, rather than SIG_IGN: the write that passes the limit then
+// fails with EFBIG (an output error, its temporary removed) instead of killing the
+// process, and programs vdbmarch starts (sbatch) get the default action back at exec.
+extern "C" void onFileSizeLimit(int) {}
+
+void installFileSizeLimitHandler() {
+    struct sigaction old {};
+    ::sigaction(SIGXFSZ, nullptr, &old);
+    if (old.sa_handler == SIG_IGN) return;  // already survives the limit
+    struct sigaction sa {};
+    sa.sa_handler = onFileSizeLimit;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART;
+    ::sigaction(SIGXFSZ, &sa, nullptr);
+}
+
+void restoreDefaultSignals() {
+    for (int sig : kCleanedSignals) ::signal(sig, SIG_DFL);
+    ::signal(SIGXFSZ, SIG_DFL);
+}
+
 void installSignalCleanup() {
     static std::atomic<bool> installed{false};
     if (installed.exchange(true)) return;
+    installFileSizeLimitHandler();
     for (int sig : kCleanedSignals) {
         struct sigaction old {};
         ::sigaction(sig, nullptr, &old);

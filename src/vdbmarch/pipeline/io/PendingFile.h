@@ -53,9 +53,20 @@ std::string hiddenSibling(const std::string& finalPath, const std::string& tag);
 /// meant to run before a long render.
 void checkWritableDirectory(const std::string& outputPath);
 
-/// @brief Installs SIGINT/SIGTERM/SIGHUP handlers that unlink every live PendingFile's
+/// @brief Installs SIGINT/SIGTERM/SIGHUP (and SIGQUIT, SIGPIPE, SIGXCPU, SIGALRM, SIGUSR1,
+/// SIGUSR2) handlers that unlink every live PendingFile's
 /// temporary and then re-raise the signal with its default action (an ignored signal,
-/// e.g. under nohup, stays ignored). Idempotent.
+/// e.g. under nohup, stays ignored), and installFileSizeLimitHandler(). Idempotent.
 void installSignalCleanup();
+
+/// @brief In a forked child: every signal installSignalCleanup() and
+/// installFileSizeLimitHandler() handle back to its default action, so the child never
+/// removes the parent's temporaries and dies of its limits as the parent expects.
+void restoreDefaultSignals();
+
+/// @brief Makes a file-size limit (`ulimit -f`, RLIMIT_FSIZE) a failed write (EFBIG), which
+/// every writer reports as an output error, instead of death by SIGXFSZ: a handler that
+/// does nothing, so children started by exec get the default action back.
+void installFileSizeLimitHandler();
 
 }  // namespace vdbmarch

@@ -1,6 +1,11 @@
 #include "vdbmarch/pipeline/modules/ModuleLoader.h"
 
 #include <dlfcn.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <filesystem>
 #include <map>
@@ -20,13 +25,21 @@ std::filesystem::path executableFolder() {
 
 }  // namespace
 
-std::string besideExecutable(const char* relative) {
+std::string besideExecutable(const char* relative, std::string* problem) {
     const std::filesystem::path bin = executableFolder();
     if (bin.empty()) return "";
-    std::error_code ec;
     for (const auto& root : {bin.parent_path(), bin}) {
-        const std::filesystem::path p = root / relative;
-        if (std::filesystem::is_regular_file(p, ec)) return p.string();
+        const std::string p = (root / relative).string();
+        struct stat st {};
+        int e = 0;
+        if (::stat(p.c_str(), &st) != 0) e = errno;
+        else if (!S_ISREG(st.st_mode)) continue;
+        else if (::access(p.c_str(), R_OK) != 0) e = errno;
+        else return p;
+        // There but out of reach (a build tree in a home folder others cannot enter, a
+        // file of mode 0600): say so, rather than that it is missing.
+        if (problem && problem->empty() && (e == EACCES || e == EPERM))
+            *problem = "'" + p + "' cannot be read: " + std::strerror(e);
     }
     return "";
 }
@@ -34,7 +47,11 @@ std::string besideExecutable(const char* relative) {
 namespace {
 
 const void* openOnce(const char* relative, const char* entry, const char* what, int abi) {
-    const std::string path = besideExecutable(relative);
+    std::string unreadable;
+    const std::string path = besideExecutable(relative, &unreadable);
+    if (path.empty() && !unreadable.empty())
+        throw Error(ErrorKind::Other, std::string("vdbmarch's ") + what + " " + unreadable +
+                                          " (the user running vdbmarch needs read access to its install)");
     if (path.empty())
         throw Error(ErrorKind::Other, std::string("vdbmarch's ") + what + " is not beside the executable (" + relative +
                                           " next to or above its folder); reinstall vdbmarch");

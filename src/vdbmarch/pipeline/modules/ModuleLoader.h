@@ -10,8 +10,10 @@
 namespace vdbmarch {
 
 /// @brief `relative` under `<bin>/..` (an install under any prefix) or `<bin>` (the build
-/// tree), where `<bin>` is the running executable's folder; "" when neither holds it.
-std::string besideExecutable(const char* relative);
+/// tree), where `<bin>` is the running executable's folder; "" when neither holds a file
+/// this user can read. Then `problem`, if given, says which one is there but out of
+/// reach ("'<path>' cannot be read: Permission denied"), or stays empty.
+std::string besideExecutable(const char* relative, std::string* problem = nullptr);
 
 /// @brief Opens the module at `relative` (besideExecutable) and returns the table its
 /// `entry` function hands back, checked to carry ABI number `abi` as its first member.

@@ -5,6 +5,7 @@
 #include "vdbmarch/pipeline/io/GuardedFile.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstdint>
 #include <cstring>
@@ -95,8 +96,11 @@ public:
         return j.get<bool>();
     }
 
+    /// Never empty: as with the flags, "" is refused rather than read as "none" or the
+    /// default; a field left out takes its default.
     std::string string(const json& j, const std::string& path) const {
         if (!j.is_string()) fail(path, j, "must be a string");
+        if (j.get_ref<const std::string&>().empty()) fail(path, j, "is empty; leave the field out for its default");
         return j.get<std::string>();
     }
 
@@ -153,6 +157,15 @@ void readMedium(const Reader& r, const json& j, Scene& s) {
     if (auto v = field(j, "color_grid")) s.color_grid = r.string(*v, "medium.color_grid");
 }
 
+/// " (did you mean 'point'?)" for a near miss of a light type ("Point", "spot"), else "".
+std::string closeLightType(const std::string& type) {
+    const std::vector<std::string> types = {"directional", "point"};
+    std::string lower = type;
+    for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    const std::string close = closeName(lower, types);
+    return close.empty() ? "" : " (did you mean '" + close + "'?)";
+}
+
 /// An empty list is accepted: it is explicit intent (e.g. an alpha or transmittance-only
 /// render) and simply leaves only the background, which is not an error.
 void readLights(const Reader& r, const json& j, std::vector<LightSpec>& lights) {
@@ -162,7 +175,15 @@ void readLights(const Reader& r, const json& j, std::vector<LightSpec>& lights) 
         const std::string path = fmt::format("lights[{}]", i);
         const json& e = j[i];
         LightSpec l;
-        if (auto v = field(e, "type")) l.type = r.string(*v, path + ".type");
+        if (auto v = field(e, "type")) {
+            l.type = r.string(*v, path + ".type");
+            // The type decides which fields are known: "Point" must not read as a
+            // directional light with an unknown 'intensity'.
+            if (l.type != "directional" && l.type != "point")
+                throw usageError(fmt::format("{}{}.type '{}' is not a light type: directional or point{}", r.prefix(),
+                                             path, printable(l.type),
+                                             closeLightType(l.type)));
+        }
         if (l.isPoint()) {
             // A point light has its own fields, both required (no default place or power).
             r.object(e, path, {"type", "position", "intensity"});

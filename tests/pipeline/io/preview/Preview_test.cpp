@@ -1,13 +1,20 @@
 #include "pipeline/io/OutputTestSupport.h"
 #include "vdbmarch/core/Error.h"
+#include "vdbmarch/pipeline/io/PendingFile.h"
 #include "vdbmarch/pipeline/io/preview/Preview.h"
 
 #include <OpenColorIO/OpenColorIO.h>
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <csignal>
+#include <cstdint>
 
 namespace vdbmarch {
 namespace {
@@ -270,6 +277,56 @@ TEST(Preview, UnwritablePathIsOutputError) {
     } catch (const Error& e) {
         EXPECT_EQ(e.kind(), ErrorKind::Output) << e.what();
     }
+}
+
+}  // namespace
+}  // namespace vdbmarch
+
+namespace vdbmarch {
+namespace {
+
+/// @brief What writePreview of a noisy 256² image gives in a forked child under a 4 KiB
+/// file-size limit with SIGXFSZ at its default action, as in a batch job, after
+/// installFileSizeLimitHandler() as main() calls it: the child's exit code (the error's
+/// kind, 0 for none), or 128 + the signal that killed it.
+int previewUnderFileSizeLimit(const std::string& path) {
+    Image image(256, 256);
+    std::uint32_t state = 12345;
+    for (int j = 0; j < 256; ++j)
+        for (int i = 0; i < 256; ++i) {
+            float* p = image.pixel(i, j);
+            for (int c = 0; c < 3; ++c) {
+                state = state * 1664525u + 1013904223u;  // noise: nothing for PNG's deflate to squeeze
+                p[c] = float(state >> 8) / float(1u << 24);
+            }
+            p[3] = 1;
+        }
+    const DisplayConfig config = resolveDisplayConfig();
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+        ::signal(SIGXFSZ, SIG_DFL);
+        const rlimit limit{4096, 4096};
+        ::setrlimit(RLIMIT_FSIZE, &limit);
+        installFileSizeLimitHandler();
+        int code = 0;
+        try {
+            writePreview(path, image, config);
+        } catch (const Error& e) {
+            code = int(e.kind());
+        } catch (...) {
+            code = 99;
+        }
+        ::_exit(code);
+    }
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+TEST(Preview, AFileSizeLimitIsAnOutputErrorNotDeathBySignal) {
+    ScratchDir dir;
+    for (const std::string name : {"p.png", "p.tif", "p.jpg"})
+        EXPECT_EQ(previewUnderFileSizeLimit(dir.file(name)), int(ErrorKind::Output)) << name;
 }
 
 }  // namespace

@@ -4,13 +4,18 @@
 #include <ImfFloatAttribute.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
+#include <ImfMatrixAttribute.h>
 #include <ImfInputFile.h>
 #include <ImfOutputFile.h>
 #include <ImfStringAttribute.h>
 #include <ImfTestFile.h>
 #include <fmt/format.h>
 
+#include <Imath/half.h>
+
+#include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <memory>
 
 #include "vdbmarch/core/Error.h"
@@ -18,8 +23,10 @@
 #include "vdbmarch/pipeline/io/exr/ExrInputStream.h"
 #include "vdbmarch/pipeline/io/exr/ExrLibrary.h"
 #include "vdbmarch/pipeline/io/exr/ExrWriter.h"
+#include "vdbmarch/pipeline/io/DistinctFiles.h"
 #include "vdbmarch/pipeline/io/PendingFile.h"
 #include "vdbmarch/pipeline/scene/Scene.h"
+#include "vdbmarch/pipeline/scene/SceneJson.h"
 
 namespace vdbmarch {
 namespace {
@@ -141,15 +148,73 @@ Imf::FrameBuffer frameSlices(const Imf::ChannelList& channels, const Window& ful
     return fb;
 }
 
+/// A tile's pixels as read into the frame: every value finite and not negative, as every
+/// channel vdbmarch writes is (radiance, alpha, transmittance, depth). A damaged or
+/// tampered tile is refused by tile, pixel and channel rather than merged.
+void checkTilePixels(const Tile& t, const Imf::ChannelList& channels, const Window& full,
+                     const unsigned char* pixels, std::size_t pixelBytes) {
+    const std::size_t rowBytes = pixelBytes * std::size_t(full.width());
+    for (std::int64_t y = t.data.y0; y < t.data.y1; ++y)
+        for (std::int64_t x = t.data.x0; x < t.data.x1; ++x) {
+            const unsigned char* p = pixels + std::size_t(y - full.y0) * rowBytes + std::size_t(x - full.x0) * pixelBytes;
+            for (auto c = channels.begin(); c != channels.end(); ++c) {
+                float v = 0;
+                if (c.channel().type == Imf::HALF) {
+                    Imath::half h;
+                    std::memcpy(&h, p, sizeof h);
+                    v = float(h);
+                } else if (c.channel().type == Imf::FLOAT) {
+                    std::memcpy(&v, p, sizeof v);
+                }
+                p += bytesOf(c.channel().type);
+                if (std::isfinite(v) && !(v < 0)) continue;
+                throw inputError(fmt::format("merge: tile '{}' pixel ({}, {}) channel {} is {}: a damaged tile (vdbmarch "
+                                             "writes only finite values of at least 0)",
+                                             t.name, x, y, c.name(), std::isfinite(v) ? fmt::format("{:g}", v)
+                                                                                       : std::isnan(v) ? "NaN" : "Inf"));
+            }
+        }
+}
+
+/// What merge copies from a tile's header into the output: finite, and a scene that reads.
+void checkTileHeader(const Tile& t) {
+    const auto* seconds = t.header.findTypedAttribute<Imf::FloatAttribute>("vdbmarch:renderSeconds");
+    if (seconds && !(std::isfinite(seconds->value()) && seconds->value() >= 0))
+        throw inputError(fmt::format("merge: tile '{}' has vdbmarch:renderSeconds = {:g}, not a time", t.name,
+                                     seconds->value()));
+    for (const char* name : {"worldToCamera", "worldToNDC"})
+        if (const auto* m = t.header.findTypedAttribute<Imf::M44fAttribute>(name))
+            for (int i = 0; i < 4; ++i)
+                for (int j = 0; j < 4; ++j)
+                    if (!std::isfinite(m->value()[i][j]))
+                        throw inputError(fmt::format("merge: tile '{}' has a non-finite {} matrix", t.name, name));
+    try {
+        sceneFromJson(t.scene, "", "");
+    } catch (const Error& e) {
+        throw inputError(fmt::format("merge: tile '{}' has a vdbmarch:scene that is not a valid scene: {}", t.name,
+                                     e.what()));
+    }
+    for (auto c = t.header.channels().begin(); c != t.header.channels().end(); ++c)
+        if (c.channel().type == Imf::UINT || c.channel().xSampling != 1 || c.channel().ySampling != 1)
+            throw inputError(fmt::format("merge: tile '{}' channel {} is not a float or half channel of every pixel "
+                                         "(vdbmarch writes no other)", t.name, c.name()));
+}
+
 }  // namespace
 
 void mergeTiles(const std::vector<std::string>& paths, const std::string& output) {
     if (paths.empty()) throw usageError("merge: no tiles given");
     if (!hasExrExtension(output)) throw usageError(fmt::format("merge -o {}: the output must end in .exr", output));
+    {
+        std::vector<NamedFile> inputs;
+        for (const std::string& p : paths) inputs.push_back({"tile", p});
+        requireDistinctFiles({{"merge -o", output}}, inputs);  // the output must not replace a tile
+    }
     useExrThreads();
     std::vector<Tile> tiles;
     for (const auto& p : paths) {
         tiles.push_back(openTile(p));
+        checkTileHeader(tiles.back());
         checkSameFrame(tiles.front(), tiles.back());
     }
     checkCover(tiles);
@@ -183,6 +248,7 @@ void mergeTiles(const std::vector<std::string>& paths, const std::string& output
             throw inputError(fmt::format("merge: cannot read the pixels of '{}': {}", t.name,
                                          exrMessage(e.what(), "", "")));
         }
+        checkTilePixels(t, channels, full, pixels.data(), pixelBytes);
     }
 
     // The first tile's header, written as scanlines over the whole frame like a render.

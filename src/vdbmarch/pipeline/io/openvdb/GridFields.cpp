@@ -66,7 +66,7 @@ MediumGeometry geometryOf(const std::string& path, const std::string& label, con
 /// transform; null when empty (a warning says so, naming its role).
 std::shared_ptr<const SparseField> scalarField(const std::string& path, const GridEntry& entry, const char* role,
                                                const openvdb::GridBase::Ptr& base, Interpolation interp,
-                                               LoadReport& report) {
+                                               LoadReport& report, double& max) {
     Counts counts;
     FloatGrid::Ptr grid;
     if (auto f = openvdb::gridPtrCast<FloatGrid>(base)) grid = sanitisedCopy(*f, counts);
@@ -79,6 +79,7 @@ std::shared_ptr<const SparseField> scalarField(const std::string& path, const Gr
     if (counts.nonFinite > 0)
         report.warnings.push_back(fmt::format("grid '{}': {} NaN/Inf values read as 0", entry.label(), counts.nonFinite));
     report.memoryBytes += grid->memUsage();
+    max = counts.max;
     if (grid->activeVoxelCount() == 0) {
         report.warnings.push_back(fmt::format("{} '{}' is empty (no active voxels or tiles): it adds nothing",
                                               role, entry.label()));

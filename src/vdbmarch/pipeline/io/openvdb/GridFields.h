@@ -28,10 +28,11 @@ MediumGeometry geometryOf(const std::string& path, const std::string& label, con
 
 /// @brief A scalar grid of §8 (`role`: "emission grid", ...) as a field, sanitised as the
 /// density is, over its own transform; null when empty. A warning in `report` says so,
-/// or that it holds nothing above 0; its memory is added to the report's.
+/// or that it holds nothing above 0; its memory is added to the report's, and `max` is its
+/// largest sanitised value.
 std::shared_ptr<const SparseField> scalarField(const std::string& path, const GridEntry& entry, const char* role,
                                                const openvdb::GridBase::Ptr& base, Interpolation interp,
-                                               LoadReport& report);
+                                               LoadReport& report, double& max);
 
 /// @brief Channel `c` of a colour grid: a vec3 grid's component, or a scalar grid. Adds
 /// its NaN/±Inf components (read as 0) to `nonFinite` and its memory to the report's.

@@ -21,6 +21,7 @@
 #include <tbb/task_arena.h>
 
 #include "vdbmarch/core/Error.h"
+#include "vdbmarch/pipeline/io/PendingFile.h"
 #include "vdbmarch/pipeline/io/openvdb/VdbLayout.h"
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -73,7 +74,7 @@ bool writeAll(int fd, const void* data, std::size_t n) {
         ::dup2(devnull, 1);
         ::dup2(devnull, 2);
     }
-    for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGXCPU}) ::signal(sig, SIG_DFL);
+    restoreDefaultSignals();
     ::signal(SIGPIPE, SIG_IGN);
     setLimit(RLIMIT_CORE, 0, 0);
     const rlim_t cpu = rlim_t(std::ceil(limits.cpuSeconds));

@@ -343,10 +343,19 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
         if (report.background != 0)
             report.warnings.push_back(fmt::format("grid '{}': non-zero background {} ignored (inactive space reads as 0)",
                                                   entry.label(), report.background));
+        // A level set read as fog is empty when it has no interior, not when the file's
+        // grid is: say which, with the file's own count.
+        const std::size_t at = std::size_t(slots[kDensity]);
+        const std::uint64_t inFile = layout.grids.size() == grids.size() ? layout.grids[at].activeVoxels : 0;
+        const std::string emptied =
+            entry.isLevelSet() && levelSets == LevelSetMode::Fog && inFile > 0
+                ? fmt::format("is a level set whose {} active voxels hold no interior (no value below 0), so "
+                              "--levelset fog (medium.levelset) leaves no fog", inFile)
+                : "is empty";
         if (empty && slots[kEmission] < 0)
-            report.warnings.push_back(fmt::format("grid '{}' is empty (no active voxels or tiles; bounding-box "
-                                                  "metadata is not trusted): the image is the background",
-                                                  entry.label()));
+            report.warnings.push_back(fmt::format("grid '{}' {}{}: the image is the background", entry.label(), emptied,
+                                                  emptied == "is empty" ? " (no active voxels or tiles; bounding-box "
+                                                                          "metadata is not trusted)" : ""));
         else if (!empty && !counts.positive)
             report.warnings.push_back(fmt::format("grid '{}' holds no value above 0 in its {} active voxels: it "
                                                   "renders as nothing", entry.label(), grid->activeVoxelCount()));
@@ -354,14 +363,16 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
         LoadedVolume out;
         if (!empty) out.medium = std::make_shared<SparseField>(grid, geometryOf(path, entry.label(), *grid, interp));
         // model.md §8's grids; one naming the density's grid is the density's field.
-        auto scalarSlot = [&](int slot) -> std::shared_ptr<const SparseField> {
+        auto scalarSlot = [&](int slot, double& max) -> std::shared_ptr<const SparseField> {
             const std::int32_t i = slots[std::size_t(slot)];
             if (i < 0) return nullptr;
+            max = report.max;
             if (i == slots[kDensity]) return out.medium;
-            return scalarField(path, grids[std::size_t(i)], slotField(slot), bySlot[std::size_t(slot)], interp, report);
+            return scalarField(path, grids[std::size_t(i)], slotField(slot), bySlot[std::size_t(slot)], interp, report,
+                               max);
         };
-        out.emission = scalarSlot(kEmission);
-        out.temperature = scalarSlot(kTemperature);
+        out.emission = scalarSlot(kEmission, report.emissionMax);
+        out.temperature = scalarSlot(kTemperature, report.temperatureMax);
         if (out.emission && slots[kTemperature] >= 0 && !out.temperature) {
             report.warnings.push_back("with an empty temperature grid every temperature is 0 K: there is no emission");
             out.emission.reset();
@@ -374,11 +385,11 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
                 auto zero = FloatGrid::create(std::make_shared<FloatGrid::TreeType>(e.tree(), 0.0f, openvdb::TopologyCopy()));
                 zero->setTransform(e.transform().copy());
                 out.medium = std::make_shared<SparseField>(zero, out.emission->geometry());
-                report.warnings.push_back(fmt::format("grid '{}' is empty: the emission renders alone, without smoke",
-                                                      entry.label()));
+                report.warnings.push_back(fmt::format("grid '{}' {}: the emission renders alone, without smoke",
+                                                      entry.label(), emptied));
             } else {
-                report.warnings.push_back(fmt::format("grid '{}' is empty and so is the emission: the image is the "
-                                                      "background", entry.label()));
+                report.warnings.push_back(fmt::format("grid '{}' {} and so is the emission: the image is the "
+                                                      "background", entry.label(), emptied));
             }
         }
         if (slots[kColorR] >= 0) {

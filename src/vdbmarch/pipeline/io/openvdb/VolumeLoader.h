@@ -32,6 +32,7 @@ struct LoadReport {
     std::uint64_t negative = 0;       ///< negative values read as 0
     double background = 0;            ///< the file's background (ignored: it reads as 0)
     double mean = 0, max = 0;         ///< of the sanitised active values (tiles per voxel)
+    double emissionMax = 0, temperatureMax = 0;  ///< largest sanitised values of those grids
     std::size_t memoryBytes = 0;      ///< the sanitised tree in memory
     std::vector<std::string> warnings;
     /// Without any model.md §8 grid asked for: the flags that would use the file's fire

@@ -22,23 +22,52 @@ const PreviewModuleApi& loadModule() {
         openModuleTable(kPreviewModule, "vdbmarch_preview_module", "preview module", kPreviewModuleAbi));
 }
 
+/// The config OCIO would open and whose setting it is: "--ocio", "$OCIO" or "" (the
+/// bundled one, the install's).
+struct ConfigChoice {
+    std::string path, origin;
+};
+
+ConfigChoice configChoice(const DisplayChoice& choice) {
+    const char* env = std::getenv("OCIO");
+    if (!choice.config.empty()) return {choice.config, "--ocio"};
+    if (env && *env) return {env, "$OCIO"};
+    return {bundledConfigPath(), ""};
+}
+
+/// A file OCIO is about to read that the guard refuses: the user's setting is a usage
+/// error naming it, the bundled config's an error of the install.
+[[noreturn]] void refuse(const ConfigChoice& config, const std::string& message) {
+    if (!config.origin.empty()) throw usageError(config.origin + ": " + message);
+    throw Error(ErrorKind::Other, message);
+}
+
+/// `path` through the file guard: a regular file of at most `maxBytes`, else why not; ""
+/// when it is fine or missing (`missingIsProblem` false: OCIO's own message names it).
+std::string guardProblem(const std::string& path, std::uint64_t maxBytes, bool missingIsProblem) {
+    GuardedInput file(path);
+    if (!file.ok()) return file.missing() && !missingIsProblem ? "" : file.problem();
+    if (file.size() > maxBytes)
+        return "is " + std::to_string(file.size()) + " bytes, over the limit of " + std::to_string(maxBytes);
+    return "";
+}
+
 /// Every config OCIO would open passes the file guard first: a FIFO or a device named as
 /// the config would hang OCIO's reader. A missing file is left to OCIO's own message.
-void guardConfig(const DisplayChoice& choice) {
+void guardConfig(const ConfigChoice& config) {
     constexpr std::uint64_t kMaxConfigBytes = 64ull << 20;  // configs are kilobytes; LUTs are files of their own
-    const char* env = std::getenv("OCIO");
-    const bool fromFlag = !choice.config.empty(), fromEnv = !fromFlag && env && *env;
-    const std::string path = fromFlag ? choice.config : fromEnv ? std::string(env) : bundledConfigPath();
-    if (path.empty()) return;
-    GuardedInput file(path);
-    std::string problem = file.ok() ? "" : file.problem();
-    if (file.ok() && file.size() > kMaxConfigBytes)
-        problem = "is " + std::to_string(file.size()) + " bytes, over the limit of " + std::to_string(kMaxConfigBytes);
-    if (problem.rfind("is ", 0) != 0) return;
-    const std::string message = guardMessage("OCIO config", path, problem);
-    if (fromFlag) throw usageError("--ocio: " + message);
-    if (fromEnv) throw usageError("$OCIO: " + message);
-    throw Error(ErrorKind::Other, message);
+    if (config.path.empty()) return;
+    const std::string problem = guardProblem(config.path, kMaxConfigBytes, false);
+    if (problem.rfind("is ", 0) == 0) refuse(config, guardMessage("OCIO config", config.path, problem));
+}
+
+/// And so does every file its transforms name (LUTs, CDLs), before any is opened: a FIFO
+/// would hang OCIO after the render, a link to /dev/zero would grow without bound.
+void guardReferencedFiles(const ConfigChoice& config, const std::vector<std::string>& files) {
+    constexpr std::uint64_t kMaxLutBytes = 1ull << 30;  // a 65^3 float cube as text is ~10 MB
+    for (const std::string& f : files)
+        if (const std::string problem = guardProblem(f, kMaxLutBytes, true); !problem.empty())
+            refuse(config, guardMessage("OCIO config '" + shownPath(config.path) + "': its file", f, problem));
 }
 
 void check(const PreviewStatus& status) {
@@ -83,7 +112,12 @@ std::uint64_t previewBytes(int width, int height) {
 DisplayConfig resolveDisplayConfig(const DisplayChoice& choice) {
     DisplayConfig out;
     PreviewStatus status;
-    guardConfig(choice);
+    const ConfigChoice config = configChoice(choice);
+    guardConfig(config);
+    std::vector<std::string> files;
+    loadModule().files(choice, bundledConfigPath(), files, status);
+    check(status);
+    guardReferencedFiles(config, files);
     loadModule().resolve(choice, bundledConfigPath(), out, status);
     check(status);
     out.exposure = choice.exposure;
@@ -93,7 +127,7 @@ DisplayConfig resolveDisplayConfig(const DisplayChoice& choice) {
 std::string listDisplays(const DisplayChoice& choice) {
     std::string out;
     PreviewStatus status;
-    guardConfig(choice);
+    guardConfig(configChoice(choice));
     loadModule().listDisplays(choice, bundledConfigPath(), out, status);
     check(status);
     return out;
@@ -109,7 +143,7 @@ void writePreview(const std::string& path, const Image& image, const DisplayConf
 std::string describeDisplayConfig() {
     try {
         std::string out;
-        guardConfig({});
+        guardConfig(configChoice({}));
         loadModule().describe(bundledConfigPath(), out);
         return out;
     } catch (const std::exception& e) {

@@ -4,14 +4,22 @@
 #include "vdbmarch/pipeline/io/preview/module/PreviewModuleApi.h"
 
 #include <OpenColorIO/OpenColorIO.h>
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <cstdint>
 #include <cstdlib>
+#include <map>
+#include <mutex>
+#include <set>
 #include <memory>
 #include <tuple>
 #include <utility>
@@ -103,6 +111,74 @@ std::vector<std::string> supportedExtensions() {
     return out;
 }
 
+/// The sources of every FileTransform inside `t` (groups opened), resolved as OCIO will.
+void collectFiles(const OCIO::ConstTransformRcPtr& t, const OCIO::ConstContextRcPtr& context,
+                  std::set<std::string>& out) {
+    if (!t) return;
+    if (const auto f = OCIO::DynamicPtrCast<const OCIO::FileTransform>(t)) {
+        try {
+            if (const char* path = context->resolveFileLocation(f->getSrc())) out.insert(path);
+        } catch (const OCIO::Exception&) {
+            // Not found: building the processor names it, if the view needs it.
+        }
+    } else if (const auto g = OCIO::DynamicPtrCast<const OCIO::GroupTransform>(t)) {
+        for (int i = 0; i < g->getNumTransforms(); ++i) collectFiles(g->getTransform(i), context, out);
+    }
+}
+
+/// Every file any colour space, look, view transform or named transform of the config
+/// names: more than one view reads, so that nothing it reads escapes the guard.
+std::vector<std::string> referencedFiles(const DisplayChoice& choice, const std::string& bundled) {
+    const auto [path, kind] = configSource(choice, bundled);
+    const OCIO::ConstConfigRcPtr config = loadConfig(path, kind);
+    const OCIO::ConstContextRcPtr context = config->getCurrentContext();
+    std::set<std::string> files;
+    const int spaces = config->getNumColorSpaces(OCIO::SEARCH_REFERENCE_SPACE_ALL, OCIO::COLORSPACE_ALL);
+    for (int i = 0; i < spaces; ++i) {
+        const char* name = config->getColorSpaceNameByIndex(OCIO::SEARCH_REFERENCE_SPACE_ALL, OCIO::COLORSPACE_ALL, i);
+        if (const auto cs = config->getColorSpace(name))
+            for (const auto dir : {OCIO::COLORSPACE_DIR_TO_REFERENCE, OCIO::COLORSPACE_DIR_FROM_REFERENCE})
+                collectFiles(cs->getTransform(dir), context, files);
+    }
+    for (int i = 0; i < config->getNumLooks(); ++i)
+        if (const auto look = config->getLook(config->getLookNameByIndex(i))) {
+            collectFiles(look->getTransform(), context, files);
+            collectFiles(look->getInverseTransform(), context, files);
+        }
+    for (int i = 0; i < config->getNumViewTransforms(); ++i)
+        if (const auto vt = config->getViewTransform(config->getViewTransformNameByIndex(i)))
+            for (const auto dir : {OCIO::VIEWTRANSFORM_DIR_TO_REFERENCE, OCIO::VIEWTRANSFORM_DIR_FROM_REFERENCE})
+                collectFiles(vt->getTransform(dir), context, files);
+    for (int i = 0; i < config->getNumNamedTransforms(OCIO::NAMEDTRANSFORM_ALL); ++i)
+        if (const auto nt = config->getNamedTransform(config->getNamedTransformNameByIndex(OCIO::NAMEDTRANSFORM_ALL, i)))
+            for (const auto dir : {OCIO::TRANSFORM_DIR_FORWARD, OCIO::TRANSFORM_DIR_INVERSE})
+                collectFiles(nt->getTransform(dir), context, files);
+    return {files.begin(), files.end()};
+}
+
+/// The scene-linear → display/view processor of `dc`, built once per process and kept:
+/// resolve() builds it before the volume is read, so a missing or broken LUT fails then.
+OCIO::ConstCPUProcessorRcPtr displayProcessor(const DisplayConfig& dc, ErrorKind kind, const std::string& origin = "") {
+    static std::mutex mutex;
+    static std::map<std::tuple<std::string, std::string, std::string>, OCIO::ConstCPUProcessorRcPtr> built;
+    const std::lock_guard<std::mutex> lock(mutex);
+    const auto key = std::make_tuple(dc.configPath, dc.display, dc.view);
+    if (const auto it = built.find(key); it != built.end()) return it->second;
+    const OCIO::ConstConfigRcPtr config = loadConfig(dc.configPath, kind);
+    try {
+        OCIO::DisplayViewTransformRcPtr transform = OCIO::DisplayViewTransform::Create();
+        transform->setSrc(OCIO::ROLE_SCENE_LINEAR);
+        transform->setDisplay(dc.display.c_str());
+        transform->setView(dc.view.c_str());
+        OCIO::ConstCPUProcessorRcPtr cpu = config->getProcessor(transform)->getDefaultCPUProcessor();
+        built.emplace(key, cpu);
+        return cpu;
+    } catch (const OCIO::Exception& e) {
+        throw Error(kind, origin + "OCIO config '" + dc.configPath + "' display '" + dc.display + "' view '" + dc.view +
+                              "' cannot be built: " + oneLine(e.what()));
+    }
+}
+
 DisplayConfig resolve(const DisplayChoice& choice, const std::string& bundled) {
     DisplayConfig result;
     ErrorKind kind;
@@ -124,6 +200,9 @@ DisplayConfig resolve(const DisplayChoice& choice, const std::string& bundled) {
     if (result.view.empty()) {
         throw Error(kind, "OCIO config '" + result.configPath + "' display '" + result.display + "' has no view");
     }
+    // Named as the setting it came from, like the file guard's refusals (Preview.cpp).
+    const std::string origin = !choice.config.empty() ? "--ocio: " : kind == ErrorKind::Usage ? "$OCIO: " : "";
+    displayProcessor(result, kind, origin);
     return result;
 }
 
@@ -141,10 +220,29 @@ std::string displayList(const DisplayChoice& choice, const std::string& bundled)
     return out;
 }
 
+
+/// `bytes` into a new `path`, every write and the close checked (EFBIG under a file-size
+/// limit, ENOSPC): an outputError naming `shownPath` and the cause otherwise.
+void writeFully(const std::string& path, const std::vector<unsigned char>& bytes, const std::string& shownPath) {
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (fd < 0) throw outputError("cannot write '" + shownPath + "': " + std::strerror(errno));
+    std::size_t done = 0;
+    while (done < bytes.size()) {
+        const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) {
+            const std::string why = n < 0 ? std::strerror(errno) : "nothing written";
+            ::close(fd);
+            throw outputError("cannot write '" + shownPath + "': " + why);
+        }
+        done += std::size_t(n);
+    }
+    if (::close(fd) != 0) throw outputError("cannot write '" + shownPath + "': " + std::strerror(errno));
+}
+
 void write(const std::string& path, const Image& image, const DisplayConfig& dc, const std::string& shownPathArg) {
     const std::string& shownPath = shownPathArg.empty() ? path : shownPathArg;
     const auto clean = [&](const std::string& m) { return oneLine(replaced(m, path, shownPath)); };
-    OCIO::ConstConfigRcPtr config = loadConfig(dc.configPath);
     const std::size_t pixels = static_cast<std::size_t>(image.width) * image.height;
     const int channel[3] = {image.channelIndex("R"), image.channelIndex("G"), image.channelIndex("B")};
     if (!image.wellFormed() || channel[0] < 0 || channel[1] < 0 || channel[2] < 0) {
@@ -159,12 +257,8 @@ void write(const std::string& path, const Image& image, const DisplayConfig& dc,
     for (std::size_t i = 0; i < pixels; ++i) {
         for (int c = 0; c < 3; ++c) rgb[i * 3 + c] = gain * image.values[i * stride + std::size_t(channel[c])];
     }
+    const OCIO::ConstCPUProcessorRcPtr cpu = displayProcessor(dc, ErrorKind::Other);
     try {
-        OCIO::DisplayViewTransformRcPtr transform = OCIO::DisplayViewTransform::Create();
-        transform->setSrc(OCIO::ROLE_SCENE_LINEAR);
-        transform->setDisplay(dc.display.c_str());
-        transform->setView(dc.view.c_str());
-        OCIO::ConstCPUProcessorRcPtr cpu = config->getProcessor(transform)->getDefaultCPUProcessor();
         OCIO::PackedImageDesc desc(rgb.data(), image.width, image.height, 3);
         cpu->apply(desc);
     } catch (const OCIO::Exception& e) {
@@ -174,17 +268,27 @@ void write(const std::string& path, const Image& image, const DisplayConfig& dc,
 
     std::vector<std::uint8_t> bytes(rgb.size());
     for (std::size_t i = 0; i < rgb.size(); ++i) bytes[i] = quantise(rgb[i]);
+    std::vector<float>().swap(rgb);  // the encoded file takes its place in previewBytes()
 
-    std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path);
-    if (!out) throw outputError("cannot write '" + shownPath + "': " + clean(OIIO::geterror()));
-    OIIO::ImageSpec spec(image.width, image.height, 3, OIIO::TypeDesc::UINT8);
-    spec.attribute("Software", "vdbmarch " VDBMARCH_VERSION);
-    if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::UINT8, bytes.data())) {
-        const std::string message = clean(out->geterror());
-        out->close();
-        throw outputError("cannot write '" + shownPath + "': " + message);
+    // Encoded in memory, written by writeFully(): OIIO's PNG and TIFF writers report
+    // success when the file could not be written (a full disk, a file-size limit).
+    std::vector<unsigned char> encoded;
+    {
+        OIIO::Filesystem::IOVecOutput memory(encoded);
+        std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path);
+        if (!out) throw outputError("cannot write '" + shownPath + "': " + clean(OIIO::geterror()));
+        if (!out->supports("ioproxy")) throw outputError("cannot write '" + shownPath + "': its format writes only to files");
+        out->set_ioproxy(&memory);
+        OIIO::ImageSpec spec(image.width, image.height, 3, OIIO::TypeDesc::UINT8);
+        spec.attribute("Software", "vdbmarch " VDBMARCH_VERSION);
+        if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::UINT8, bytes.data())) {
+            const std::string message = clean(out->geterror());
+            out->close();
+            throw outputError("cannot write '" + shownPath + "': " + message);
+        }
+        if (!out->close()) throw outputError("cannot write '" + shownPath + "': " + clean(out->geterror()));
     }
-    if (!out->close()) throw outputError("cannot write '" + shownPath + "': " + clean(out->geterror()));
+    writeFully(path, encoded, shownPath);
 }
 
 std::string describe(const std::string& bundled) {
@@ -214,6 +318,9 @@ void guarded(PreviewStatus& status, F&& f) {
 
 const PreviewModuleApi kApi = {
     kPreviewModuleAbi,
+    [](const DisplayChoice& c, const std::string& bundled, std::vector<std::string>& out, PreviewStatus& st) {
+        guarded(st, [&] { out = referencedFiles(c, bundled); });
+    },
     [](const DisplayChoice& c, const std::string& bundled, DisplayConfig& out, PreviewStatus& st) {
         guarded(st, [&] { out = resolve(c, bundled); });
     },

@@ -21,11 +21,17 @@ struct PreviewStatus {
 };
 
 /// Bumped whenever a field below changes meaning, so a stale module is refused.
-inline constexpr int kPreviewModuleAbi = 2;  // 2: DisplayConfig::exposure
+inline constexpr int kPreviewModuleAbi = 3;  // 2: DisplayConfig::exposure; 3: files, resolve builds the processor
 
 struct PreviewModuleApi {
     int abi = kPreviewModuleAbi;
     // `bundled`: the loader's bundledConfigPath(), the config used when no other is named.
+    // Every file the config's transforms name (FileTransform sources, resolved through its
+    // search path and context; those not found are left out), for the loader's file guard
+    // before OCIO opens any of them.
+    void (*files)(const DisplayChoice& choice, const std::string& bundled, std::vector<std::string>& out,
+                  PreviewStatus& status);
+    // Also builds the display processor (reading every LUT it needs) and keeps it for write.
     void (*resolve)(const DisplayChoice& choice, const std::string& bundled, DisplayConfig& out,
                     PreviewStatus& status);
     void (*listDisplays)(const DisplayChoice& choice, const std::string& bundled, std::string& out,

@@ -1,0 +1,38 @@
+#include "EmptyValues.h"
+
+#include <fmt/format.h>
+
+#include "vdbmarch/core/Error.h"
+
+namespace vdbmarch::cli {
+
+void refuseEmptyValues(const CLI::App& command) {
+    for (const CLI::Option* option : command.get_options()) {
+        // Switches (--half, -v) take no value: CLI11 records "true" for them.
+        if (option->count() == 0 || option->get_expected_min() == 0) continue;
+        for (const std::string& value : option->results()) {
+            if (!value.empty()) continue;
+            if (!option->nonpositional()) throw usageError(option->get_name() + ": an empty value");
+            throw usageError(option->get_name(false, true) +
+                             ": an empty value; give one, or leave the flag out for its default");
+        }
+    }
+}
+
+std::vector<std::string> argumentsToParse(int argc, char** argv) {
+    std::vector<std::string> args;
+    bool rest = false;  // after "--": another command's arguments, passed on as they are
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        rest = rest || a == "--";
+        if (!rest && a.size() > 3 && a.compare(0, 2, "--") == 0 && a.find('=') == a.size() - 1) {
+            args.push_back(a.substr(0, a.size() - 1));
+            args.emplace_back();
+        } else {
+            args.push_back(a);
+        }
+    }
+    return {args.rbegin(), args.rend()};
+}
+
+}  // namespace vdbmarch::cli
