@@ -4,7 +4,8 @@
 #   bench/pixel_identity.sh BASELINE_BIN NEW_BIN [OUT_DIR]
 # The cases: the project's sample and the shared real files, at defaults, with the light
 # cache off, each traversal, the lattice estimator, nearest interpolation, several lights
-# and a background, half output, 2 threads against all cores. The new binary gets the
+# and a background, half output, 2 threads against all cores; emission, temperature,
+# physical blackbody, colour grids, point lights, layers and deep files on real caches. The new binary gets the
 # camera the baseline resolved (read from its EXR header): the default framing is the
 # contract's to change (model.md §4 rev 3) and Camera_test's to check; this script checks
 # that the same camera gives the same pixels.
@@ -12,9 +13,12 @@ set -euo pipefail
 base=$1 new=$2 out=${3:-bench/out/identity}
 here=$(cd "$(dirname "$0")/.." && pwd)
 shared=$here/../shared/data/vdb
+pyro=$here/tests/data/pyro
 mkdir -p "$out"
 sample=$out/sample.vdb
 [ -f "$sample" ] || "$(dirname "$new")/vdbmarch_make_sample" "$sample" >/dev/null
+plume=$out/plume.vdb
+[ -f "$plume" ] || "$(dirname "$new")/vdbmarch_make_sample" "$plume" --fire >/dev/null
 res="--res 320x180"
 cases=(
   "sample-defaults|$sample|$res"
@@ -34,13 +38,41 @@ cases=(
   "double-dense|$shared/openvdb7_double_precision_dense_smoke.vdb|$res"
   "blender|$shared/blender_mantaflow_smoke_lib8_24grids_0001.vdb|$res --light-cache off"
   "cd-background|$shared/houdini16.5_Cd_vec3s_nonzero_background.vdb|$res --grid density"
+  # model.md §8–9 and the point light (issue #24 item 2): emission with and without a
+  # temperature, physical blackbody, the colour grid, point lights inside and outside the
+  # medium, layers, and the deep file beside the beauty.
+  "embergen-fire|$pyro/embergen_fire_a_30.vdb|$res --grid flames --sigma-s 6 --sigma-a 2 --emission-grid temperature --emission-scale 0.3 --temperature-grid temperature --temperature-scale 2500"
+  "embergen-flames-physical-hdda|$pyro/embergen_fire_a_30.vdb|$res --grid flames --sigma-s 6 --sigma-a 2 --emission-grid flames --emission-scale 3 --temperature-grid temperature --temperature-scale 2500 --blackbody-mode physical --traversal hdda"
+  "openusd-heat-layers|$pyro/openusd_densityAndHeat.vdb|$res --up 0,0,1 --sigma-s 4 --sigma-a 1 --emission-grid heat --emission-scale 4 --temperature-grid heat --temperature-scale 2000 --temperature-offset -0.2 --layers all"
+  "openusd-emission-colour-dda|$pyro/openusd_densityAndHeat.vdb|$res --up 0,0,1 --sigma-s 4 --sigma-a 1,2,3 --emission-grid heat --emission-color 1,0.4,0.1 --traversal dda --light-cache off"
+  "blender-colour-grid|$shared/blender_mantaflow_smoke_lib8_24grids_0001.vdb|$res --color-grid color_r,color_g,color_b --emission-grid emission --emission-scale 10 --temperature-grid temperature --temperature-scale 1500 --temperature-offset -0.7"
+  "plume-fire-layers|$plume|$res --emission-grid flame --emission-scale 6 --temperature-grid temperature --layers scatter,light0,emission,transmittance,Z"
+  "smoke1-point-lights|$shared/openvdb_sample_smoke1_houdini_lib1.1.vdb|$res --point-light 0,0,0,40 --point-light 30,60,10,400,200,100 --light 0,1,0,0.5"
+  "smoke1-point-lattice-hdda|$shared/openvdb_sample_smoke1_houdini_lib1.1.vdb|$res --point-light 0,0,0,40 --shadow-estimator lattice --traversal hdda --layers all"
+  "sample-layers-lights|$sample|$res --light 0,1,0,1,0.5,0.25 --light -1,0.2,0.3,2 --layers all"
+  "sample-deep|$sample|$res --deep DEEP"
+  "embergen-deep-fine|$pyro/embergen_fire_a_30.vdb|$res --grid flames --sigma-s 6 --sigma-a 2 --emission-grid flames --emission-scale 3 --temperature-grid temperature --deep DEEP --deep-opacity 0.005"
 )
+# Two deep files hold the same samples: byte for byte but for the header's capDate (the
+# only field that changes between identical runs, docs/cli.md), whose value has one length.
+same_deep() {
+  [ -f "$1" ] && [ -f "$2" ] || return 1
+  [ "$(stat -c %s "$1")" = "$(stat -c %s "$2")" ] || return 1
+  local differing
+  differing=$(cmp -l "$1" "$2" | awk '{print $1}') || true
+  [ -z "$differing" ] && return 0
+  local first last
+  first=$(echo "$differing" | head -1) last=$(echo "$differing" | tail -1)
+  # Every differing byte inside capDate's value: within 19 bytes of each other, in the header.
+  [ $((last - first)) -lt 19 ] && grep -qa capDate <(head -c "$last" "$1")
+}
+
 fail=0
 for c in "${cases[@]}"; do
   IFS='|' read -r name vdb flags <<<"$c"
   [ -f "$vdb" ] || { echo "skip $name: no $vdb"; continue; }
   # shellcheck disable=SC2086
-  "$base" render "$vdb" -o "$out/$name.base.exr" $flags >/dev/null 2>"$out/$name.base.log" || echo "baseline $name: exit $?"
+  "$base" render "$vdb" -o "$out/$name.base.exr" ${flags//DEEP/$out/$name.base.deep.exr} >/dev/null 2>"$out/$name.base.log" || echo "baseline $name: exit $?"
   camera=""
   [ -f "$out/$name.base.exr" ] && camera=$(oiiotool --info -v "$out/$name.base.exr" | python3 -c '
 import json, sys
@@ -50,7 +82,10 @@ scene = json.loads(text[start:text.rindex("}") + 1].replace("\\\"", "\""))
 c = scene["camera"]
 print("--eye %r,%r,%r --lookat %r,%r,%r" % (*c["eye"], *c["lookat"]))')
   # shellcheck disable=SC2086
-  "$new" render "$vdb" -o "$out/$name.new.exr" $flags $camera >/dev/null 2>"$out/$name.new.log" || echo "new $name: exit $?"
+  "$new" render "$vdb" -o "$out/$name.new.exr" ${flags//DEEP/$out/$name.new.deep.exr} $camera >/dev/null 2>"$out/$name.new.log" || echo "new $name: exit $?"
+  if [[ $flags == *DEEP* ]] && ! same_deep "$out/$name.base.deep.exr" "$out/$name.new.deep.exr"; then
+    echo "DIFFERENT   $name (deep)"; fail=1; continue
+  fi
   if [ ! -f "$out/$name.base.exr" ] && [ ! -f "$out/$name.new.exr" ]; then
     if cmp -s "$out/$name.base.log" "$out/$name.new.log"; then echo "same error  $name"; else echo "DIFFERENT ERROR $name"; fail=1; fi
   elif idiff -fail 0 -warn 0 "$out/$name.base.exr" "$out/$name.new.exr" >/dev/null 2>&1; then

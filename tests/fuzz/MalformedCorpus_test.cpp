@@ -134,7 +134,7 @@ TEST_P(MalformedCorpus, InfoAndRenderEndAsExit0Or3WithOneLine) {
     ASSERT_FALSE(src.empty());
     const std::uint64_t seed = std::hash<std::string>{}(GetParam()) ^ 0x5eed;
     const std::vector<Variant> variants = makeVariants(src, seed);
-    int valid = 0, refused = 0;
+    int valid = 0, refused = 0, truncations = 0;
     for (std::size_t i = 0; i < variants.size(); ++i) {
         const Variant& v = variants[i];
         SCOPED_TRACE("variant " + std::to_string(i) + ": " + v.kind);
@@ -164,7 +164,17 @@ TEST_P(MalformedCorpus, InfoAndRenderEndAsExit0Or3WithOneLine) {
         for (const auto& e : fs::directory_iterator(out.path())) left += e.is_regular_file() || e.is_directory();
         EXPECT_EQ(left, 0u) << "files left in the output folder";
         (info.code == 0 ? valid : refused) += 1;
+        // A file cut short is never a valid file: every truncation is refused, by both.
+        if (v.kind.rfind("truncated", 0) == 0) {
+            ++truncations;
+            EXPECT_EQ(info.code, 3);
+            EXPECT_EQ(render.code, 3);
+        }
     }
+    // The count is the corpus's: 2 truncations in every 11 variants, all refused; and the
+    // edits refuse more than the truncations alone (the guard sees more than the file size).
+    EXPECT_EQ(truncations, 2 * (kVariantsPerFile / 11) + std::min(2, kVariantsPerFile % 11));
+    EXPECT_GT(refused, truncations);
     std::cout << GetParam() << ": " << variants.size() << " variants, " << valid << " still valid, " << refused
               << " refused (exit 3)\n";
     RecordProperty("variants", int(variants.size()));

@@ -73,6 +73,11 @@ TEST(RealFileQuadrature, PixelsMatchAnIndependentQuadratureOfTheModel) {
         {"openvdb7_double_precision_dense_smoke.vdb", "density", 0},
         {"openvdb_sample_smoke1_houdini_lib1.1.vdb", "density", 0},
     };
+    std::vector<std::string> used;
+    for (const RealFile& f : files) used.push_back(f.file);
+    if (!test::sharedVdbNames().empty()) {
+        EXPECT_TRUE(test::accountsForEverySharedFile(used, test::sharedFilesWithoutFog()));
+    }
     int checked = 0;
     for (const RealFile& f : files) {
         const std::string path = std::string(VDBMARCH_SHARED_VDB_DIR) + "/" + f.file;

@@ -67,6 +67,9 @@ TEST(LightCacheRealFiles, WithinTheBoundsOfExactShadowRays) {
     const std::string dir = VDBMARCH_SHARED_VDB_DIR;
     if (!std::filesystem::is_directory(dir)) VDBMARCH_SKIP_WITHOUT_SHARED() << "shared data folder not found: " << dir;
     std::vector<RealFile> files(std::begin(kFiles), std::end(kFiles));
+    std::vector<std::string> used;
+    for (const RealFile& f : files) used.push_back(f.file);
+    EXPECT_TRUE(test::accountsForEverySharedFile(used, test::sharedFilesWithoutFog()));
     int rendered = 0, autoUsedTheCache = 0;
     for (const RealFile& f : files) {
         const std::string path = dir + "/" + f.file;

@@ -1,0 +1,155 @@
+/// @file FeatureConsistency_test.cpp
+/// The features added since the traversal and thread tests were written — point lights
+/// (inside the medium and beside it), emission with a blackbody colour, a colour grid in
+/// its own transform, layers and deep output — under the same consistency guarantees:
+/// the HDDA and the dense DDA give the same bits, and so do 1, 2, 3 and 7 threads, for the
+/// beauty, every layer and every deep sample. Consistency only (the physics of each
+/// feature is checked against closed forms elsewhere), but in-process and small, so the
+/// sanitizer build runs every one of these code paths too (issue #24 item 4).
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "support/TestVolumes.h"
+#include "vdbmarch/engine/frame/Renderer.h"
+#include "vdbmarch/pipeline/io/openvdb/VolumeLoader.h"
+
+namespace vdbmarch {
+namespace {
+
+using openvdb::Vec3d;
+using openvdb::math::Transform;
+
+/// A blob of smoke (voxel 0.05), fire in its lower half (its own grid, voxel 0.04,
+/// reaching below the smoke), a temperature over the fire's transform and a colour grid
+/// (voxel 0.07, shifted) that tints the smoke red on the left and blue on the right.
+const LoadedVolume& pyro() {
+    static const LoadedVolume v = [] {
+        auto density = test::sampleFunction(Transform::createLinearTransform(0.05), Vec3d(-1.1), Vec3d(1.1),
+                                            test::blobDensity);
+        density->setName("density");
+        auto flame = test::sampleFunction(Transform::createLinearTransform(0.04), Vec3d(-0.8, -1.3, -0.8),
+                                          Vec3d(0.8, 0.1, 0.8), [](const Vec3d& p) {
+                                              const double r2 = p.x() * p.x() + (p.y() + 0.6) * (p.y() + 0.6) + p.z() * p.z();
+                                              return float(r2 < 0.49 ? 2.0 * (0.49 - r2) : 0.0);
+                                          });
+        flame->setName("flame");
+        auto temperature = test::sampleFunction(Transform::createLinearTransform(0.04), Vec3d(-0.8, -1.3, -0.8),
+                                                Vec3d(0.8, 0.1, 0.8),
+                                                [](const Vec3d& p) { return float(1.2 + 0.8 * (-p.y())); });
+        temperature->setName("temperature");
+        auto colourXf = Transform::createLinearTransform(0.07);
+        colourXf->postTranslate(Vec3d(0.013, -0.02, 0.031));
+        openvdb::Vec3SGrid::Ptr colour = openvdb::Vec3SGrid::create(openvdb::Vec3s(0));
+        colour->setTransform(colourXf);
+        colour->setName("Cd");
+        colour->setGridClass(openvdb::GRID_UNKNOWN);
+        auto acc = colour->getAccessor();
+        const openvdb::CoordBBox box(colourXf->worldToIndexCellCentered(Vec3d(-1.2)),
+                                     colourXf->worldToIndexCellCentered(Vec3d(1.2)));
+        for (auto it = box.begin(); it; ++it) {
+            const Vec3d p = colourXf->indexToWorld(*it);
+            acc.setValue(*it, p.x() < 0 ? openvdb::Vec3s(1.0f, 0.3f, 0.2f) : openvdb::Vec3s(0.2f, 0.4f, 1.0f));
+        }
+        const std::string path = test::writeVdb("feature-pyro.vdb", {density, flame, temperature, colour});
+        return loadVolume(path, "density", Interpolation::Trilinear, LevelSetMode::Refuse,
+                          ExtraGridNames{"flame", "temperature", "Cd"});
+    }();
+    return v;
+}
+
+RenderSettings pyroScene(bool pointInside) {
+    RenderSettings s;
+    s.camera.eye = Vec3(0.5, 0.4, 3.4);
+    s.camera.lookat = Vec3(0, -0.2, 0);
+    s.camera.width = 36;
+    s.camera.height = 28;
+    s.medium.sigma_s = Rgb(3.0, 3.5, 4.0);
+    s.medium.sigma_a = Rgb(0.6, 0.5, 0.4);
+    s.medium.g = 0.3;
+    s.medium.emission_scale = 2.0;
+    s.medium.temperature_scale = 1000;
+    s.lights = {LightSpec{"directional", normalize(Vec3(0.3, 0.8, 0.52)), Rgb(2.0)}};
+    LightSpec point;
+    point.type = "point";
+    point.position = pointInside ? Vec3(0.1, 0.05, -0.1) : Vec3(-1.6, 0.9, 0.8);
+    point.intensity = Rgb(3.0, 2.0, 1.0);
+    s.lights.push_back(point);
+    s.background = Rgb(0.02, 0.03, 0.05);
+    s.render.spp = 2;
+    return s;
+}
+
+/// Everything a render hands back that a pixel is made of: the film (beauty and layers)
+/// and every deep band's counts and samples, as bytes.
+struct Frame {
+    std::vector<float> film;
+    std::vector<std::uint32_t> counts;
+    std::vector<DeepSample> samples;
+    double peak = 0;
+};
+
+Frame renderFrame(RenderSettings s, Traversal t, int threads, ShadowEstimator est) {
+    s.render.traversal = t;
+    s.render.shadow_estimator = est;
+    RenderOptions o;
+    o.threads = threads;
+    o.layers.scatter = o.layers.emission = o.layers.background = o.layers.transmittance = o.layers.z = true;
+    o.layers.lights = {0, 1};
+    Frame f;
+    o.deep = [&](const DeepBand& band) {
+        f.counts.insert(f.counts.end(), band.counts.begin(), band.counts.end());
+        f.samples.insert(f.samples.end(), band.samples.begin(), band.samples.end());
+    };
+    o.deepOpacity = 0.05;
+    const RenderOutput out = renderImage(s, pyro().fields(), o);
+    f.film = out.image.values;
+    for (int j = 0; j < out.image.height; ++j)
+        for (int i = 0; i < out.image.width; ++i) f.peak = std::max(f.peak, double(out.image.pixel(i, j)[0]));
+    return f;
+}
+
+::testing::AssertionResult sameBits(const Frame& a, const Frame& b) {
+    if (a.film.size() != b.film.size() || std::memcmp(a.film.data(), b.film.data(), a.film.size() * sizeof(float)))
+        return ::testing::AssertionFailure() << "the film (beauty or a layer) differs";
+    if (a.counts != b.counts) return ::testing::AssertionFailure() << "deep sample counts differ";
+    if (a.samples.size() != b.samples.size() ||
+        std::memcmp(a.samples.data(), b.samples.data(), a.samples.size() * sizeof(DeepSample)))
+        return ::testing::AssertionFailure() << "deep samples differ";
+    return ::testing::AssertionSuccess();
+}
+
+TEST(FeatureConsistency, TheLoadedPyroHasEveryTerm) {
+    const LoadedVolume& v = pyro();
+    ASSERT_TRUE(v.medium);
+    EXPECT_TRUE(v.emission);
+    EXPECT_TRUE(v.temperature);
+    EXPECT_TRUE(v.color);
+}
+
+TEST(FeatureConsistency, HddaAndDenseDdaGiveTheSameBitsWithEveryFeature) {
+    for (const bool inside : {true, false})
+        for (const ShadowEstimator est : {ShadowEstimator::Exact, ShadowEstimator::Lattice}) {
+            SCOPED_TRACE(std::string(inside ? "point light inside" : "point light outside") + ", " + toString(est));
+            const RenderSettings s = pyroScene(inside);
+            const Frame hdda = renderFrame(s, Traversal::Hdda, 2, est), dda = renderFrame(s, Traversal::Dda, 2, est);
+            EXPECT_GT(hdda.peak, 0.05);  // the image is not black
+            EXPECT_GT(hdda.samples.size(), hdda.counts.size());  // deep pixels hold several samples
+            EXPECT_TRUE(sameBits(hdda, dda));
+        }
+}
+
+TEST(FeatureConsistency, OneTwoThreeAndSevenThreadsGiveTheSameBits) {
+    const RenderSettings s = pyroScene(true);
+    for (const Traversal t : {Traversal::Hdda, Traversal::Dda}) {
+        const Frame one = renderFrame(s, t, 1, ShadowEstimator::Exact);
+        for (const int threads : {2, 3, 7})
+            EXPECT_TRUE(sameBits(one, renderFrame(s, t, threads, ShadowEstimator::Exact)))
+                << threads << " threads, " << toString(t);
+    }
+}
+
+}  // namespace
+}  // namespace vdbmarch
