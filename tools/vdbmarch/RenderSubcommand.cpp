@@ -11,6 +11,7 @@
 #include "SceneFlagTable.h"
 #include "Subcommand.h"
 #include "vdbmarch/core/Error.h"
+#include "vdbmarch/engine/film/DeepPixel.h"
 #include "vdbmarch/pipeline/commands/LayerFlags.h"
 #include "vdbmarch/pipeline/commands/SequenceCommand.h"
 #include "vdbmarch/pipeline/commands/WindowFlags.h"
@@ -70,8 +71,10 @@ void RenderSubcommand::addOutputFlags() {
     mApp->add_option("--deep", mRequest.deep, "also write a deep scanline EXR (model.md §9): each pixel's ray split "
                                               "into samples Z, ZBack, A and premultiplied RGB that flatten to the beauty; "
                                               "written with the EXR, both or neither");
-    mApp->add_option("--deep-opacity", mDeepOpacity, "the most opacity one deep sample may gather, in (0, 1]: smaller "
-                                                     "means more samples and finer holdouts (default: 0.02)");
+    mApp->add_option("--deep-opacity", mDeepOpacity,
+                     fmt::format("the most opacity one deep sample may gather, in (0, 1]: smaller means more samples "
+                                 "and finer holdouts (default: {:g})",
+                                 kDefaultDeepOpacity));
     mApp->add_option("--threads", mThreads, "worker threads, 0 = all cores, more are capped to the cores (default: 0); "
                                             "pixels do not depend on it");
     mApp->add_flag("-v,--verbose", mVerbose,

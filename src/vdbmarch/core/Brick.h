@@ -9,6 +9,8 @@
 namespace vdbmarch {
 
 inline constexpr int kBrickSize = 8;  ///< voxels (or lattice cells) per brick edge
+inline constexpr int kBrickShift = 3;  ///< log2(kBrickSize): brick coordinate = index >> kBrickShift
+static_assert(1 << kBrickShift == kBrickSize);
 
 /// A brick's origin, each coordinate a multiple of kBrickSize.
 using BrickOrigin = std::array<int, 3>;

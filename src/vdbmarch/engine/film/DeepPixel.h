@@ -29,6 +29,9 @@ struct DeepSample {
 /// makes ln(10⁴) / −ln(0.98) ≈ 456.
 inline constexpr std::uint32_t kMaxDeepSamples = 512;
 
+/// deep_opacity's default (model.md §9): the most opacity one deep sample gathers.
+inline constexpr double kDefaultDeepOpacity = 0.02;
+
 class DeepPixel {
 public:
     /// @brief A new pixel; segments stop growing past maxOpacity (deep_opacity).
@@ -59,7 +62,7 @@ private:
     std::uint32_t finishSamples(const Rgb& background, std::vector<DeepSample>& out);
     void coarsen(std::vector<DeepSample>& out, std::size_t first);
 
-    double mMaxOpacity = 0.02;
+    double mMaxOpacity = kDefaultDeepOpacity;
     std::vector<DeepSegment> mSegments;
     std::vector<std::uint32_t> mStratumOf;
     int mStrata = 0;

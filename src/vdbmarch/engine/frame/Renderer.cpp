@@ -1,6 +1,5 @@
 #include "vdbmarch/engine/frame/Renderer.h"
 
-#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <chrono>
@@ -14,6 +13,7 @@
 #include "vdbmarch/engine/film/LayerPixel.h"
 #include "vdbmarch/engine/frame/FramePlan.h"
 #include "vdbmarch/engine/frame/TileLoop.h"
+#include "vdbmarch/engine/frame/WorkerArena.h"
 #include "vdbmarch/engine/integrator/RayMarcher.h"
 #include "vdbmarch/engine/medium/GridTerms.h"
 #include "vdbmarch/engine/transmittance/LightCacheBuild.h"
@@ -26,9 +26,6 @@ double secondsSince(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
-tbb::task_arena arenaFor(const RenderOptions& options) {
-    return tbb::task_arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
-}
 
 /// The light cache over `field`, its progress counted in shadow rays; the total grows
 /// as each level of refinement plans its rays.
@@ -60,7 +57,7 @@ void renderFrame(const FieldT& field, MarchParams& params, const Camera& camera,
     SparseLightCache cache;
     if (plan.lightCache) {
         const auto start = std::chrono::steady_clock::now();
-        arenaFor(options).execute(
+        workerArena(options.threads).execute(
             [&] { buildCache(field, params, options, std::move(bricks), plan.cacheSettings, cache); });
         out.stats.lightCacheSeconds = secondsSince(start);
         out.stats.lightCache = cache.stats();
@@ -203,12 +200,12 @@ RenderOutput renderImage(RenderSettings& settings, const FieldSet& fields, const
     out.stats.traversal = plan.traversal;
     out.stats.lightCacheNote = plan.lightCacheNote;
     std::vector<BrickOrigin> bricks;
-    if (plan.lightCache) arenaFor(options).execute([&] { bricks = density.bricks(); });
+    if (plan.lightCache) workerArena(options.threads).execute([&] { bricks = density.bricks(); });
     const int spp = settings.render.spp;
     if (plan.traversal.dense) {
         const auto setup = std::chrono::steady_clock::now();
         std::unique_ptr<DenseField> dense;
-        arenaFor(options).execute([&] { dense = densify(density); });
+        workerArena(options.threads).execute([&] { dense = densify(density); });
         out.stats.setupSeconds = secondsSince(setup);
         renderFrame(*dense, params, camera, spp, plan, options, bricks, out);
     } else {

@@ -35,7 +35,7 @@ struct RenderOptions {
     /// rows' deep samples, top band first, from the calling thread; what it throws ends
     /// the render.
     std::function<void(const DeepBand&)> deep;
-    double deepOpacity = 0.02;  ///< deep_opacity, in (0, 1]
+    double deepOpacity = kDefaultDeepOpacity;  ///< deep_opacity, in (0, 1]
 };
 
 struct RenderStats {

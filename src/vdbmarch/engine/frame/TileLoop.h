@@ -6,7 +6,6 @@
 /// each pixel's deep samples handed over a band of rows at a time (model.md §9).
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <atomic>
@@ -21,6 +20,7 @@
 #include "vdbmarch/engine/frame/Renderer.h"
 #include "vdbmarch/engine/MarchParams.h"
 #include "vdbmarch/engine/integrator/RayMarcher.h"
+#include "vdbmarch/engine/frame/WorkerArena.h"
 
 namespace vdbmarch {
 
@@ -67,7 +67,7 @@ void renderTiles(const FieldT& field, const MarchParams& params, const Camera& c
     for (int c = 0; c < 4; ++c) channel[c] = image.channelIndex(Image::beauty()[std::size_t(c)]);
     ProgressMeter meter(options.progress, options.progressInterval, RenderProgress::Phase::Tiles,
                         std::uint64_t(tilesX) * tilesY);
-    tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+    tbb::task_arena arena = workerArena(options.threads);
     // With a progress display, each tile weighs what five of its rays (its corners and
     // centre) cost a probe marcher, in samples and shadow samples, plus one per ray: the
     // first tiles of a cloud are often empty sky, so counting tiles alike would promise an

@@ -63,7 +63,7 @@ private:
     double edge(std::int64_t k) const { return mOrigin + (double(k) + mU - 0.5) * mH; }
 
     std::vector<DeepSegment> mSegments;
-    double mOrigin = 0, mH = 1, mU = 0, mMaxOpacity = 0.02;
+    double mOrigin = 0, mH = 1, mU = 0, mMaxOpacity = 1;  // begin() sets the frame's deep_opacity
     std::int64_t mLastK = -2;
 };
 

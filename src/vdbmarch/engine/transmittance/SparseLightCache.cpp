@@ -8,9 +8,9 @@ namespace vdbmarch {
 namespace {
 
 std::uint64_t hashBrick(const SparseLightCache::Brick& b) {
-    std::uint64_t h = std::uint32_t(b[0] >> 3);
-    h = h * 0x9E3779B97F4A7C15ull ^ std::uint32_t(b[1] >> 3);
-    h = h * 0x9E3779B97F4A7C15ull ^ std::uint32_t(b[2] >> 3);
+    std::uint64_t h = std::uint32_t(b[0] >> kBrickShift);
+    h = h * 0x9E3779B97F4A7C15ull ^ std::uint32_t(b[1] >> kBrickShift);
+    h = h * 0x9E3779B97F4A7C15ull ^ std::uint32_t(b[2] >> kBrickShift);
     return h ^ (h >> 29);
 }
 

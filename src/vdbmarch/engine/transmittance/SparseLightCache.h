@@ -87,7 +87,7 @@ public:
 
     /// Per-marcher memory of the last brick looked up (consecutive samples share bricks).
     struct Cursor {
-        Brick brick{{1, 1, 1}};  // not a multiple of 8: no brick
+        Brick brick{{1, 1, 1}};  // not a multiple of kBrickSize: no brick
         std::int64_t index = -1;
     };
 
@@ -110,11 +110,11 @@ public:
             // The exit lies on x's own cell, inside this brick's S = 1 grid.
             Vec3 exit;
             const double local = near(x, l, exit);
-            return local + interpolate(grid, 9, exit.x - b[0], exit.y - b[1], exit.z - b[2]);
+            return local + interpolate(grid, kBrickSize + 1, exit.x - b[0], exit.y - b[1], exit.z - b[2]);
         }
-        // Cells of edge S = 2^shift: exact binary scaling, n = 8 / S + 1 points per axis.
+        // Cells of edge S = 2^shift: exact binary scaling, n = kBrickSize / S + 1 points per axis.
         const double inv = 1.0 / double(1 << r.shift);
-        return interpolate(grid, (8 >> r.shift) + 1, (x.x - b[0]) * inv, (x.y - b[1]) * inv, (x.z - b[2]) * inv);
+        return interpolate(grid, (kBrickSize >> r.shift) + 1, (x.x - b[0]) * inv, (x.y - b[1]) * inv, (x.z - b[2]) * inv);
     }
 
 

@@ -22,7 +22,7 @@ struct RenderRequest {
     std::string deep;     ///< optional deep EXR (model.md §9)
     std::string logFile;    ///< --log-file, opened by the caller: only checked to be none of the outputs
     std::string sceneFile;  ///< --scene, already read: only checked to be none of the outputs
-    double deepOpacity = 0.02;  ///< its deep_opacity, in (0, 1]
+    double deepOpacity = kDefaultDeepOpacity;  ///< its deep_opacity, in (0, 1]
     DisplayChoice display;  ///< its OCIO config, display and view (defaults when empty)
     ExrOptions exr;
     RenderOptions options;

@@ -33,16 +33,20 @@ void forEachTileBox(const openvdb::FloatTree& tree, F&& f) {
     }
 }
 
+// A leaf is one brick, and its cells [lo − 1, hi] reach at most the brick below it on
+// each axis: 2³ slots a leaf.
+constexpr std::size_t kSlotsPerLeaf = 8;
+
 std::uint64_t rangeCount(const int from[3], const int to[3]) {
     std::uint64_t n = 1;
-    for (int a = 0; a < 3; ++a) n = saturatingMul(n, std::uint64_t((std::int64_t(to[a]) - from[a]) / 8 + 1));
+    for (int a = 0; a < 3; ++a) n = saturatingMul(n, std::uint64_t((std::int64_t(to[a]) - from[a]) / kBrickSize + 1));
     return n;
 }
 
 }  // namespace
 
 std::uint64_t densityBrickBound(const openvdb::FloatTree& tree) {
-    std::uint64_t n = saturatingMul(tree.leafCount(), 8);
+    std::uint64_t n = saturatingMul(tree.leafCount(), kSlotsPerLeaf);
     forEachTileBox(tree, [&](const openvdb::CoordBBox& box) {
         int from[3], to[3];
         brickRange(box, from, to);
@@ -56,20 +60,20 @@ std::vector<BrickMap::Occupied> coveredBricks(const openvdb::FloatTree& tree) {
     openvdb::tree::LeafManager<const openvdb::FloatTree> leaves(tree);
     // Up to 2³ bricks per leaf, each in its own slot: no locking, the same list for any
     // thread count once sorted.
-    const BrickOrigin none{{1, 1, 1}};  // not a multiple of 8
+    const BrickOrigin none{{1, 1, 1}};  // not a multiple of kBrickSize
     // Cells [lo − 1, hi] of the voxel box, cut to each brick they reach.
     auto cover = [](const openvdb::CoordBBox& voxels, auto&& emit) {
         int from[3], to[3];
         brickRange(voxels, from, to);
-        for (std::int64_t x = from[0]; x <= to[0]; x += 8)
-            for (std::int64_t y = from[1]; y <= to[1]; y += 8)
-                for (std::int64_t z = from[2]; z <= to[2]; z += 8) {
+        for (std::int64_t x = from[0]; x <= to[0]; x += kBrickSize)
+            for (std::int64_t y = from[1]; y <= to[1]; y += kBrickSize)
+                for (std::int64_t z = from[2]; z <= to[2]; z += kBrickSize) {
                     Occupied b;
                     b.origin = {{int(x), int(y), int(z)}};
                     for (int a = 0; a < 3; ++a) {
                         const std::int64_t o = b.origin[a];
                         b.lo[a] = std::int8_t(std::max<std::int64_t>(std::int64_t(voxels.min()[a]) - 1, o) - o);
-                        b.hi[a] = std::int8_t(std::min<std::int64_t>(voxels.max()[a], o + 7) - o);
+                        b.hi[a] = std::int8_t(std::min<std::int64_t>(voxels.max()[a], o + kBrickSize - 1) - o);
                     }
                     emit(b);
                 }
@@ -78,13 +82,13 @@ std::vector<BrickMap::Occupied> coveredBricks(const openvdb::FloatTree& tree) {
     // The leaves' slots and the tiles' bricks at once, so that pushing the tiles' does not
     // reallocate (a peak of twice the list) — within reason: the bound saturates.
     if (const std::uint64_t bound = densityBrickBound(tree); bound <= (std::uint64_t(1) << 26)) out.reserve(bound);
-    out.resize(leaves.leafCount() * 8);
+    out.resize(leaves.leafCount() * kSlotsPerLeaf);
     for (Occupied& b : out) b.origin = none;
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.leafCount()), [&](const tbb::blocked_range<std::size_t>& r) {
         for (std::size_t i = r.begin(); i != r.end(); ++i) {
             const openvdb::CoordBBox box = nonZeroBounds(leaves.leaf(i));
             if (box.empty()) continue;
-            std::size_t slot = i * 8;
+            std::size_t slot = i * kSlotsPerLeaf;
             cover(box, [&](const Occupied& b) { out[slot++] = b; });
         }
     });

@@ -11,6 +11,7 @@
 
 #include <openvdb/tree/LeafManager.h>
 
+#include "vdbmarch/core/Brick.h"
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/core/MemoryBudget.h"
 #include "vdbmarch/core/Saturating.h"
@@ -36,7 +37,7 @@ std::uint64_t denseCopyBytes(const MediumGeometry& geometry) {
         const std::uint64_t p = d > 0 ? std::uint64_t(d) : 0, c = nearest || p == 0 ? p : p - 1;
         points = saturatingMul(points, p);
         cells = saturatingMul(cells, c);
-        bricks = saturatingMul(bricks, ceilDiv(c, 8));
+        bricks = saturatingMul(bricks, ceilDiv(c, std::uint64_t(kBrickSize)));
     }
     return saturatingAdd(saturatingAdd(saturatingMul(points, sizeof(float)), cells), bricks);
 }

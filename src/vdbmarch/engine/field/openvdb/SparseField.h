@@ -106,13 +106,13 @@ public:
             mLoaded = 0;
         }
 
-        /// The values of the current leaf (n = 0) or of its neighbour n (+8 on x if n & 4,
+        /// The values of the current leaf (n = 0) or of its neighbour n (+kBrickSize on x if n & 4,
         /// on y if n & 2, on z if n & 1), looked up once per leaf entered: consecutive
         /// cells mostly share a leaf and its upper neighbours (the tree is const). Where
         /// no leaf exists, a brick of the tile's or background's value stands in.
         const float* brick(int n) {
             if (mLoaded & (1u << n)) return mBricks[n];
-            const openvdb::Coord q = mOrigin.offsetBy((n >> 2) * 8, ((n >> 1) & 1) * 8, (n & 1) * 8);
+            const openvdb::Coord q = mOrigin.offsetBy((n >> 2) * kBrickSize, ((n >> 1) & 1) * kBrickSize, (n & 1) * kBrickSize);
             const float* data = nullptr;
             if (const LeafT* leaf = mAcc.probeConstLeaf(q)) {
                 data = leaf->buffer().data();
