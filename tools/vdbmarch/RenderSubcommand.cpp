@@ -65,9 +65,10 @@ void RenderSubcommand::addOutputFlags() {
     mApp->add_flag("--half", mRequest.exr.half, "write 16-bit half channels (default: 32-bit float)");
     mApp->add_option("--compression", mCompression, "EXR compression: none, rle, zips, zip, piz, pxr24, b44, b44a, "
                                                     "dwaa, dwab (default: zip)");
-    mApp->add_option("--layers", mLayers, "also write output layers into the EXR (model.md §9, docs/compositing.md): "
-                                          "a comma-separated list of scatter, light0..lightN, emission, background, "
-                                          "transmittance, Z, or all; they add up to the beauty, which never changes");
+    mApp->add_option("--layers", mLayers,
+                     fmt::format("also write output layers into the EXR (model.md §9, docs/compositing.md): a "
+                                 "comma-separated list of {}, or all; they add up to the beauty, which never changes",
+                                 layerNamesText("light0..lightN")));
     mApp->add_option("--deep", mRequest.deep, "also write a deep scanline EXR (model.md §9): each pixel's ray split "
                                               "into samples Z, ZBack, A and premultiplied RGB that flatten to the beauty; "
                                               "written with the EXR, both or neither");

@@ -8,6 +8,17 @@
 
 namespace vdbmarch {
 
+struct LayerRequest;
+
+/// A layer that is one term of the image rather than one light's share (light<N>): its
+/// name, the LayerRequest flag that asks for it, and what it holds (the EXR header's
+/// `vdbmarch:layer.<name>`). In the film's order; the light layers follow `scatter`.
+struct TermLayer {
+    const char* name;
+    bool LayerRequest::*flag;
+    const char* meaning;
+};
+
 struct LayerRequest {
     bool scatter = false;        ///< Σ over lights of the in-scattered term
     std::vector<int> lights;     ///< light<N> alone, N in the scene's order, ascending, unique
@@ -22,17 +33,8 @@ struct LayerRequest {
     bool splitsTerms() const { return scatter || !lights.empty() || emission || z; }
 
     /// @brief The layers' names in the film's (and header's) order: scatter, light0…,
-    /// emission, background, transmittance, Z.
-    std::vector<std::string> names() const {
-        std::vector<std::string> out;
-        if (scatter) out.push_back("scatter");
-        for (const int l : lights) out.push_back("light" + std::to_string(l));
-        if (emission) out.push_back("emission");
-        if (background) out.push_back("background");
-        if (transmittance) out.push_back("transmittance");
-        if (z) out.push_back("Z");
-        return out;
-    }
+    /// emission, background, transmittance, Z (kTermLayers, the lights after the first).
+    std::vector<std::string> names() const;
 
     /// @brief Their channels, after the beauty's: "layer.R", "layer.G", "layer.B" per RGB
     /// layer and "Z", the one channel OpenEXR's deep and depth conventions name so.
@@ -48,6 +50,37 @@ struct LayerRequest {
         return out;
     }
 };
+
+/// Every term layer, in the film's order: the one list the parser, the film, the header and
+/// the help take the names from.
+inline constexpr TermLayer kTermLayers[] = {
+    {"scatter", &LayerRequest::scatter, "single-scattered light of every light (the sum of the light layers)"},
+    {"emission", &LayerRequest::emission, "light emitted by the medium, attenuated to the camera"},
+    {"background", &LayerRequest::background, "the background seen through the medium, T(0,inf) x background"},
+    {"transmittance", &LayerRequest::transmittance, "transmittance of the camera ray through the medium, T(0,inf)"},
+    {"Z", &LayerRequest::z, "distance along the camera ray where mean_rgb T first falls to 0.5 (largest float: never)"},
+};
+
+inline std::vector<std::string> LayerRequest::names() const {
+    std::vector<std::string> out;
+    for (const TermLayer& t : kTermLayers) {
+        if (this->*t.flag) out.push_back(t.name);
+        if (t.flag == &LayerRequest::scatter)
+            for (const int l : lights) out.push_back("light" + std::to_string(l));
+    }
+    return out;
+}
+
+/// "scatter, light<N>, emission, background, transmittance, Z": the names a list may hold
+/// (with `lightName` for the light layers), for messages and help.
+inline std::string layerNamesText(const std::string& lightName = "light<N>") {
+    std::string out;
+    for (const TermLayer& t : kTermLayers) {
+        out += (out.empty() ? "" : ", ") + std::string(t.name);
+        if (t.flag == &LayerRequest::scatter) out += ", " + lightName;
+    }
+    return out;
+}
 
 /// The value of the Z channel where mean_rgb T never falls to 0.5: the largest float, as
 /// deep compositing expects of an empty pixel (model.md §9).

@@ -40,21 +40,20 @@ std::string rgbText(const Rgb& c) { return c.x == c.y && c.y == c.z ? fmt::forma
 
 LayerRequest parseLayers(const std::string& text, std::size_t lightCount, const std::string& what) {
     LayerRequest r;
-    const std::vector<std::string> known = {"scatter", "light0", "emission", "background", "transmittance", "Z", "all"};
+    std::vector<std::string> known = {"light0", "all"};
+    for (const TermLayer& t : kTermLayers) known.push_back(t.name);
     for (std::size_t start = 0;;) {
         const std::size_t comma = text.find(',', start);
         const std::string word = trimmed(text.substr(start, comma == std::string::npos ? comma : comma - start));
         if (word.empty())
-            throw usageError(fmt::format("{} '{}': an empty name; expected a comma-separated list of scatter, "
-                                         "light<N>, emission, background, transmittance, Z or all",
-                                         what, text));
-        if (word == "scatter") r.scatter = true;
-        else if (word == "emission") r.emission = true;
-        else if (word == "background") r.background = true;
-        else if (word == "transmittance") r.transmittance = true;
-        else if (word == "Z") r.z = true;
-        else if (word == "all") {
-            r.scatter = r.emission = r.background = r.transmittance = r.z = true;
+            throw usageError(fmt::format("{} '{}': an empty name; expected a comma-separated list of {} or all", what,
+                                         text, layerNamesText()));
+        const auto term = std::find_if(std::begin(kTermLayers), std::end(kTermLayers),
+                                       [&](const TermLayer& t) { return word == t.name; });
+        if (term != std::end(kTermLayers)) {
+            r.*(term->flag) = true;
+        } else if (word == "all") {
+            for (const TermLayer& t : kTermLayers) r.*(t.flag) = true;
             for (std::size_t l = 0; l < lightCount; ++l) r.lights.push_back(int(l));
         } else if (const long l = lightIndexOf(word); l >= 0) {
             if (std::size_t(l) >= lightCount)
@@ -62,9 +61,9 @@ LayerRequest parseLayers(const std::string& text, std::size_t lightCount, const 
             r.lights.push_back(int(l));
         } else {
             const std::string close = closeName(word == "z" ? "Z" : word, known);
-            throw usageError(fmt::format("{}: unknown layer '{}'{}; expected scatter, light<N>, emission, background, "
-                                         "transmittance, Z or all",
-                                         what, word, close.empty() ? "" : fmt::format(" (did you mean '{}'?)", close)));
+            throw usageError(fmt::format("{}: unknown layer '{}'{}; expected {} or all", what, word,
+                                         close.empty() ? "" : fmt::format(" (did you mean '{}'?)", close),
+                                         layerNamesText()));
         }
         if (comma == std::string::npos) break;
         start = comma + 1;
@@ -78,12 +77,11 @@ std::vector<std::pair<std::string, std::string>> layerMeanings(const LayerReques
     std::vector<std::pair<std::string, std::string>> out;
     for (const std::string& name : request.names()) {
         std::string meaning;
-        if (name == "scatter") meaning = "single-scattered light of every light (the sum of the light layers)";
-        else if (name == "emission") meaning = "light emitted by the medium, attenuated to the camera";
-        else if (name == "background") meaning = "the background seen through the medium, T(0,inf) x background";
-        else if (name == "transmittance") meaning = "transmittance of the camera ray through the medium, T(0,inf)";
-        else if (name == "Z") meaning = "distance along the camera ray where mean_rgb T first falls to 0.5 (largest float: never)";
-        else {
+        const auto term = std::find_if(std::begin(kTermLayers), std::end(kTermLayers),
+                                       [&](const TermLayer& t) { return name == t.name; });
+        if (term != std::end(kTermLayers)) {
+            meaning = term->meaning;
+        } else {
             const LightSpec& l = scene.lights[std::size_t(std::stoul(name.substr(5)))];
             meaning = l.isPoint() ? fmt::format("single-scattered light of point light {} at ({:g}, {:g}, {:g}), "
                                                 "intensity {}",
