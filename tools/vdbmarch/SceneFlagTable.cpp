@@ -1,5 +1,8 @@
 #include "SceneFlagTable.h"
 
+#include <fmt/format.h>
+
+#include <string>
 #include <tuple>
 
 #include "vdbmarch/pipeline/scene/SceneCheck.h"
@@ -7,45 +10,58 @@
 #include "vdbmarch/pipeline/scene/SceneJson.h"
 
 namespace vdbmarch::cli {
+namespace {
+
+std::string vec(const Vec3& v) { return fmt::format("{:g},{:g},{:g}", v.x, v.y, v.z); }
+/// One value when the channels agree, as the flags accept it.
+std::string rgb(const Rgb& c) { return c.x == c.y && c.y == c.z ? fmt::format("{:g}", c.x) : vec(c); }
+
+}  // namespace
 
 void SceneFlagTable::add(CLI::App& render) {
+    const Scene d;  // the defaults the help states are the scene's own
     addOne(render, "--grid", "grid name, or name[N] for repeated names (default: 'density', else the first "
                              "non-empty fog grid)");
     addOne(render, "--eye", "camera position X,Y,Z (default: frames the medium)");
     addOne(render, "--lookat", "point looked at X,Y,Z (default: centre of the medium)");
-    addOne(render, "--up", "camera up X,Y,Z (default: 0,1,0)");
-    addOne(render, "--fov", "horizontal field of view in degrees (default: 40)");
-    addOne(render, "--res", "image size WxH (default: 640x360)");
+    addOne(render, "--up", fmt::format("camera up X,Y,Z (default: {})", vec(d.camera.up)));
+    addOne(render, "--fov", fmt::format("horizontal field of view in degrees (default: {:g})", d.camera.fov));
+    addOne(render, "--res", fmt::format("image size WxH (default: {}x{})", d.camera.width, d.camera.height));
     addMedium(render);
-    addOne(render, "--g", "Henyey-Greenstein asymmetry in (-1, 1) (default: 0)");
-    addOne(render, "--levelset", "refuse or fog: render a level-set grid as fog, converted with OpenVDB's "
-                                 "sdfToFogVolume (0 outside, 1 inside, a ramp over the interior half of the band) "
-                                 "(default: refuse)");
+    addOne(render, "--g", fmt::format("Henyey-Greenstein asymmetry in (-1, 1) (default: {:g})", d.medium.g));
+    addOne(render, "--levelset",
+           fmt::format("refuse or fog: render a level-set grid as fog, converted with OpenVDB's sdfToFogVolume (0 "
+                       "outside, 1 inside, a ramp over the interior half of the band) (default: {})",
+                       toString(d.levelset)));
     addOne(render, "--emission-grid", "scalar grid of emission e (model.md §8), picked like --grid; the source is "
                                       "emission-scale * e * colour per world unit (default: none)");
-    addOne(render, "--emission-scale", "multiplies the emission grid (default: 1)");
-    addOne(render, "--emission-color", "emission colour R,G,B or one value, without a temperature grid (default: 1)");
+    addOne(render, "--emission-scale", fmt::format("multiplies the emission grid (default: {:g})", d.medium.emission_scale));
+    addOne(render, "--emission-color", fmt::format("emission colour R,G,B or one value, without a temperature grid (default: {})",
+                                                   rgb(d.medium.emission_color)));
     addOne(render, "--temperature-grid", "scalar grid giving the emission a blackbody colour; needs --emission-grid "
                                          "(default: none)");
-    addOne(render, "--temperature-scale", "kelvin per unit of the temperature grid (default: 1000)");
-    addOne(render, "--temperature-offset", "subtracted from the temperature grid before scaling (default: 0)");
+    addOne(render, "--temperature-scale", fmt::format("kelvin per unit of the temperature grid (default: {:g})",
+                                                      d.medium.temperature_scale));
+    addOne(render, "--temperature-offset", fmt::format("subtracted from the temperature grid before scaling (default: {:g})",
+                                                       d.medium.temperature_offset));
     addOne(render, "--blackbody-mode", "normalized (luminance 1 at every temperature) or physical (times "
-                                       "(K/1000)^4) (default: normalized)");
+                                       "(K/1000)^4) (default: " + std::string(toString(d.medium.blackbody_mode)) + ")");
     addOne(render, "--color-grid", "colour of the scattering: a vec3 grid (e.g. Cd) or three scalar grids R,G,B "
                                    "(e.g. color_r,color_g,color_b); the rest is absorbed (default: none)");
-    addOne(render, "--background", "background radiance R,G,B or one value (default: 0)");
-    addOne(render, "--step", "camera-ray step in voxels of the smallest voxel edge (default: 0.5)");
-    addOne(render, "--shadow-step", "shadow-ray step in voxels, lattice estimator only (default: 1)");
+    addOne(render, "--background", fmt::format("background radiance R,G,B or one value (default: {})", rgb(d.background)));
+    addOne(render, "--step", fmt::format("camera-ray step in voxels of the smallest voxel edge (default: {:g})", d.render.step));
+    addOne(render, "--shadow-step", fmt::format("shadow-ray step in voxels, lattice estimator only (default: {:g})", d.render.shadow_step));
     addOne(render, "--shadow-estimator",
            "shadow optical depth: exact (per-cell Gauss-Legendre of the interpolant) or lattice (jittered "
-           "steps of --shadow-step) (default: exact)");
-    addOne(render, "--spp", "samples per pixel, stratified (default: 1)");
-    addOne(render, "--seed", "jitter seed, an integer in [0, 2^32) (default: 0)");
-    addOne(render, "--traversal", "auto, hdda or dda (default: auto)");
-    addOne(render, "--interpolation", "trilinear or nearest (default: trilinear)");
-    addOne(render, "--min-transmittance", "early termination threshold, 0 disables (default: 1e-4)");
+           "steps of --shadow-step) (default: " + std::string(toString(d.render.shadow_estimator)) + ")");
+    addOne(render, "--spp", fmt::format("samples per pixel, stratified (default: {})", d.render.spp));
+    addOne(render, "--seed", fmt::format("jitter seed, an integer in [0, 2^32) (default: {})", d.render.seed));
+    addOne(render, "--traversal", fmt::format("auto, hdda or dda (default: {})", toString(d.render.traversal)));
+    addOne(render, "--interpolation", fmt::format("trilinear or nearest (default: {})", toString(d.render.interpolation)));
+    addOne(render, "--min-transmittance", fmt::format("early termination threshold, 0 disables (default: {:g})", d.render.min_transmittance));
     addOne(render, "--light-cache",
-           "option beyond the model: auto, on or off (default: auto): exact shadow depth per light cached on a "
+           "option beyond the model: auto, on or off (default: " + std::string(toString(d.render.light_cache)) +
+               "): exact shadow depth per light cached on a "
            "sparse lattice, coarse where light varies slowly, instead of a shadow ray per sample; auto uses it "
            "when it traces fewer shadow rays than it saves (see docs/model.md)");
     render.add_option("--light", mLights,
@@ -62,9 +78,12 @@ void SceneFlagTable::add(CLI::App& render) {
 }
 
 void SceneFlagTable::addMedium(CLI::App& app) {
-    addOne(app, "--sigma-a", "absorption R,G,B or one value, 1/world unit per unit density (default: 0)");
-    addOne(app, "--sigma-s", "scattering R,G,B or one value, 1/world unit per unit density (default: 1)");
-    addOne(app, "--density-scale", "multiplies the density (default: 1)");
+    const Scene d;
+    addOne(app, "--sigma-a", fmt::format("absorption R,G,B or one value, 1/world unit per unit density (default: {})",
+                                         rgb(d.medium.sigma_a)));
+    addOne(app, "--sigma-s", fmt::format("scattering R,G,B or one value, 1/world unit per unit density (default: {})",
+                                         rgb(d.medium.sigma_s)));
+    addOne(app, "--density-scale", fmt::format("multiplies the density (default: {:g})", d.medium.density_scale));
 }
 
 void SceneFlagTable::applyMedium(const CLI::App& app, Scene& s) const {
