@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "vdbmarch/core/Vec3.h"
-#include "vdbmarch/engine/integrator/DeepSegments.h"
+#include "vdbmarch/engine/film/DeepSegments.h"
 
 namespace vdbmarch {
 

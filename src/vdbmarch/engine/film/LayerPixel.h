@@ -12,7 +12,7 @@
 
 #include "vdbmarch/engine/film/Image.h"
 #include "vdbmarch/engine/film/Layers.h"
-#include "vdbmarch/engine/integrator/RayLayers.h"
+#include "vdbmarch/engine/film/RayLayers.h"
 
 namespace vdbmarch {
 

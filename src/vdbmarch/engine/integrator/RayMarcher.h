@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "vdbmarch/engine/MarchParams.h"
-#include "vdbmarch/engine/integrator/DeepSegments.h"
-#include "vdbmarch/engine/integrator/RayLayers.h"
+#include "vdbmarch/engine/film/DeepSegments.h"
+#include "vdbmarch/engine/film/RayLayers.h"
 #include "vdbmarch/engine/integrator/SampleHash.h"
 #include "vdbmarch/engine/majorant/Ray.h"
 #include "vdbmarch/engine/majorant/Span.h"
