@@ -142,17 +142,18 @@ TEST_P(RealFileRenders, ToAValidExrOfTheRightGrid) {
     }
 }
 
+const RenderCase kRenderCases[] = {
+    {"blender_mantaflow_smoke_lib8_24grids_0001.vdb", "", "density", "density"},
+    {"openvdb_sample_smoke1_houdini_lib1.1.vdb", "", "density", "density"},
+    {"houdini15_fog_sphere_filever223.vdb", "", "density", "density"},
+    {"houdini20.5_three_grids_same_name_density.vdb", "", "density[0]", "density[0]"},
+    {"houdini20.5_three_grids_same_name_density.vdb", "density[1]", "density[1]", "density[1]"},
+    {"houdini20.5_three_grids_same_name_density.vdb", "density[2]", "density[2]", "density[2]"},
+    {"openvdb7_double_precision_dense_smoke.vdb", "", "density", "density"},
+};
+
 INSTANTIATE_TEST_SUITE_P(
-    Shared, RealFileRenders,
-    ::testing::Values(RenderCase{"blender_mantaflow_smoke_lib8_24grids_0001.vdb", "", "density", "density"},
-                      RenderCase{"openvdb_sample_smoke1_houdini_lib1.1.vdb", "", "density", "density"},
-                      RenderCase{"houdini15_fog_sphere_filever223.vdb", "", "density", "density"},
-                      RenderCase{"houdini20.5_three_grids_same_name_density.vdb", "", "density[0]", "density[0]"},
-                      RenderCase{"houdini20.5_three_grids_same_name_density.vdb", "density[1]", "density[1]",
-                                 "density[1]"},
-                      RenderCase{"houdini20.5_three_grids_same_name_density.vdb", "density[2]", "density[2]",
-                                 "density[2]"},
-                      RenderCase{"openvdb7_double_precision_dense_smoke.vdb", "", "density", "density"}),
+    Shared, RealFileRenders, ::testing::ValuesIn(kRenderCases),
     [](const ::testing::TestParamInfo<RenderCase>& i) {
         std::string n = std::to_string(i.index) + "_" + std::string(i.param.file).substr(0, 12);
         for (char& ch : n)
@@ -210,26 +211,40 @@ TEST_P(RealFileRefusals, ExitThreeNamingWhy) {
     EXPECT_TRUE(test::leftNothingIn(dir.path()));
 }
 
+const RefusalCase kRefusalCases[] = {
+    {"openvdb_sample_cube_levelset_lib1.1.vdb", "", "--levelset fog"},
+    {"openvdb_sample_cube_levelset_lib1.1.vdb", "ls_cube", "--levelset fog"},
+    {"zeno_levelset_sphere_unnamed_grid.vdb", "", "--levelset fog"},
+    {"houdini18.5_velocity_vec3s_dense.vdb", "", "no scalar grid"},
+    {"houdini18.5_velocity_vec3s_dense.vdb", "vel", "vec3s"},
+    {"houdini16.5_Cd_vec3s_nonzero_background.vdb", "", "no scalar grid"},
+    {"blender_mantaflow_smoke_lib8_24grids_0001.vdb", "flags", "int32"},
+    {"blender_mantaflow_smoke_lib8_24grids_0001.vdb", "velocity", "vec3s"},
+    {"blender_mantaflow_smoke_lib8_24grids_0001.vdb", "phi_obstacle", "level set"},
+    {"blender_mantaflow_smoke_lib8_24grids_0001.vdb", "smoke", "density (float as half, fog volume)"},
+    {"houdini20.5_three_grids_same_name_density.vdb", "density[3]", "density[2]"},
+};
+
 INSTANTIATE_TEST_SUITE_P(
-    Shared, RealFileRefusals,
-    ::testing::Values(RefusalCase{"openvdb_sample_cube_levelset_lib1.1.vdb", "", "--levelset fog"},
-                      RefusalCase{"openvdb_sample_cube_levelset_lib1.1.vdb", "ls_cube", "--levelset fog"},
-                      RefusalCase{"zeno_levelset_sphere_unnamed_grid.vdb", "", "--levelset fog"},
-                      RefusalCase{"houdini18.5_velocity_vec3s_dense.vdb", "", "no scalar grid"},
-                      RefusalCase{"houdini18.5_velocity_vec3s_dense.vdb", "vel", "vec3s"},
-                      RefusalCase{"houdini16.5_Cd_vec3s_nonzero_background.vdb", "", "no scalar grid"},
-                      RefusalCase{"blender_mantaflow_smoke_lib8_24grids_0001.vdb", "flags", "int32"},
-                      RefusalCase{"blender_mantaflow_smoke_lib8_24grids_0001.vdb", "velocity", "vec3s"},
-                      RefusalCase{"blender_mantaflow_smoke_lib8_24grids_0001.vdb", "phi_obstacle", "level set"},
-                      RefusalCase{"blender_mantaflow_smoke_lib8_24grids_0001.vdb", "smoke",
-                                  "density (float as half, fog volume)"},
-                      RefusalCase{"houdini20.5_three_grids_same_name_density.vdb", "density[3]", "density[2]"}),
+    Shared, RealFileRefusals, ::testing::ValuesIn(kRefusalCases),
     [](const ::testing::TestParamInfo<RefusalCase>& i) {
         std::string n = std::to_string(i.index) + "_" + std::string(i.param.file).substr(0, 12);
         for (char& ch : n)
             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
         return n;
     });
+
+// Every shared file is rendered or refused above, or rendered as empty below (the bbox
+// bomb): a file added to ../shared/data/vdb fails here until a case names it.
+TEST(RealFiles, EverySharedFileHasACase) {
+    if (test::sharedVdbNames().empty()) VDBMARCH_SKIP_WITHOUT_SHARED() << "shared data folder not found";
+    std::vector<std::string> used = {"crafted_oiio_bad_bbox_bomb_lib13.vdb"};  // EmptyGridsRenderAsTheBackground
+    for (const RenderCase& c : kRenderCases) used.push_back(c.file);
+    for (const RefusalCase& c : kRefusalCases) used.push_back(c.file);
+    std::sort(used.begin(), used.end());
+    used.erase(std::unique(used.begin(), used.end()), used.end());
+    EXPECT_TRUE(test::accountsForEverySharedFile(used, {}));
+}
 
 // model.md §1 rev 3: an empty density grid renders as the background, with a warning
 // naming it, exit 0 — even where bounding-box metadata claims a huge box (the bomb).
