@@ -5,6 +5,10 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <iostream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -88,10 +92,22 @@ int runMain(int argc, char** argv) {
     }
 }
 
+/// What the run printed on stdout (`info --json > f`, the render's paths) reached it: a
+/// redirect that could not take it all (a full disk, a file-size limit) is an output
+/// error, not a silent truncation behind exit 0.
+int checkStdout(int code) {
+    errno = 0;
+    std::cout.flush();
+    const bool lost = !std::cout || std::fflush(stdout) != 0 || std::ferror(stdout);
+    if (!lost || code != 0) return code;
+    return CliLog::instance().fail(
+        fmt::format("cannot write the standard output{}", errno ? std::string(": ") + std::strerror(errno) : ""), 4);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
     // Before any file is written, for every subcommand (info --json > file too).
     vdbmarch::installFileSizeLimitHandler();
-    return CliLog::instance().close(runMain(argc, argv));
+    return CliLog::instance().close(checkStdout(runMain(argc, argv)));
 }

@@ -78,5 +78,22 @@ TEST(FileSizeLimit, AMergeOverTheLimitIsExit4) {
     EXPECT_TRUE(refusedForSize(r, box.dir.path(), "'m.exr'", {"t0.exr", "t1.exr"}));
 }
 
+// What goes to standard output counts too: `info --json > f` that f's limit cuts short is
+// exit 4, not a truncated listing behind exit 0.
+TEST(FileSizeLimit, StandardOutputCutShortIsExit4) {
+    test::GuardBox box;
+    openvdb::GridPtrVec grids;
+    for (int i = 0; i < 30; ++i)
+        grids.push_back(test::makeBox(openvdb::Coord(0), openvdb::Coord(3 + i % 4), 0.5f, "grid" + std::to_string(i)));
+    openvdb::io::File f(box.dir.file("many.vdb"));
+    f.write(grids);
+    f.close();
+    const CliRun full = test::runIn(box.dir.path(), "info --json many.vdb");
+    ASSERT_EQ(full.code, 0) << full.err;
+    ASSERT_GT(full.out.size(), 4096u);  // over the 2 KiB limit below
+    const CliRun cut = test::runIn(box.dir.path(), "info --json many.vdb", 2);
+    EXPECT_TRUE(test::refusedWith(cut, 4, {"cannot write the standard output"})) << cut.err;
+}
+
 }  // namespace
 }  // namespace vdbmarch
