@@ -13,8 +13,8 @@ namespace vdbmarch::cli {
 void refuseEmptyValues(const CLI::App& command);
 
 /// @brief argv for CLI::App::parse (reversed, without the program name), each `--name=`
-/// before a `--` given as `--name` and an empty value, so that it meets the rule above
-/// instead of CLI11's "1 required TEXT missing".
-std::vector<std::string> argumentsToParse(int argc, char** argv);
+/// of an option of `app` that takes a value, before a `--`, given as `--name` and an empty
+/// value, so that it meets the rule above instead of CLI11's "1 required TEXT missing".
+std::vector<std::string> argumentsToParse(int argc, char** argv, const CLI::App& app);
 
 }  // namespace vdbmarch::cli

@@ -125,9 +125,22 @@ ProgressStyle RenderSubcommand::openLog(bool terminal, LogFormat format) {
     // Until the log is open, a JSON log's errors are JSON lines on stderr.
     if (format == LogFormat::Json) cli.useJsonOnStderr();
     const ProgressStyle style = parseProgressStyle(mProgress, "--progress");
-    // Before it is opened: a log appended to an image or an input would ruin it.
+    // Before it is opened: a log appended to an image or an input would ruin it. The input
+    // may come from the scene file, read here for its "vdb" alone (a scene that does not
+    // parse is refused again once the log is open, into the log).
+    std::string input = mInput;
+    if (input.empty() && !mScenePath.empty() && !mLogFile.empty()) {
+        try {
+            input = loadSceneFile(mScenePath).vdb;
+        } catch (const Error&) {
+        }
+    }
+    const char* ocioEnv = std::getenv("OCIO");
     requireLogApart(mLogFile, {{"-o", mRequest.output}, {"--preview", mPreview}, {"--deep", mRequest.deep}},
-                    {{"the input", mInput}, {"--scene", mScenePath}});
+                    {{"the input", input},
+                     {"--scene", mScenePath},
+                     {"--ocio", mRequest.display.config},
+                     {"$OCIO", ocioEnv ? ocioEnv : ""}});
     std::FILE* file = mLogFile.empty() ? nullptr : cli.openFile(mLogFile);
     cli.use(std::make_unique<EventLog>(format, file ? file : stderr, stdout, style, file ? false : terminal, mVerbose));
     return style;

@@ -53,8 +53,8 @@ int runMain(int argc, char** argv) {
 
     CliLog& log = CliLog::instance();
     try {
-        app.name(argv[0]);
-        std::vector<std::string> args = argumentsToParse(argc, argv);
+        app.name(argc > 0 && argv[0] ? argv[0] : "vdbmarch");
+        std::vector<std::string> args = argumentsToParse(argc, argv, app);
         app.parse(args);
     } catch (const CLI::CallForHelp& e) {
         return app.exit(e);

@@ -77,6 +77,24 @@ TEST(DistinctOutputs, NoOutputIsAnInput) {
                                   {"--log-file './shot.json'", "--scene"}));
     EXPECT_EQ(test::readFile(o.vdb), vdbBytes);
     EXPECT_EQ(test::readFile(o.dir.file("shot.json")), "{}");
+    // The input a scene file names, a still and a frame of a sequence, and the OCIO config:
+    // refused before the log opens, so nothing is appended to them.
+    test::writeFile(o.dir.file("still.json"), R"({"vdb": "box.vdb"})");
+    const CliRun still = test::runIn(o.dir.path(), "render --scene still.json -o o.exr --res 8x8 --log-file box.vdb");
+    EXPECT_TRUE(test::refusedWith(still, 2, {"--log-file 'box.vdb'", "the input", "reads"}));
+    fs::copy_file(o.vdb, o.dir.file("seq.0001.vdb"));
+    test::writeFile(o.dir.file("seq.json"), R"({"vdb": "seq.####.vdb"})");
+    const CliRun seq =
+        test::runIn(o.dir.path(), "render --scene seq.json -o 'q.####.exr' --res 8x8 --log-file seq.0001.vdb");
+    EXPECT_TRUE(test::refusedWith(seq, 2, {"--log-file 'seq.0001.vdb'", "frame 1", "the input", "reads"}));
+    EXPECT_EQ(test::readFile(o.dir.file("seq.0001.vdb")), vdbBytes);
+    test::writeFile(o.dir.file("my.ocio"), "ocio_profile_version: 2\n");
+    EXPECT_TRUE(test::refusedWith(o.run("-o o.exr --ocio my.ocio --log-file ./my.ocio"), 2, {"--log-file", "--ocio"}));
+    EXPECT_TRUE(test::refusedWith(test::runIn(o.dir.path(), o.render("-o o.exr --log-file my.ocio"), 65536, 120,
+                                              "OCIO=my.ocio"),
+                                  2, {"--log-file", "$OCIO"}));
+    EXPECT_EQ(test::readFile(o.dir.file("my.ocio")), "ocio_profile_version: 2\n");
+    EXPECT_EQ(test::readFile(o.vdb), vdbBytes);
     EXPECT_TRUE(o.untouched());
 }
 

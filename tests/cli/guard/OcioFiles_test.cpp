@@ -79,6 +79,9 @@ TEST(OcioFiles, AGoodLutIsAppliedToThePreview) {
     LutConfig c;
     // Every input maps to 0.5: 128 in 8 bits (0.5 · 255 rounded), whatever the pixel.
     test::writeFile(c.lut, "Version 1\nFrom 0 1\nLength 2\nComponents 1\n{\n0.5\n0.5\n}\n");
+    // A broken LUT of a colour space the view never uses blocks nothing: only a FIFO or a
+    // device anywhere in the config is refused up front.
+    test::writeFile(c.dir.file("not_there.spi1d"), "not a LUT");
     const CliRun r = test::runIn(c.dir.path(), c.render("-o o.exr --preview o.png --ocio lut.ocio"));
     ASSERT_EQ(r.code, 0) << r.err;
     auto in = OIIO::ImageInput::open(c.dir.file("o.png"));

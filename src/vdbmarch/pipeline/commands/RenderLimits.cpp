@@ -115,12 +115,12 @@ struct SourceTerm {
 };
 
 /// The largest of each channel of the blackbody colour at temperatures up to `kelvin`:
-/// at it and at 64 temperatures spread geometrically below it (the colour is smooth and
-/// its brightness grows with K in the physical mode).
+/// at it and at 96 temperatures spread geometrically from 1 K (where the normalized colour
+/// has settled to its limit) up to it; the colour is smooth in K.
 Rgb brightestBlackbody(double kelvin, BlackbodyMode mode) {
     Rgb most = blackbodyColor(kelvin, mode);
-    for (int i = 0; i < 64 && kelvin > 500; ++i) {
-        const Rgb c = blackbodyColor(500 * std::pow(kelvin / 500, i / 64.0), mode);
+    for (int i = 0; i < 96 && kelvin > 1; ++i) {
+        const Rgb c = blackbodyColor(std::pow(kelvin, i / 96.0), mode);
         for (int k = 0; k < 3; ++k) most[k] = std::max(most[k], c[k]);
     }
     return most;
@@ -144,7 +144,9 @@ void checkSourceLimits(const Scene& scene, const SourceExtent& extent) {
         const LightSpec& l = scene.lights[i];
         if (!l.isPoint()) continue;
         ++point;
-        terms.push_back({l.intensity * (pMax / (closest * closest)),
+        // A dark light adds nothing, even where (voxel/2)² underflows to 0.
+        const Rgb bound = maxComponent(l.intensity) > 0 ? l.intensity * (pMax / (closest * closest)) : Rgb(0.0);
+        terms.push_back({bound,
                          fmt::format("point light #{} (lights[{}].intensity, --point-light) of intensity {:g} seen "
                                      "from half a voxel ({:g} world units) away",
                                      point, i, maxComponent(l.intensity), closest),

@@ -94,7 +94,8 @@ void requireLogApart(const std::string& log, const std::vector<NamedFile>& outpu
     std::vector<NamedFile> files = outputs;
     files.insert(files.end(), inputs.begin(), inputs.end());
     const std::string name = normalisedPath(log);
-    for (const NamedFile& f : files) {
+    for (std::size_t i = 0; i < files.size(); ++i) {
+        const NamedFile& f = files[i];
         std::optional<FramePattern> pattern;
         try {
             pattern = FramePattern::parse(normalisedPath(f.path), f.role);
@@ -103,9 +104,10 @@ void requireLogApart(const std::string& log, const std::vector<NamedFile>& outpu
         }
         if (!pattern->hasField()) continue;
         if (const int frame = pattern->match(name); frame >= 0)
-            throw usageError(fmt::format("--log-file '{}' is the file of frame {} of {} '{}': every file a run "
-                                         "writes must be a file of its own",
-                                         shownPath(log), frame, f.role, shownPath(f.path)));
+            throw usageError(fmt::format("--log-file '{}' is the file of frame {} of {} '{}': {}", shownPath(log),
+                                         frame, f.role, shownPath(f.path),
+                                         i < outputs.size() ? "every file a run writes must be a file of its own"
+                                                            : "a run never writes over a file it reads"));
     }
 }
 

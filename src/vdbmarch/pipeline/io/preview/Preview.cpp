@@ -62,12 +62,17 @@ void guardConfig(const ConfigChoice& config) {
 }
 
 /// And so does every file its transforms name (LUTs, CDLs), before any is opened: a FIFO
-/// would hang OCIO after the render, a link to /dev/zero would grow without bound.
+/// would hang OCIO after the render, a link to /dev/zero would grow without bound. Only
+/// those hazards are refused here, in whichever colour space: a LUT that is missing,
+/// unreadable or malformed can only fail, and does so when the display processor is built
+/// (before the volume is read) if the chosen view uses it, and not at all otherwise.
 void guardReferencedFiles(const ConfigChoice& config, const std::vector<std::string>& files) {
     constexpr std::uint64_t kMaxLutBytes = 1ull << 30;  // a 65^3 float cube as text is ~10 MB
-    for (const std::string& f : files)
-        if (const std::string problem = guardProblem(f, kMaxLutBytes, true); !problem.empty())
-            refuse(config, guardMessage("OCIO config '" + shownPath(config.path) + "': its file", f, problem));
+    for (const std::string& f : files) {
+        const std::string problem = guardProblem(f, kMaxLutBytes, false);
+        const bool hazard = problem.find("not a regular file") != std::string::npos || problem.rfind("is ", 0) == 0;
+        if (hazard) refuse(config, guardMessage("OCIO config '" + shownPath(config.path) + "': its file", f, problem));
+    }
 }
 
 void check(const PreviewStatus& status) {
