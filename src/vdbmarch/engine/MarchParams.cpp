@@ -22,19 +22,14 @@ MarchParams MarchParams::fromSettings(const RenderSettings& scene, const MediumG
     p.greySigmaT = p.sigmaT.x == p.sigmaT.y && p.sigmaT.y == p.sigmaT.z;
     p.background = scene.background;
     p.seed = scene.render.seed;
-    for (const auto& l : scene.lights) {
-        Light m;
+    for (std::size_t i = 0; i < scene.lights.size(); ++i) {
+        const LightSpec& l = scene.lights[i];
         if (l.isPoint()) {
-            m.point = true;
-            m.position = l.position;
-            m.intensity = l.intensity;
-            m.minDistance = 0.5 * geometry.voxelSize;
+            p.lights.point.push_back(PointLight{i, l.position, l.intensity, 0.5 * geometry.voxelSize});
         } else {
-            m.dirWorld = normalize(l.dir);
-            m.dirIndex = geometry.worldToIndex.applyLinear(m.dirWorld);
-            m.irradiance = l.irradiance;
+            const Vec3 dir = normalize(l.dir);
+            p.lights.directional.push_back(DirectionalLight{i, dir, geometry.worldToIndex.applyLinear(dir), l.irradiance});
         }
-        p.lights.push_back(m);
     }
     return p;
 }

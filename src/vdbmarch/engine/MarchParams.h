@@ -7,7 +7,7 @@
 
 #include "vdbmarch/core/Vec3.h"
 #include "vdbmarch/engine/field/MediumGeometry.h"
-#include "vdbmarch/engine/light/Light.h"
+#include "vdbmarch/engine/light/LightSet.h"
 #include "vdbmarch/engine/RenderSettings.h"
 
 namespace vdbmarch {
@@ -32,7 +32,7 @@ struct MarchParams {
     bool greySigmaT = false;  ///< one exp() serves all three channels
     Rgb background;
     std::uint32_t seed = 0;
-    std::vector<Light> lights;
+    LightSet lights;
     const SparseLightCache* lightCache = nullptr;  ///< set: shadow depths come from the cache where it has them
     /// Set: emission and colour grids (model.md §8) join each camera-ray step.
     const GridTerms* terms = nullptr;

@@ -184,7 +184,7 @@ TEST(ExactOpticalDepth, NoJensenBiasWhereTheLatticeSumHasIt) {
     auto dense = densify(medium);
     auto ref = dense->sampler();
     const MediumGeometry& g = medium.geometry();
-    const Light& light = exactP.lights[0];
+    const DirectionalLight& light = exactP.lights.directional[0];
     // Density-weighted mean of T_l over points of the blob, as an image would weigh them;
     // the lattice estimate averaged over 64 stratified offsets at shadow_step 1.
     double wTrue = 0, wExact = 0, wLattice = 0;

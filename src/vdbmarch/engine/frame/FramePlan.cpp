@@ -46,7 +46,7 @@ FramePlan planFrame(const RenderSettings& settings, const SparseField& density, 
     plan.cacheSettings.sigmaTMax = maxComponent(params.sigmaT);
     plan.cacheSettings.budgetBytes = memoryBudgetBytes();
     // The cache holds directional lights' depths: a point light's shadow rays end at it.
-    const bool pointLight = std::any_of(params.lights.begin(), params.lights.end(), [](const Light& l) { return l.point; });
+    const bool pointLight = !params.lights.point.empty();
     if (mode != LightCacheMode::Off && pointLight)
         plan.lightCacheNote = "light cache not used: a point light's shadow rays end at the light";
     if (mode != LightCacheMode::Off && !pointLight && !params.lights.empty() &&

@@ -68,7 +68,7 @@ private:
     bool termStep(double t, const Vec3& x, double raw, double d, const SampleKey& key, std::int64_t k, double L[3],
                   double T[3]);
     Rgb inscatter(const Vec3& x, const SampleKey& key, std::int64_t k);
-    Rgb pointLight(const Vec3& x, const Light& light, const SampleKey& key, std::int64_t k, int l);
+    Rgb pointLight(const Vec3& x, const PointLight& light, const SampleKey& key, std::int64_t k);
     Rgb transmittanceOf(double opticalDepthPerSigma) const;
     void addLightLayers(const double T[3], const Rgb& albedo, const Rgb& absorbed);
     void noteDepth(double t, const double T[3]);
@@ -80,7 +80,7 @@ private:
     SpanList mSpans;
     SpanList mEmissionSpans;
     std::optional<GridTermSampler> mTerms;  // set when the frame has grid terms
-    std::vector<Rgb> mPhaseE;  // p(cosθ_l)·E_l of the current camera ray (directional lights)
+    std::vector<Rgb> mPhaseE;  // p(cosθ_l)·E_l of the current camera ray (directional lights), by scene index
     std::vector<Rgb> mLightIn;  // each light's p·E·T_l at the current sample (inscatter)
     RayLayers mLayers;
     DeepSegmenter mDeep;
@@ -102,8 +102,8 @@ Radiance RayMarcher<FieldT, Estimator, Cached>::radiance(const Vec3& eye, const 
     // The phase function depends only on the ray and a directional light: once per ray
     // (a point light's, per sample: inscatter).
     mDir = dir;
-    for (std::size_t l = 0; l < p.lights.size(); ++l)
-        if (!p.lights[l].point) mPhaseE[l] = p.lights[l].irradiance * henyeyGreenstein(p.g, dot(p.lights[l].dirWorld, dir));
+    for (const DirectionalLight& l : p.lights.directional)
+        mPhaseE[l.index] = l.irradiance * henyeyGreenstein(p.g, dot(l.dirWorld, dir));
 
     const double u = hashUniform(p.seed, key.pixel, key.sample, 0);
     const double h = p.h;
@@ -240,32 +240,32 @@ bool RayMarcher<FieldT, Estimator, Cached>::termStep(double t, const Vec3& x, do
     return !(std::max(T[0], std::max(T[1], T[2])) < p.minT);
 }
 
-/// Σ_l p(cos θ_l)·E_l·T_l(x): light arriving at the k-th sample x of the camera ray.
+/// Σ_l p(cos θ_l)·E_l·T_l(x): light arriving at the k-th sample x of the camera ray, each
+/// type of light in its own loop, each light's share kept at its scene index and summed
+/// in the scene's order.
 template <class FieldT, ShadowEstimator Estimator, bool Cached>
 Rgb RayMarcher<FieldT, Estimator, Cached>::inscatter(const Vec3& x, const SampleKey& key, std::int64_t k) {
     const MarchParams& p = mParams;
-    Rgb sum(0.0);
-    for (std::size_t l = 0; l < p.lights.size(); ++l) {
-        if (p.lights[l].point) {
-            mLightIn[l] = pointLight(x, p.lights[l], key, k, int(l));
-            sum += mLightIn[l];
-            continue;
-        }
-        // Negative: no cache, or none here (a brick it left to exact shadow rays).
+    for (std::size_t d = 0; d < p.lights.directional.size(); ++d) {
+        const DirectionalLight& l = p.lights.directional[d];
+        // Negative: no cache, or none here (a brick it left to exact shadow rays). The
+        // cache holds the directional lights, in their order.
         double depth = -1.0;
         if constexpr (Cached)
-            depth = p.lightCache->depth(l, x, mCacheCursor, [&](const Vec3& y, std::size_t li, Vec3& exit) {
-                return mShadow.nearField(y, p.lights[li], exit);
+            depth = p.lightCache->depth(d, x, mCacheCursor, [&](const Vec3& y, std::size_t li, Vec3& exit) {
+                return mShadow.nearField(y, p.lights.directional[li], exit);
             });
         if (depth < 0) {
             double ul = 0.0;
             if constexpr (Estimator == ShadowEstimator::Lattice)
-                ul = hashUniform(p.seed, key.pixel, key.sample, shadowStream(k, int(l)));
-            depth = mShadow.depth(x, p.lights[l], ul);
+                ul = hashUniform(p.seed, key.pixel, key.sample, shadowStream(k, int(l.index)));
+            depth = mShadow.depth(x, l, ul);
         }
-        mLightIn[l] = mPhaseE[l] * transmittanceOf(depth);
-        sum += mLightIn[l];
+        mLightIn[l.index] = mPhaseE[l.index] * transmittanceOf(depth);
     }
+    for (const PointLight& l : p.lights.point) mLightIn[l.index] = pointLight(x, l, key, k);
+    Rgb sum(0.0);
+    for (const Rgb& in : mLightIn) sum += in;
     return sum;
 }
 
@@ -287,12 +287,13 @@ void RayMarcher<FieldT, Estimator, Cached>::noteDepth(double t, const double T[3
 /// I / r² at x's world position, and a shadow ray that ends at the light (model.md §2).
 /// The frame plan keeps the light cache off when a point light is present.
 template <class FieldT, ShadowEstimator Estimator, bool Cached>
-Rgb RayMarcher<FieldT, Estimator, Cached>::pointLight(const Vec3& x, const Light& light, const SampleKey& key,
-                                                     std::int64_t k, int l) {
+Rgb RayMarcher<FieldT, Estimator, Cached>::pointLight(const Vec3& x, const PointLight& light, const SampleKey& key,
+                                                     std::int64_t k) {
     const MarchParams& p = mParams;
-    const Light::Arrival a = light.at(p.geometry.indexToWorld.apply(x));
+    const PointLight::Arrival a = light.at(p.geometry.indexToWorld.apply(x));
     double ul = 0.0;
-    if constexpr (Estimator == ShadowEstimator::Lattice) ul = hashUniform(p.seed, key.pixel, key.sample, shadowStream(k, l));
+    if constexpr (Estimator == ShadowEstimator::Lattice)
+        ul = hashUniform(p.seed, key.pixel, key.sample, shadowStream(k, int(light.index)));
     const double depth = mShadow.depthToward(x, p.geometry.worldToIndex.applyLinear(a.dir), a.distance, ul);
     return a.irradiance * henyeyGreenstein(p.g, dot(a.dir, mDir)) * transmittanceOf(depth);
 }

@@ -44,7 +44,7 @@ void buildLightCache(const FieldT& field, const MarchParams& params, std::vector
     };
     auto exactRays = [&] {
         auto tracer = std::make_shared<Tracer>(field, params);
-        return [tracer, &params](const Vec3& p, std::size_t l) { return tracer->depth(p, params.lights[l], 0.0); };
+        return [tracer, &params](const Vec3& p, std::size_t l) { return tracer->depth(p, params.lights.directional[l], 0.0); };
     };
     // With nearest interpolation the field has no trilinear cells to integrate.
     SparseLightCache::NearFieldFactory nearField;
@@ -52,10 +52,10 @@ void buildLightCache(const FieldT& field, const MarchParams& params, std::vector
         nearField = [&] {
             auto tracer = std::make_shared<Tracer>(field, params);
             return [tracer, &params](const Vec3& x, std::size_t l, Vec3& exit) {
-                return tracer->nearField(x, params.lights[l], exit);
+                return tracer->nearField(x, params.lights.directional[l], exit);
             };
         };
-    cache.build(std::move(bricks), params.lights.size(), settings, exactRays, steepCells, progress, nearField);
+    cache.build(std::move(bricks), params.lights.directional.size(), settings, exactRays, steepCells, progress, nearField);
 }
 
 }  // namespace vdbmarch

@@ -11,7 +11,7 @@
 
 #include "vdbmarch/engine/Options.h"
 #include "vdbmarch/engine/MarchParams.h"
-#include "vdbmarch/engine/light/Light.h"
+#include "vdbmarch/engine/light/DirectionalLight.h"
 #include "vdbmarch/engine/majorant/Ray.h"
 #include "vdbmarch/engine/majorant/Span.h"
 #include "vdbmarch/engine/majorant/StepLoop.h"
@@ -35,7 +35,7 @@ public:
 
     /// @brief τ_l from index point x toward `light`; `u` is the `lattice` offset (unused
     /// by `exact`). Stops once exp(−σt,min·τ) < min_transmittance.
-    double depth(const Vec3& x, const Light& light, double u) {
+    double depth(const Vec3& x, const DirectionalLight& light, double u) {
         return depthAlong(Ray{x, light.dirIndex}, std::numeric_limits<double>::infinity(), u);
     }
 
@@ -47,7 +47,7 @@ public:
 
     /// @brief The light cache's near field: τ_l across x's own lattice cell and where
     /// the ray leaves it (CellDepth.h).
-    double nearField(const Vec3& x, const Light& light, Vec3& exit) {
+    double nearField(const Vec3& x, const DirectionalLight& light, Vec3& exit) {
         return cellDepth(mSampler, x, light.dirIndex, mParams.densityScale, exit);
     }
 
