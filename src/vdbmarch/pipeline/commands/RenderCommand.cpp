@@ -64,8 +64,7 @@ std::unique_ptr<DeepExrWriter> openDeep(const RenderRequest& request, Scene& sce
                                            request.deepOpacity);
 }
 
-}  // namespace
-
+/// The files `request` writes and those it reads, named by their flags.
 std::vector<NamedFile> outputFiles(const RenderRequest& request) {
     return {{"-o", request.output}, {"--preview", request.preview}, {"--deep", request.deep},
             {"--log-file", request.logFile}};
@@ -74,6 +73,8 @@ std::vector<NamedFile> outputFiles(const RenderRequest& request) {
 std::vector<NamedFile> inputFiles(const RenderRequest& request) {
     return {{"the input", request.scene.vdb}, {"--scene", request.sceneFile}};
 }
+
+}  // namespace
 
 static std::optional<DisplayConfig> checkRequest(const RenderRequest& request) {
     const Scene& scene = request.scene;

@@ -5,9 +5,7 @@
 #include <functional>
 #include <optional>
 #include <string>
-#include <vector>
 
-#include "vdbmarch/pipeline/io/DistinctFiles.h"
 #include "vdbmarch/pipeline/io/exr/ExrWriter.h"
 #include "vdbmarch/pipeline/io/preview/Preview.h"
 #include "vdbmarch/engine/frame/Renderer.h"
@@ -42,11 +40,6 @@ struct RenderSummary {
     double seconds = 0;
     bool emptyMedium = false;  ///< the grid was empty: the image is the background
 };
-
-/// @brief The files `request` writes (-o, --preview, --deep, --log-file) and those it reads
-/// (the input, the scene file), named by their flags, for requireDistinctFiles.
-std::vector<NamedFile> outputFiles(const RenderRequest& request);
-std::vector<NamedFile> inputFiles(const RenderRequest& request);
 
 /// @brief The checks runRender makes before it reads the volume (paths, formats, scene
 /// ranges, frame limits, writable folders, the colour config); throws as runRender would.

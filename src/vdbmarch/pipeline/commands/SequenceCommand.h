@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "vdbmarch/pipeline/commands/RenderCommand.h"
+#include "vdbmarch/pipeline/io/DistinctFiles.h"
 #include "vdbmarch/pipeline/sequence/FramePattern.h"
 
 namespace vdbmarch {
