@@ -42,11 +42,13 @@ ConfigChoice configChoice(const DisplayChoice& choice) {
     throw Error(ErrorKind::Other, message);
 }
 
-/// `path` through the file guard: a regular file of at most `maxBytes`, else why not; ""
-/// when it is fine or missing (`missingIsProblem` false: OCIO's own message names it).
-std::string guardProblem(const std::string& path, std::uint64_t maxBytes, bool missingIsProblem) {
+/// What `path` is when that would hang or swamp OCIO's reader — not a regular file (a
+/// FIFO, a device, a folder) or over `maxBytes` — else "": a file that is missing or
+/// unreadable can only fail, and OCIO's own message names it.
+std::string hazardOf(const std::string& path, std::uint64_t maxBytes) {
     GuardedInput file(path);
-    if (!file.ok()) return file.missing() && !missingIsProblem ? "" : file.problem();
+    // The guard words what a file *is* as "is …" ("is a FIFO or pipe, not a regular file").
+    if (!file.ok()) return file.problem().rfind("is ", 0) == 0 ? file.problem() : "";
     if (file.size() > maxBytes)
         return "is " + std::to_string(file.size()) + " bytes, over the limit of " + std::to_string(maxBytes);
     return "";
@@ -57,8 +59,8 @@ std::string guardProblem(const std::string& path, std::uint64_t maxBytes, bool m
 void guardConfig(const ConfigChoice& config) {
     constexpr std::uint64_t kMaxConfigBytes = 64ull << 20;  // configs are kilobytes; LUTs are files of their own
     if (config.path.empty()) return;
-    const std::string problem = guardProblem(config.path, kMaxConfigBytes, false);
-    if (problem.rfind("is ", 0) == 0) refuse(config, guardMessage("OCIO config", config.path, problem));
+    if (const std::string hazard = hazardOf(config.path, kMaxConfigBytes); !hazard.empty())
+        refuse(config, guardMessage("OCIO config", config.path, hazard));
 }
 
 /// And so does every file its transforms name (LUTs, CDLs), before any is opened: a FIFO
@@ -68,11 +70,9 @@ void guardConfig(const ConfigChoice& config) {
 /// (before the volume is read) if the chosen view uses it, and not at all otherwise.
 void guardReferencedFiles(const ConfigChoice& config, const std::vector<std::string>& files) {
     constexpr std::uint64_t kMaxLutBytes = 1ull << 30;  // a 65^3 float cube as text is ~10 MB
-    for (const std::string& f : files) {
-        const std::string problem = guardProblem(f, kMaxLutBytes, false);
-        const bool hazard = problem.find("not a regular file") != std::string::npos || problem.rfind("is ", 0) == 0;
-        if (hazard) refuse(config, guardMessage("OCIO config '" + shownPath(config.path) + "': its file", f, problem));
-    }
+    for (const std::string& f : files)
+        if (const std::string hazard = hazardOf(f, kMaxLutBytes); !hazard.empty())
+            refuse(config, guardMessage("OCIO config '" + shownPath(config.path) + "': its file", f, hazard));
 }
 
 void check(const PreviewStatus& status) {
