@@ -54,6 +54,17 @@ inline Vec3 normalizeLightDir(const Vec3& dir) {
 /// @brief The default light direction of model.md §2, normalised.
 inline Vec3 defaultLightDir() { return normalize(Vec3(0.3, 0.8, 0.52)); }
 
+/// The light types a scene may name, each with its type in engine/light/.
+inline const std::vector<std::string>& lightTypes() {
+    static const std::vector<std::string> types = {"directional", "point"};
+    return types;
+}
+
+inline bool isLightType(const std::string& type) {
+    const auto& t = lightTypes();
+    return std::find(t.begin(), t.end(), type) != t.end();
+}
+
 struct LightSpec {
     std::string type = "directional";  ///< or "point"
     Vec3 dir = defaultLightDir();  ///< directional: from the volume toward the light; normalised

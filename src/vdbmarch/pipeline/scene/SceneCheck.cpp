@@ -165,7 +165,8 @@ void checkScene(const Scene& sc, const std::string& prefix, bool flags) {
         const std::string path = fmt::format("lights[{}].", i),
                           flag = l.isPoint() ? fmt::format("--point-light #{} ", i + 1 - directional)
                                              : fmt::format("--light #{} ", directional);
-        if (l.type != "directional" && l.type != "point")
+        // A scene built in code, not read by SceneJson (which refuses the type first).
+        if (!isLightType(l.type))
             throw usageError(fmt::format("{} is not one of: directional, point",
                                          s.subject(path + "type", flag + "type", '"' + printable(l.type) + '"')));
         if (l.isPoint()) {

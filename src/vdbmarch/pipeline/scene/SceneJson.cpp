@@ -159,10 +159,9 @@ void readMedium(const Reader& r, const json& j, Scene& s) {
 
 /// " (did you mean 'point'?)" for a near miss of a light type ("Point", "spot"), else "".
 std::string closeLightType(const std::string& type) {
-    const std::vector<std::string> types = {"directional", "point"};
     std::string lower = type;
     for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    const std::string close = closeName(lower, types);
+    const std::string close = closeName(lower, lightTypes());
     return close.empty() ? "" : " (did you mean '" + close + "'?)";
 }
 
@@ -179,7 +178,7 @@ void readLights(const Reader& r, const json& j, std::vector<LightSpec>& lights) 
             l.type = r.string(*v, path + ".type");
             // The type decides which fields are known: "Point" must not read as a
             // directional light with an unknown 'intensity'.
-            if (l.type != "directional" && l.type != "point")
+            if (!isLightType(l.type))
                 throw usageError(fmt::format("{}{}.type '{}' is not a light type: directional or point{}", r.prefix(),
                                              path, printable(l.type),
                                              closeLightType(l.type)));
