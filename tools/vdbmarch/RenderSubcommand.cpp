@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <optional>
 
 #include "CliLog.h"
 #include "SceneFlagTable.h"
@@ -41,6 +42,7 @@ private:
     SequenceRequest request(bool terminal, LogFormat format, ProgressStyle style);
 
     RenderRequest mRequest;
+    std::optional<Scene> mSceneFile;  ///< --scene, when openLog() has read it already
     SceneFlagTable mScene;
     std::string mInput, mScenePath, mPreview, mCompression = "zip", mThreads = "0";
     std::string mFrames, mFraming = "first", mCrop, mTile, mLogFormat = "text", mLogFile, mProgress = "auto";
@@ -131,7 +133,8 @@ ProgressStyle RenderSubcommand::openLog(bool terminal, LogFormat format) {
     std::string input = mInput;
     if (input.empty() && !mScenePath.empty() && !mLogFile.empty()) {
         try {
-            input = loadSceneFile(mScenePath).vdb;
+            mSceneFile = loadSceneFile(mScenePath);
+            input = mSceneFile->vdb;
         } catch (const Error&) {
         }
     }
@@ -149,7 +152,7 @@ ProgressStyle RenderSubcommand::openLog(bool terminal, LogFormat format) {
 SequenceRequest RenderSubcommand::request(bool terminal, LogFormat format, ProgressStyle style) {
     EventLog& log = *CliLog::instance().log();
     SequenceRequest seq;
-    if (!mScenePath.empty()) mRequest.scene = loadSceneFile(mScenePath);
+    if (!mScenePath.empty()) mRequest.scene = mSceneFile ? std::move(*mSceneFile) : loadSceneFile(mScenePath);
     mScene.apply(*mApp, mRequest.scene);
     if (!mInput.empty()) mRequest.scene.vdb = mInput;
     mRequest.preview = mPreview;
