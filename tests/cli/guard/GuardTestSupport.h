@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "cli/CliTestSupport.h"
+#include "cli/PipelineTestSupport.h"
 #include "support/TestVolumes.h"
 
 namespace vdbmarch::test {
@@ -20,12 +21,7 @@ namespace vdbmarch::test {
 struct GuardBox {
     CliScratch dir;
     std::string vdb = dir.file("box.vdb");
-    GuardBox() {
-        openvdb::initialize();
-        openvdb::io::File f(vdb);
-        f.write({makeBox(openvdb::Coord(0), openvdb::Coord(5), 1.0f)});
-        f.close();
-    }
+    GuardBox() { writeGridFile(vdb, makeBox(openvdb::Coord(0), openvdb::Coord(5), 1.0f)); }
     /// `res` "" leaves --res out (for a test that gives it in `extra`).
     std::string render(const std::string& extra, const std::string& res = "32x24") const {
         return "render " + q(vdb) + (res.empty() ? std::string() : " --res " + res) + " " + extra;

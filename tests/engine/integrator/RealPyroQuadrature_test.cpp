@@ -32,29 +32,6 @@ bool clipWorld(const Quadrature& q, const Vec3d& eye, const Vec3d& w, double& t0
     return q.clip(e, wi, t0, t1);
 }
 
-/// L and T of one camera ray through density `d` (absorption σa) emitting s·e.
-void referenceRay(Quadrature& d, Quadrature& e, double sigmaA, double s, const Vec3d& eye, const Vec3d& w,
-                  double& L, double& T) {
-    L = 0;
-    T = 1;
-    double a0, a1, b0, b1;
-    const bool hitD = clipWorld(d, eye, w, a0, a1), hitE = clipWorld(e, eye, w, b0, b1);
-    if (!hitD && !hitE) return;
-    const double t0 = std::min(hitD ? a0 : b0, hitE ? b0 : a0), t1 = std::max(hitD ? a1 : b1, hitE ? b1 : a1);
-    const double voxel = std::min(d.voxel, e.voxel);
-    const int n = int(std::ceil((t1 - t0) / voxel * 8));  // 8 points a voxel
-    const double h = (t1 - t0) / n;
-    const openvdb::math::Transform &xd = d.grid.transform(), &xe = e.grid.transform();
-    double tau = 0;
-    for (int k = 0; k < n; ++k) {
-        const Vec3d x = eye + w * (t0 + (k + 0.5) * h);
-        const double dx = d.d(xd.worldToIndex(x)), ex = e.d(xe.worldToIndex(x));
-        L += std::exp(-(tau + 0.5 * h * sigmaA * dx)) * s * ex * h;
-        tau += h * sigmaA * dx;
-    }
-    T = std::exp(-tau);
-}
-
 /// L and T of one camera ray through density `d` (σa, σs, isotropic) lit by a directional
 /// light E from `light` and emitting s·e: model.md §5 + §8, L = ∫ T(t) (σs d(t) p E T_l(t)
 /// + s e(t)) dt, every shadow depth by the same midpoint rule (4 points a voxel).
@@ -86,6 +63,12 @@ void referenceRayLit(Quadrature& d, Quadrature& e, double sigmaA, double sigmaS,
         tau += h * sigmaT * dx;
     }
     T = std::exp(-tau);
+}
+
+/// L and T of one camera ray through density `d` (absorption σa) emitting s·e, unlit.
+void referenceRay(Quadrature& d, Quadrature& e, double sigmaA, double s, const Vec3d& eye, const Vec3d& w,
+                  double& L, double& T) {
+    referenceRayLit(d, e, sigmaA, 0.0, s, Vec3d(0, 0, 1), 0.0, eye, w, L, T);
 }
 
 struct Pyro {
