@@ -51,6 +51,9 @@ cases=(
   "smoke1-point-lattice-hdda|$shared/openvdb_sample_smoke1_houdini_lib1.1.vdb|$res --point-light 0,0,0,40 --shadow-estimator lattice --traversal hdda --layers all"
   "sample-layers-lights|$sample|$res --light 0,1,0,1,0.5,0.25 --light -1,0.2,0.3,2 --layers all"
   "sample-deep|$sample|$res --deep DEEP"
+  # Layers and deep together, chromatic σt with and without grid terms (the kernel's sinks).
+  "sample-chromatic-layers-deep|$sample|$res --sigma-a 0.1,0.3,0.6 --light 0,1,0,1 --light -1,0.2,0.3,2 --layers all --deep DEEP"
+  "plume-chromatic-terms-layers-deep-dda|$plume|$res --emission-grid flame --emission-scale 6 --temperature-grid temperature --sigma-a 0.5,1,2 --layers all --deep DEEP --traversal dda --light-cache off"
   "embergen-deep-fine|$pyro/embergen_fire_a_30.vdb|$res --grid flames --sigma-s 6 --sigma-a 2 --emission-grid flames --emission-scale 3 --temperature-grid temperature --deep DEEP --deep-opacity 0.005"
 )
 # Two deep files hold the same samples: byte for byte but for the header's capDate (the

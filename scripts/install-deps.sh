@@ -4,7 +4,7 @@
 set -euo pipefail
 PACKAGES=(
   cmake ninja-build g++ pkg-config git
-  libboost-iostreams-dev libopenvdb-dev libopenvdb-tools
+  libboost-iostreams-dev libopenvdb-dev libopenvdb-tools libnanovdb-dev libnanovdb-tools
   libopenimageio-dev openimageio-tools libopenexr-dev libimath-dev
   libopencolorio-dev opencolorio-tools
   libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev

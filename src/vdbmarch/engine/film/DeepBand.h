@@ -1,15 +1,13 @@
 #pragma once
 /// @file DeepBand.h
-/// Rows of a window's deep samples (model.md §9), as the renderer hands them to a writer.
+/// Rows of a window's deep samples (model.md §9), as the renderer hands them to a writer
+/// (frame/Tiles.h says how many rows).
 #include <cstdint>
 #include <vector>
 
 #include "vdbmarch/engine/film/DeepPixel.h"
 
 namespace vdbmarch {
-
-/// Rows of a band: the tile loop's tile height.
-inline constexpr int kDeepBandRows = 16;
 
 struct DeepBand {
     int x = 0, y = 0;          ///< frame pixel of the band's first sample row

@@ -43,7 +43,7 @@ FramePlan planFrame(const RenderSettings& settings, const SparseField& density, 
     // The cache stays within the budget by leaving bricks to exact shadow rays; what is
     // checked here is the part it cannot leave out.
     std::uint64_t cacheBytes = 0;
-    plan.cacheSettings.sigmaTMax = maxComponent(params.sigmaT);
+    plan.cacheSettings.sigmaTMax = maxComponent(params.medium.sigmaT);
     plan.cacheSettings.budgetBytes = memoryBudgetBytes();
     // The cache holds directional lights' depths: a point light's shadow rays end at it.
     const bool pointLight = !params.lights.point.empty();

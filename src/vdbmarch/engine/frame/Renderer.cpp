@@ -11,10 +11,11 @@
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/film/Camera.h"
 #include "vdbmarch/engine/film/LayerPixel.h"
+#include "vdbmarch/engine/film/StepSinks.h"
 #include "vdbmarch/engine/frame/FramePlan.h"
-#include "vdbmarch/engine/frame/TileLoop.h"
+#include "vdbmarch/engine/frame/KernelChoice.h"
+#include "vdbmarch/engine/frame/Tiles.h"
 #include "vdbmarch/engine/frame/WorkerArena.h"
-#include "vdbmarch/engine/integrator/RayMarcher.h"
 #include "vdbmarch/engine/medium/GridTerms.h"
 #include "vdbmarch/engine/transmittance/LightCacheBuild.h"
 
@@ -49,10 +50,20 @@ void buildCache(const FieldT& field, const MarchParams& params, const RenderOpti
     meter.finish(std::max<std::uint64_t>(cache.stats().shadowRays, 1));
 }
 
-/// Builds the light cache if the plan has one, then renders the tiles with the one ray
-/// marcher the plan's choices name: the estimator and the cache are template arguments.
+/// The tile loop of the frame's sink (StepSinks.h): layers of split terms, deep output, both, or neither.
 template <class FieldT>
-void renderFrame(const FieldT& field, MarchParams& params, const Camera& camera, int spp, const FramePlan& plan,
+void renderTilesOf(const FieldT& field, const TileFrame& frame, Image& image, RenderStats& stats) {
+    const bool layers = frame.options.layers.splitsTerms(), deep = bool(frame.options.deep);
+    if (layers && deep) renderTilesWith<LayerDeepSink>(field, frame, image, stats);
+    else if (layers) renderTilesWith<LayerSink>(field, frame, image, stats);
+    else if (deep) renderTilesWith<DeepSink>(field, frame, image, stats);
+    else renderTilesWith<NoSink>(field, frame, image, stats);
+}
+
+/// Builds the light cache if the plan has one, then renders the tiles with the kernel
+/// the frame's choices name (KernelChoice.h).
+template <class FieldT>
+void renderFrame(const FieldT& field, const MarchParams& params, const Camera& camera, int spp, const FramePlan& plan,
                  const RenderOptions& options, std::vector<BrickOrigin>& bricks, RenderOutput& out) {
     SparseLightCache cache;
     if (plan.lightCache) {
@@ -61,20 +72,11 @@ void renderFrame(const FieldT& field, MarchParams& params, const Camera& camera,
             [&] { buildCache(field, params, options, std::move(bricks), plan.cacheSettings, cache); });
         out.stats.lightCacheSeconds = secondsSince(start);
         out.stats.lightCache = cache.stats();
-        params.lightCache = &cache;
     }
     const auto start = std::chrono::steady_clock::now();
-    if (plan.lightCache)
-        renderTiles<RayMarcher<FieldT, ShadowEstimator::Exact, true>>(field, params, camera, spp, options, out.image,
-                                                                       out.stats);
-    else if (params.shadowEstimator == ShadowEstimator::Lattice)
-        renderTiles<RayMarcher<FieldT, ShadowEstimator::Lattice>>(field, params, camera, spp, options, out.image,
-                                                                   out.stats);
-    else
-        renderTiles<RayMarcher<FieldT, ShadowEstimator::Exact>>(field, params, camera, spp, options, out.image,
-                                                                 out.stats);
+    const TileFrame frame{params, camera, spp, options, plan.lightCache ? &cache : nullptr};
+    renderTilesOf(field, frame, out.image, out.stats);
     out.stats.renderSeconds = secondsSince(start);
-    params.lightCache = nullptr;
 }
 
 }  // namespace
@@ -189,12 +191,10 @@ RenderOutput renderImage(RenderSettings& settings, const FieldSet& fields, const
     out.worldToCamera = camera.worldToCamera();
     out.worldToNDC = camera.worldToNDC();
     out.image = filmFor(camera, options, settings.lights.size());
-    MarchParams params = MarchParams::fromSettings(settings, density.geometry(), stepVoxelOf(fields));
-    params.splitTerms = options.layers.splitsTerms();
-    params.deepOpacity = options.deep ? options.deepOpacity : 0;
     std::unique_ptr<BlackbodyTable> blackbody;
     const std::unique_ptr<GridTerms> terms = gridTermsOf(settings, fields, blackbody);
-    params.terms = terms.get();
+    const MarchParams params =
+        MarchParams::fromSettings(settings, density.geometry(), stepVoxelOf(fields), terms.get());
 
     const FramePlan plan = planFrame(settings, density, params, camera);
     out.stats.traversal = plan.traversal;

@@ -18,9 +18,9 @@
 #include "vdbmarch/engine/film/LayerPixel.h"
 #include "vdbmarch/engine/frame/Progress.h"
 #include "vdbmarch/engine/frame/Renderer.h"
-#include "vdbmarch/engine/MarchParams.h"
-#include "vdbmarch/engine/integrator/RayMarcher.h"
+#include "vdbmarch/engine/frame/Tiles.h"
 #include "vdbmarch/engine/frame/WorkerArena.h"
+#include "vdbmarch/engine/integrator/RayMarcher.h"
 
 namespace vdbmarch {
 
@@ -49,12 +49,16 @@ void gatherBand(const std::vector<DeepTileT>& tiles, int x0, int y0, int width, 
         }
 }
 
-/// @brief Renders image's window of the frame with `MarcherT` over `field`; a pixel's
-/// samples depend on its place in the frame only, never on the tile, task or thread.
-template <class MarcherT, class FieldT>
-void renderTiles(const FieldT& field, const MarchParams& params, const Camera& camera, int spp,
-                 const RenderOptions& options, Image& image, RenderStats& stats) {
-    constexpr int kTile = kDeepBandRows;  // a deep band is a row of tiles
+/// @brief Renders image's window of the frame with the marchers `makeMarcher()` returns,
+/// one per task (a RayMarcher, whose sink says whether it keeps layers and deep
+/// segments); a pixel's samples depend on its place in the frame only, never on the
+/// tile, task or thread. `deepOpacity` > 0 with deep output.
+template <class MakeMarcher>
+void renderTiles(MakeMarcher&& makeMarcher, const MarchParams& params, double deepOpacity, const Camera& camera,
+                 int spp, const RenderOptions& options, Image& image, RenderStats& stats) {
+    using MarcherT = decltype(makeMarcher());
+    constexpr bool kLayers = MarcherT::kLayers, kDeep = MarcherT::kDeep;
+    constexpr int kTile = kTileSize;
     const int w = camera.width();
     const int wx = image.x, wy = image.y, ww = image.width, wh = image.height;
     const int tilesX = (ww + kTile - 1) / kTile, tilesY = (wh + kTile - 1) / kTile;
@@ -77,7 +81,7 @@ void renderTiles(const FieldT& field, const MarchParams& params, const Camera& c
         work.resize(std::size_t(tilesX) * tilesY);
         arena.execute([&] {
             tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 64), [&](const tbb::blocked_range<int>& r) {
-                MarcherT probe(field, params);
+                MarcherT probe = makeMarcher();
                 for (int tile = r.begin(); tile != r.end(); ++tile) {
                     const int x0 = wx + (tile % tilesX) * kTile, y0 = wy + (tile / tilesX) * kTile;
                     const int x1 = std::min(x0 + kTile, wx + ww), y1 = std::min(y0 + kTile, wy + wh);
@@ -105,7 +109,8 @@ void renderTiles(const FieldT& field, const MarchParams& params, const Camera& c
         std::vector<std::uint32_t> counts;
         std::vector<DeepSample> samples;
     };
-    const bool deep = params.deepOpacity > 0 && options.deep;
+    const bool deep = kDeep && options.deep;
+    const RayLayers noTerms;
     auto renderTile = [&](MarcherT& marcher, LayerPixel& layers, DeepTile* deepTile, int tile) {
         const int x0 = wx + (tile % tilesX) * kTile, y0 = wy + (tile / tilesX) * kTile;
         for (int j = y0; j < std::min(y0 + kTile, wy + wh); ++j)
@@ -113,17 +118,23 @@ void renderTiles(const FieldT& field, const MarchParams& params, const Camera& c
                 double sum[4] = {0, 0, 0, 0}, behind[3] = {0, 0, 0};
                 const std::uint64_t pixel = std::uint64_t(j) * w + i;
                 if (layers.active()) layers.begin();
-                if (deepTile) deepTile->merger.begin(params.deepOpacity);
+                if (deepTile) deepTile->merger.begin(deepOpacity);
                 for (int s = 0; s < spp; ++s) {
                     const double px = i + ((s % cols) + 0.5) / cols, py = j + ((s / cols) + 0.5) / rows;
                     const Radiance r = marcher.radiance(camera.eye(), camera.direction(px, py),
                                                         SampleKey{pixel, std::uint32_t(s)});
                     for (int c = 0; c < 3; ++c) sum[c] += r.L[c] + r.T[c] * params.background[c];
                     sum[3] += opaque ? 1.0 : 1.0 - (r.T[0] + r.T[1] + r.T[2]) / 3.0;
-                    if (layers.active()) layers.add(marcher.layers(), r.T);
-                    if (deepTile) {
-                        deepTile->merger.addStratum(marcher.deepSegments());
-                        for (int c = 0; c < 3; ++c) behind[c] += r.T[c] * params.background[c];
+                    if (layers.active()) {
+                        // Layers of T alone (transmittance, background) need no split terms.
+                        if constexpr (kLayers) layers.add(marcher.sink().layers(), r.T);
+                        else layers.add(noTerms, r.T);
+                    }
+                    if constexpr (kDeep) {
+                        if (deepTile) {
+                            deepTile->merger.addStratum(marcher.sink().segments());
+                            for (int c = 0; c < 3; ++c) behind[c] += r.T[c] * params.background[c];
+                        }
                     }
                 }
                 float* out = image.pixel(i - wx, j - wy);
@@ -144,7 +155,7 @@ void renderTiles(const FieldT& field, const MarchParams& params, const Camera& c
         arena.execute([&] {
             tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 1), [&](const tbb::blocked_range<int>& range) {
                 // Thread-local state per task: an accessor and span buffers, never shared.
-                MarcherT marcher(field, params);
+                MarcherT marcher = makeMarcher();
                 LayerPixel layers(options.layers, image, params.background);
                 for (int tile = range.begin(); tile != range.end(); ++tile) renderTile(marcher, layers, nullptr, tile);
                 countSamples(marcher);
@@ -162,7 +173,7 @@ void renderTiles(const FieldT& field, const MarchParams& params, const Camera& c
             }
             arena.execute([&] {
                 tbb::parallel_for(tbb::blocked_range<int>(0, tilesX, 1), [&](const tbb::blocked_range<int>& range) {
-                    MarcherT marcher(field, params);
+                    MarcherT marcher = makeMarcher();
                     LayerPixel layers(options.layers, image, params.background);
                     for (int tx = range.begin(); tx != range.end(); ++tx)
                         renderTile(marcher, layers, &band[std::size_t(tx)], by * tilesX + tx);

@@ -52,7 +52,9 @@ public:
 
     /// @brief The emission grid's part of the camera ray (model.md §8's union): its clip to
     /// the grid's M in [0, ∞) and its spans there; false when the ray misses it.
+    /// Where the emission is the density's own grid (or absent), the density's spans are its.
     bool emissionSpans(double& t0, double& t1, SpanList& out) const {
+        if (!mEmission) return false;
         t0 = 0;
         t1 = std::numeric_limits<double>::infinity();
         const MediumGeometry& g = mTerms.emission->geometry();
@@ -64,6 +66,7 @@ public:
     /// @brief j at the ray's t; `densityRaw` is the density's interpolated value there
     /// (before density_scale), which is e when the emission grid is the density's.
     Rgb source(double t, double densityRaw) {
+        if (!mTerms.emission) return Rgb(0.0);
         const double e = mTerms.emissionIsDensity ? densityRaw : mEmission->density(mEmissionRay.at(t));
         if (!(e > 0)) return Rgb(0.0);
         const double s = mTerms.emissionScale * e;
@@ -71,6 +74,10 @@ public:
         const double value = mTemperature ? mTemperature->density(mTemperatureRay.at(t)) : densityRaw;
         return (*mTerms.blackbody)(mTerms.temperatureScale * (value - mTerms.temperatureOffset)) * s;
     }
+
+    /// @brief The scattering albedo at the ray's t: `albedo` tinted by the colour grid's
+    /// c(x), each channel in [0, 1] (σt unchanged, so shadows are too), or as it is.
+    Rgb albedo(double t, const Rgb& albedo) { return mTerms.color ? albedo * color(t) : albedo; }
 
     /// @brief The colour grid's c(x) at the ray's t, each channel in [0, 1].
     Rgb color(double t) {

@@ -30,7 +30,7 @@ void buildLightCache(const FieldT& field, const MarchParams& params, std::vector
         h = std::max(h, length(Vec3(params.geometry.indexToWorld.m[0][c], params.geometry.indexToWorld.m[1][c],
                                     params.geometry.indexToWorld.m[2][c])));
     const double steepRange =
-        settings.tolerance / (3.0 * std::sqrt(3.0) / 8.0 * settings.sigmaTMax * params.densityScale * h);
+        settings.tolerance / (3.0 * std::sqrt(3.0) / 8.0 * settings.sigmaTMax * params.medium.densityScale * h);
     auto steepCells = [&](const BrickOrigin& b, std::vector<BrickOrigin>& cells) {
         auto sampler = field.sampler();
         float v[8];

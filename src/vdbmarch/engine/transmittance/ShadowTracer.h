@@ -28,8 +28,8 @@ public:
         : mField(field), mParams(params), mSampler(field.sampler()) {
         // The `exact` estimator's per-frame constants; each shadow ray adds its clip.
         mExact.pad = kStepPad * params.geometry.voxelSize;
-        mExact.scale = params.densityScale;
-        if (params.sigmaTMin > 0) mExact.stop = params.shadowTauStop / params.sigmaTMin;
+        mExact.scale = params.medium.densityScale;
+        if (params.medium.sigmaTMin > 0) mExact.stop = params.shadowTauStop / params.medium.sigmaTMin;
         mExact.nearest = params.geometry.interpolation == Interpolation::Nearest;
     }
 
@@ -48,7 +48,7 @@ public:
     /// @brief The light cache's near field: τ_l across x's own lattice cell and where
     /// the ray leaves it (CellDepth.h).
     double nearField(const Vec3& x, const DirectionalLight& light, Vec3& exit) {
-        return cellDepth(mSampler, x, light.dirIndex, mParams.densityScale, exit);
+        return cellDepth(mSampler, x, light.dirIndex, mParams.medium.densityScale, exit);
     }
 
     /// Shadow samples (lattice) or cells (exact) read so far.
@@ -83,11 +83,11 @@ private:
         // σt,min · Σ d·h_s > −ln(min_T).
         double depth = 0;
         forEachStep(mSpans, 0.0, s1, p.hs, u, [&](double t, std::int64_t) {
-            const double d = mSampler.density(ray.at(t)) * p.densityScale;
+            const double d = mSampler.density(ray.at(t)) * p.medium.densityScale;
             ++mSamples;
             if (!(d > 0)) return true;
             depth += d * p.hs;
-            return !(p.sigmaTMin * depth > p.shadowTauStop);
+            return !(p.medium.sigmaTMin * depth > p.shadowTauStop);
         });
         return depth;
     }

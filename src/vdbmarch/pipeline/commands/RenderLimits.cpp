@@ -12,6 +12,7 @@
 #include "vdbmarch/core/MemoryBudget.h"
 #include "vdbmarch/pipeline/io/preview/Preview.h"
 #include "vdbmarch/engine/film/DeepBand.h"
+#include "vdbmarch/engine/frame/Tiles.h"
 #include "vdbmarch/engine/medium/Blackbody.h"
 #include "vdbmarch/engine/medium/Phase.h"
 

@@ -1,0 +1,47 @@
+#pragma once
+/// @file KernelDispatch.h
+/// renderTilesWith's body (KernelChoice.h), for the files of frame/kernels/ only: each
+/// instantiates it for one sink and both fields.
+#include <type_traits>
+
+#include "vdbmarch/engine/field/dense/DenseField.h"
+#include "vdbmarch/engine/field/openvdb/SparseField.h"
+#include "vdbmarch/engine/frame/KernelChoice.h"
+#include "vdbmarch/engine/frame/TileLoop.h"
+#include "vdbmarch/engine/integrator/RayMarcher.h"
+
+namespace vdbmarch {
+
+template <class SinkT, class FieldT>
+void renderTilesWith(const FieldT& field, const TileFrame& frame, Image& image, RenderStats& stats) {
+    const MarchParams& params = frame.params;
+    const double deepOpacity = std::is_same_v<SinkT, NoSink> || std::is_same_v<SinkT, LayerSink>
+                                   ? 0.0
+                                   : frame.options.deepOpacity;
+    auto tiles = [&](auto kind, auto estimator, auto cached) {
+        using Marcher = RayMarcher<FieldT, decltype(estimator)::value, decltype(cached)::value, decltype(kind)>;
+        renderTiles([&] { return Marcher(field, params, frame.lightCache, deepOpacity); }, params, deepOpacity,
+                    frame.camera, frame.spp, frame.options, image, stats);
+    };
+    auto shadows = [&](auto kind) {
+        using Exact = std::integral_constant<ShadowEstimator, ShadowEstimator::Exact>;
+        using Lattice = std::integral_constant<ShadowEstimator, ShadowEstimator::Lattice>;
+        if (frame.lightCache) tiles(kind, Exact{}, std::true_type{});
+        else if (params.shadowEstimator == ShadowEstimator::Lattice) tiles(kind, Lattice{}, std::false_type{});
+        else tiles(kind, Exact{}, std::false_type{});
+    };
+    const bool terms = params.medium.terms != nullptr, grey = params.medium.grey();
+    if (terms && grey) shadows(FrameKind<true, GreyExtinction, SinkT>{});
+    else if (terms) shadows(FrameKind<true, RgbExtinction, SinkT>{});
+    else if (grey) shadows(FrameKind<false, GreyExtinction, SinkT>{});
+    else shadows(FrameKind<false, RgbExtinction, SinkT>{});
+}
+
+}  // namespace vdbmarch
+
+/// The kernels of one sink, over both fields.
+#define VDBMARCH_KERNELS_OF(SinkT)                                                                              \
+    template void vdbmarch::renderTilesWith<vdbmarch::SinkT, vdbmarch::SparseField>(                            \
+        const vdbmarch::SparseField&, const vdbmarch::TileFrame&, vdbmarch::Image&, vdbmarch::RenderStats&);    \
+    template void vdbmarch::renderTilesWith<vdbmarch::SinkT, vdbmarch::DenseField>(                             \
+        const vdbmarch::DenseField&, const vdbmarch::TileFrame&, vdbmarch::Image&, vdbmarch::RenderStats&)
