@@ -1,4 +1,4 @@
-// vdbmarch info FILE [--json] [--verify] [--scene S] [σ flags]: the grids of a .vdb file.
+// vdbmarch info FILE [--json] [--verify] [--scene S] [σ flags]: the grids of a .vdb or .nvdb file.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -9,6 +9,7 @@
 #include "SceneFlagTable.h"
 #include "Subcommand.h"
 #include "vdbmarch/core/Error.h"
+#include "vdbmarch/pipeline/io/nanovdb/NvdbInfo.h"
 #include "vdbmarch/pipeline/io/openvdb/FileInfo.h"
 #include "vdbmarch/pipeline/modules/VolumeModule.h"
 #include "vdbmarch/pipeline/scene/SceneJson.h"
@@ -20,9 +21,9 @@ namespace {
 class InfoSubcommand : public Subcommand {
 public:
     void add(CLI::App& app, const std::function<std::string()>& footer) override {
-        mApp = app.add_subcommand("info", "list the grids of a .vdb file");
+        mApp = app.add_subcommand("info", "list the grids of a .vdb or .nvdb file");
         mApp->footer(footer);
-        mApp->add_option("input", mInput, "the .vdb file")->required();
+        mApp->add_option("input", mInput, "the .vdb or .nvdb file")->required();
         mApp->add_flag("--json", mJson, "machine-readable JSON");
         mApp->add_flag("--verify", mVerify, "read and decode every grid with OpenVDB, as a render reads them "
                                             "(default: the file's structure, topology, metadata and values, "
@@ -43,7 +44,9 @@ public:
         // milliseconds and without loading OpenVDB; the volume module reads what it
         // cannot, and verifies.
         std::optional<std::vector<GridReport>> grids;
-        if (!mVerify) grids = reportsFromLayout(mInput, readVdbLayout(mInput, /*decodeValues=*/true));
+        // A .nvdb's own reader checks every grid's buffer (model.md §11): --verify adds nothing.
+        if (isNvdbPath(mInput)) grids = reportsFromNvdb(mInput, readNvdbLayout(mInput));
+        else if (!mVerify) grids = reportsFromLayout(mInput, readVdbLayout(mInput, /*decodeValues=*/true));
         if (!grids) grids = volumeModule().inspect(mInput);
         const bool anyReadable =
             grids->empty() || std::any_of(grids->begin(), grids->end(), [](const auto& g) { return g.unreadable.empty(); });

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <map>
 
 #include <cstring>
@@ -24,6 +25,7 @@
 #include "vdbmarch/engine/field/FieldSet.h"
 #include "vdbmarch/engine/field/openvdb/ColorField.h"
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
+#include "vdbmarch/pipeline/io/nanovdb/NvdbGrids.h"
 #include "vdbmarch/pipeline/io/openvdb/GridCopy.h"
 #include "vdbmarch/pipeline/io/openvdb/GridFields.h"
 #include "vdbmarch/pipeline/io/openvdb/GridRoles.h"
@@ -59,11 +61,19 @@ std::string unusableReason(const GridEntry& g, LevelSetMode levelSets) {
 
 /// The default grid of scene.md; when it had to read a grid to see it is non-empty, that
 /// grid comes back in `read` so it is not read twice.
-int chooseDefault(const std::string& path, const std::vector<GridEntry>& grids, openvdb::io::File& file,
-                  LevelSetMode levelSets, openvdb::GridBase::Ptr& read) {
+/// Where the grids come from: a file's catalogue and a reader of its grid i (a .vdb's or a
+/// .nvdb's, NvdbGrids.h), inside the isolated reader.
+struct GridSource {
+    std::vector<GridEntry> grids;
+    std::function<openvdb::GridBase::Ptr(std::size_t)> read;
+};
+
+int chooseDefault(const std::string& path, const GridSource& source, LevelSetMode levelSets,
+                  openvdb::GridBase::Ptr& read) {
+    const std::vector<GridEntry>& grids = source.grids;
     const DefaultGrid choice = chooseDefaultGrid(grids, levelSets, [&](std::size_t i) {
         // Emptiness needs the tree: metadata such as file_bbox can lie.
-        auto grid = file.readGrid(uniqueReadName(grids[i]));
+        auto grid = source.read(i);
         if (grid->activeVoxelCount() == 0) return true;
         read = grid;
         return false;
@@ -162,16 +172,14 @@ std::array<std::int32_t, kSlots> pickRoles(const std::string& path, const std::v
     return slots;
 }
 
-std::string readChosenGrid(const std::string& path, const VdbLayout& layout, const std::string& gridRequest,
-                           LevelSetMode levelSets, const ExtraGridNames& extra) {
-    VdbFile vdb = openVdbFile(path, layout);
-    openvdb::io::File* file = vdb.file.get();
+std::string readChosenGrids(const std::string& path, const GridSource& source, const std::string& gridRequest,
+                            LevelSetMode levelSets, const ExtraGridNames& extra) {
     try {
-        const std::vector<GridEntry> grids = catalogFromMetadata(readAllMetadata(vdb));
+        const std::vector<GridEntry>& grids = source.grids;
         int index;
         openvdb::GridBase::Ptr base;
         if (gridRequest.empty()) {
-            index = chooseDefault(path, grids, *file, levelSets, base);
+            index = chooseDefault(path, source, levelSets, base);
         } else {
             index = findGrid(grids, gridRequest);
             if (index < 0)
@@ -190,7 +198,7 @@ std::string readChosenGrid(const std::string& path, const VdbLayout& layout, con
             const std::int32_t i = slots[std::size_t(slot)];
             if (i < 0 || std::find(readIndex.begin(), readIndex.end(), i) != readIndex.end()) continue;
             const GridEntry& g = grids[std::size_t(i)];
-            openvdb::GridBase::Ptr grid = slot == kDensity && base ? base : file->readGrid(uniqueReadName(g));
+            openvdb::GridBase::Ptr grid = slot == kDensity && base ? base : source.read(std::size_t(i));
             checkTransform(path, g.label(), grid->transform());
             checkTopology(path, g.label(), *grid);
             if (g.isLevelSet()) grid->apply<openvdb::TypeList<openvdb::FloatGrid, openvdb::DoubleGrid>>(ToFog{});
@@ -217,6 +225,29 @@ std::string readChosenGrid(const std::string& path, const VdbLayout& layout, con
         throw inputError(fmt::format("{}: cannot read grid data ({}); the file may be truncated or corrupt", path,
                                      singleLine(e.what())));
     }
+}
+
+std::string readChosenGrid(const std::string& path, const VdbLayout& layout, const std::string& gridRequest,
+                           LevelSetMode levelSets, const ExtraGridNames& extra) {
+    VdbFile vdb = openVdbFile(path, layout);
+    GridSource source;
+    try {
+        source.grids = catalogFromMetadata(readAllMetadata(vdb));
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw inputError(fmt::format("{}: cannot read grid data ({}); the file may be truncated or corrupt", path,
+                                     singleLine(e.what())));
+    }
+    source.read = [&](std::size_t i) { return vdb.file->readGrid(uniqueReadName(source.grids[i])); };
+    return readChosenGrids(path, source, gridRequest, levelSets, extra);
+}
+
+/// The same over a .nvdb (model.md §11): each grid checked and decoded by NvdbGrids.h.
+std::string readChosenNvdb(const std::string& path, const NvdbLayout& layout, const std::string& gridRequest,
+                           LevelSetMode levelSets, const ExtraGridNames& extra) {
+    GridSource source{catalogFromNvdb(layout), [&](std::size_t i) { return readNvdbAsOpenVdb(path, layout, i); }};
+    return readChosenGrids(path, source, gridRequest, levelSets, extra);
 }
 
 /// The child's reply: the catalogue (JSON), the slots' grid indices, then the grids as an
@@ -299,9 +330,14 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
         throw usageError("a temperature grid needs an emission grid (medium.emission_grid, --emission-grid): it "
                          "gives the emission its colour");
     const auto start = std::chrono::steady_clock::now();
-    const VdbLayout layout = readVdbLayout(path);
-    const std::string reply = runIsolated(path, readLimitsFor(layout, readBound(layout, extra)),
-                                          [&] { return readChosenGrid(path, layout, gridRequest, levelSets, extra); });
+    // The one place file types part: a .nvdb's own pre-read and reader, then the same load.
+    const bool nano = isNvdbPath(path);
+    const NvdbLayout nanoLayout = nano ? readNvdbLayout(path) : NvdbLayout{};
+    const VdbLayout layout = nano ? vdbLayoutOfNvdb(nanoLayout) : readVdbLayout(path);
+    const std::string reply = runIsolated(path, readLimitsFor(layout, readBound(layout, extra)), [&] {
+        return nano ? readChosenNvdb(path, nanoLayout, gridRequest, levelSets, extra)
+                    : readChosenGrid(path, layout, gridRequest, levelSets, extra);
+    });
     initOpenVdb();
     try {
         std::vector<GridEntry> grids;
