@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets with clang (ASan + UBSan) in build-fuzz/ and runs them on
 # their seed corpora in tests/fuzz/corpus/ (new inputs go to build-fuzz/corpus-*/).
-#   scripts/fuzz.sh                 # both targets, 60 s each
+#   scripts/fuzz.sh                 # every target (layout, scene, nvdb), 60 s each
 #   scripts/fuzz.sh layout 600      # one target for 10 minutes
 # Findings (crash-*, timeout-*, oom-*) are written to build-fuzz/findings/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-targets=${1:-"layout scene"}
+targets=${1:-"layout scene nvdb"}
 seconds=${2:-60}
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DVDBMARCH_FUZZ=ON -DVDBMARCH_TESTS=OFF -DVDBMARCH_WERROR=OFF >/dev/null

@@ -8,11 +8,13 @@
 /// multi-grid Blender cache is rendered a second time with its emission, temperature and
 /// colour grids (model.md §8).
 /// 55 variants per file (550 in all) in the release build; 12 per file under ASan, whose
-/// runs cost about 5x more (docs/testing.md).
+/// runs cost about 5x more (docs/testing.md). Each file converted to a .nvdb by NanoVDB's
+/// nanovdb_convert gets 22 variants of its own (11 under ASan): model.md §11's reader.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <random>
@@ -21,6 +23,7 @@
 
 #include "fuzz/FuzzTestSupport.h"
 #include "vdbmarch/core/Error.h"
+#include "vdbmarch/pipeline/io/nanovdb/NvdbFile.h"
 #include "vdbmarch/pipeline/io/openvdb/VdbLayout.h"
 #include "support/SharedData.h"
 
@@ -29,10 +32,21 @@ namespace {
 using namespace vdbmarch::test;
 namespace fs = std::filesystem;
 
+std::string sNvdbPath;  // the .nvdb the current case converted (fieldOffsets reads its layout)
+
+/// Every file twice: as it is, and as NanoVDB's nanovdb_convert writes it (model.md §11),
+/// with a full checksum, alternately uncompressed and blosc-compressed.
+struct CorpusFile {
+    std::string name;
+    bool nvdb = false;
+};
+
 #if defined(__SANITIZE_ADDRESS__)
 constexpr int kVariantsPerFile = 12;
+constexpr int kNvdbVariantsPerFile = 11;
 #else
 constexpr int kVariantsPerFile = 55;
+constexpr int kNvdbVariantsPerFile = 22;
 #endif
 
 struct Variant {
@@ -42,9 +56,18 @@ struct Variant {
 
 /// Offsets of the fields an edit of the structure would hit: the file header, and the
 /// first bytes of each grid's stream (compression, metadata count, names, sizes, map).
-std::vector<std::size_t> fieldOffsets(const std::string& bytes) {
+std::vector<std::size_t> fieldOffsets(const std::string& bytes, bool nvdb) {
     std::vector<std::size_t> at;
     for (std::size_t o = 8; o < std::min<std::size_t>(bytes.size(), 256); o += 4) at.push_back(o);
+    if (nvdb) {
+        // A .nvdb's grid buffers begin with the grid, tree and root headers (sizes, offsets, counts).
+        try {
+            for (const auto& g : vdbmarch::readNvdbLayout(sNvdbPath).grids)
+                for (std::size_t o = 0; o < 1024 && g.offset + o + 8 <= bytes.size(); o += 4) at.push_back(g.offset + o);
+        } catch (const vdbmarch::Error&) {
+        }
+        return at;
+    }
     try {
         const vdbmarch::VdbLayout layout = vdbmarch::checkVdbBytes("corpus", bytes.data(), bytes.size());
         for (const auto& g : layout.grids)
@@ -54,20 +77,20 @@ std::vector<std::size_t> fieldOffsets(const std::string& bytes) {
     return at;
 }
 
-std::vector<Variant> makeVariants(const std::string& src, std::uint64_t seed) {
+std::vector<Variant> makeVariants(const std::string& src, std::uint64_t seed, int count, bool nvdb) {
     std::mt19937_64 rng(seed);
     auto below = [&](std::size_t n) { return n == 0 ? 0 : std::size_t(rng() % n); };
     const std::size_t n = src.size();
-    const std::vector<std::size_t> fields = fieldOffsets(src);
+    const std::vector<std::size_t> fields = fieldOffsets(src, nvdb);
     std::vector<Variant> out;
     // Mix per 11 variants: 2 truncations, 2 bit-flip sets, 2 overwrites, 2 zeroed ranges, 3 fields.
-    for (int i = 0; out.size() < std::size_t(kVariantsPerFile); ++i) {
+    for (int i = 0; out.size() < std::size_t(count); ++i) {
         Variant v;
         v.bytes = src;
         switch (i % 11) {
             case 0:
             case 1: {  // truncation: evenly spread plus random
-                const std::size_t at = i % 2 == 0 ? (n * std::size_t(i / 11 + 1)) / std::size_t(kVariantsPerFile / 11 + 2)
+                const std::size_t at = i % 2 == 0 ? (n * std::size_t(i / 11 + 1)) / std::size_t(count / 11 + 2)
                                                   : below(n);
                 v.kind = "truncated at " + std::to_string(at);
                 v.bytes.resize(at);
@@ -116,30 +139,47 @@ std::vector<Variant> makeVariants(const std::string& src, std::uint64_t seed) {
     return out;
 }
 
-std::vector<std::string> sharedFiles() {
-    std::vector<std::string> names;
+std::vector<CorpusFile> sharedFiles() {
+    std::vector<CorpusFile> files;
     if (fs::is_directory(VDBMARCH_SHARED_VDB_DIR))
         for (const auto& e : fs::directory_iterator(VDBMARCH_SHARED_VDB_DIR))
-            if (e.path().extension() == ".vdb") names.push_back(e.path().filename().string());
-    std::sort(names.begin(), names.end());
-    if (names.empty()) names.push_back("");  // one case that skips
-    return names;
+            if (e.path().extension() == ".vdb")
+                for (const bool nvdb : {false, true}) files.push_back({e.path().filename().string(), nvdb});
+    std::sort(files.begin(), files.end(), [](const CorpusFile& a, const CorpusFile& b) {
+        return a.name != b.name ? a.name < b.name : a.nvdb < b.nvdb;
+    });
+    if (files.empty()) files.push_back({});  // one case that skips
+    return files;
 }
 
-class MalformedCorpus : public ::testing::TestWithParam<std::string> {};
+class MalformedCorpus : public ::testing::TestWithParam<CorpusFile> {};
+
+/// The bytes of the case's file (a .nvdb converted into `dir`).
+std::string sourceBytes(const CorpusFile& f, const CliScratch& dir) {
+    if (!f.nvdb) return readFile(sharedVdb(f.name));
+    sNvdbPath = dir.file("src.nvdb");
+    const bool blosc = std::hash<std::string>{}(f.name) % 2 == 1;
+    const std::string cmd = std::string("nanovdb_convert -f -c full ") + (blosc ? "-b " : "") + "'" +
+                            sharedVdb(f.name) + "' '" + sNvdbPath + "' >/dev/null 2>&1";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    return readFile(sNvdbPath);
+}
 
 TEST_P(MalformedCorpus, InfoAndRenderEndAsExit0Or3WithOneLine) {
-    if (GetParam().empty()) VDBMARCH_SKIP_WITHOUT_SHARED() << "shared data folder not found: " << VDBMARCH_SHARED_VDB_DIR;
-    const std::string src = readFile(sharedVdb(GetParam()));
+    const CorpusFile& file = GetParam();
+    if (file.name.empty()) VDBMARCH_SKIP_WITHOUT_SHARED() << "shared data folder not found: " << VDBMARCH_SHARED_VDB_DIR;
+    CliScratch source;
+    const std::string src = sourceBytes(file, source);
     ASSERT_FALSE(src.empty());
-    const std::uint64_t seed = std::hash<std::string>{}(GetParam()) ^ 0x5eed;
-    const std::vector<Variant> variants = makeVariants(src, seed);
+    const std::uint64_t seed = std::hash<std::string>{}(file.name) ^ (file.nvdb ? 0x4e56 : 0x5eed);
+    const int count = file.nvdb ? kNvdbVariantsPerFile : kVariantsPerFile;
+    const std::vector<Variant> variants = makeVariants(src, seed, count, file.nvdb);
     int valid = 0, refused = 0, truncations = 0;
     for (std::size_t i = 0; i < variants.size(); ++i) {
         const Variant& v = variants[i];
         SCOPED_TRACE("variant " + std::to_string(i) + ": " + v.kind);
         CliScratch in, out;
-        const std::string path = in.file("v.vdb");
+        const std::string path = in.file(file.nvdb ? "v.nvdb" : "v.vdb");
         writeFile(path, v.bytes);
         const HostileRun info = runHostile({"info", path}, 30);
         ASSERT_TRUE(endsCleanly(info));
@@ -152,7 +192,7 @@ TEST_P(MalformedCorpus, InfoAndRenderEndAsExit0Or3WithOneLine) {
         }
         // A multi-grid cache read with its fire and colour grids (model.md §8): every grid
         // read goes through the same hardening.
-        if (GetParam().rfind("blender", 0) == 0) {
+        if (file.name.rfind("blender", 0) == 0) {
             const HostileRun fire = runHostile({"render", path, "-o", exr, "--res", "16x12", "--emission-grid", "emission",
                                                 "--temperature-grid", "temperature", "--color-grid",
                                                 "color_r,color_g,color_b"},
@@ -163,7 +203,10 @@ TEST_P(MalformedCorpus, InfoAndRenderEndAsExit0Or3WithOneLine) {
         std::size_t left = 0;
         for (const auto& e : fs::directory_iterator(out.path())) left += e.is_regular_file() || e.is_directory();
         EXPECT_EQ(left, 0u) << "files left in the output folder";
-        (info.code == 0 ? valid : refused) += 1;
+        // Refused: by the render (which reads only the grids it renders), by info, or by
+        // info for one of the grids it lists (a warning: the file's other grids still read).
+        const bool gridRefused = info.err.find("cannot be read") != std::string::npos;
+        (info.code == 0 && render.code == 0 && !gridRefused ? valid : refused) += 1;
         // A file cut short is never a valid file: every truncation is refused, by both.
         if (v.kind.rfind("truncated", 0) == 0) {
             ++truncations;
@@ -173,17 +216,18 @@ TEST_P(MalformedCorpus, InfoAndRenderEndAsExit0Or3WithOneLine) {
     }
     // The count is the corpus's: 2 truncations in every 11 variants, all refused; and the
     // edits refuse more than the truncations alone (the guard sees more than the file size).
-    EXPECT_EQ(truncations, 2 * (kVariantsPerFile / 11) + std::min(2, kVariantsPerFile % 11));
+    EXPECT_EQ(truncations, 2 * (count / 11) + std::min(2, count % 11));
     EXPECT_GT(refused, truncations);
-    std::cout << GetParam() << ": " << variants.size() << " variants, " << valid << " still valid, " << refused
-              << " refused (exit 3)\n";
+    std::cout << file.name << (file.nvdb ? " (.nvdb)" : "") << ": " << variants.size() << " variants, " << valid
+              << " still valid, " << refused << " refused\n";
     RecordProperty("variants", int(variants.size()));
     RecordProperty("refused", refused);
 }
 
 INSTANTIATE_TEST_SUITE_P(SharedFiles, MalformedCorpus, ::testing::ValuesIn(sharedFiles()),
-                         [](const ::testing::TestParamInfo<std::string>& i) {
-                             std::string s = i.param.empty() ? "none" : i.param.substr(0, i.param.find('.'));
+                         [](const ::testing::TestParamInfo<CorpusFile>& i) {
+                             const std::string& n = i.param.name;
+                             std::string s = n.empty() ? "none" : n.substr(0, n.find('.')) + (i.param.nvdb ? "_nvdb" : "");
                              for (char& c : s)
                                  if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
                              return s;
