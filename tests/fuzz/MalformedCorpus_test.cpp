@@ -40,6 +40,7 @@ struct CorpusFile {
     std::string name;
     bool nvdb = false;
 };
+void PrintTo(const CorpusFile& f, std::ostream* os) { *os << f.name << (f.nvdb ? " as .nvdb" : ""); }
 
 #if defined(__SANITIZE_ADDRESS__)
 constexpr int kVariantsPerFile = 12;

@@ -114,7 +114,133 @@ CameraSpec defaultCameraOf(const RenderRequest& request, bool* empty) {
     return scene.camera;
 }
 
-static RenderSummary renderRequest(RenderRequest request, const RenderLog& log) {
+namespace {
+
+/// The grid the scene names, loaded, its warnings logged, and its sizes and sources
+/// bounded before the render (RenderLimits.h).
+LoadedVolume loadChecked(Scene& scene, const RenderLog& log) {
+    LoadedVolume volume =
+        loadVolume(scene.vdb, scene.grid, scene.render.interpolation, scene.levelset, scene.extraGrids());
+    const LoadReport& report = volume.report;
+    for (const auto& w : report.warnings) log.warning(w);
+    scene.grid = report.gridLabel;
+    if (!volume.medium) return volume;
+    const MediumGeometry& geom = volume.medium->geometry();
+    if (log.verbose) {
+        log.verbose(fmt::format("loaded grid '{}' ({}) in {:.3f} s: {} active voxels, {} in memory, voxel size {:g}",
+                                report.gridLabel, report.grid.describe(), report.seconds, geom.activeVoxels,
+                                mib(double(report.memoryBytes)), geom.voxelSize));
+        if (report.negative > 0) log.verbose(fmt::format("{} negative values read as 0", report.negative));
+    }
+    checkMediumLimits(scene, geom);
+    // model.md §8: with an emission grid of its own the step is the finer voxel's and
+    // rays also cross the emission's box: both boxes at the step the march will take.
+    if (volume.emission && volume.emission != volume.medium) {
+        MediumGeometry d = geom, e = volume.emission->geometry();
+        d.voxelSize = e.voxelSize = std::min(geom.voxelSize, e.voxelSize);
+        checkMediumLimits(scene, d);
+        checkMediumLimits(scene, e);
+    }
+    // Emission and point lights depend on the grids' values and voxels: bounded here,
+    // before the render, not found as an Inf pixel after it.
+    SourceExtent extent;
+    extent.density = &geom;
+    if (volume.emission) {
+        extent.emission = &volume.emission->geometry();
+        extent.emissionMax = report.emissionMax;
+        extent.temperature = volume.temperature != nullptr;
+        extent.temperatureMax = report.temperatureMax;
+    }
+    checkSourceLimits(scene, extent);
+    return volume;
+}
+
+/// Advice, printed once the frame is written (a refused render prints its one error
+/// only): a density scale that would show the medium, and grids rendered in the wrong role.
+std::vector<std::string> adviceFor(const Scene& scene, const LoadedVolume& volume) {
+    std::vector<std::string> advice;
+    if (!volume.medium) return advice;
+    const LoadReport& report = volume.report;
+    const MediumGeometry& g = volume.medium->geometry();
+    const double sigmaT = maxComponent(scene.medium.sigma_a + scene.medium.sigma_s);
+    const auto depth = opticalDepthAcross(sigmaT, scene.medium.density_scale, report.mean, g.activeVoxels,
+                                          g.indexToWorld.determinant());
+    if (std::string hint = densityScaleAdvice(scene.medium.density_scale, depth); !hint.empty())
+        advice.push_back(std::move(hint));
+    // A temperature-only file renders its temperature as density: say so, it is rarely
+    // meant (unless the render gives the file's grids their fire roles itself).
+    const GridRole role = likelyRole(report.grid);
+    const bool firePicked = !scene.emission_grid.empty() || !scene.temperature_grid.empty();
+    if (role != GridRole::None && role != GridRole::Density && !firePicked) {
+        const std::string& name = report.gridLabel;
+        const std::string fire = role == GridRole::Temperature ? fmt::format("--emission-grid {0} --temperature-grid {0}", name)
+                                 : role == GridRole::Emission  ? fmt::format("--emission-grid {}", name)
+                                                               : "";
+        advice.push_back(fmt::format("grid '{}' is named like {} {} grid but was rendered as the density{}", name,
+                                     role == GridRole::Emission ? "an" : "a", roleName(role),
+                                     fire.empty() ? "" : "; for fire, give it as " + fire));
+    } else if (!report.fireFlags.empty()) {
+        advice.push_back(fmt::format("grid '{}' rendered as smoke alone; the file has fire or colour grids too: add {} "
+                                     "(docs/scene.md, 'Fire')", report.gridLabel, report.fireFlags));
+    }
+    return advice;
+}
+
+/// -v: what the frame chose and how long each part took.
+void logStats(const RenderLog& log, const RenderOutput& out, const Scene& scene, bool emptyMedium) {
+    const RenderStats& st = out.stats;
+    if (emptyMedium)
+        log.verbose("traversal: none (the grid is empty: every pixel is the background)");
+    else
+        log.verbose(fmt::format("traversal: {}; occupancy {:.1f}%, dense copy {} (budget {})", st.traversal.reason,
+                                100.0 * st.traversal.occupancy, mib(double(st.traversal.denseBytes)),
+                                mib(double(st.traversal.budgetBytes))));
+    if (st.traversal.dense) log.verbose(fmt::format("dense copy built in {:.3f} s", st.setupSeconds));
+    if (!st.lightCacheNote.empty()) log.verbose(st.lightCacheNote);
+    if (st.lightCache.bricks > 0) {
+        const auto& c = st.lightCache;
+        log.verbose(fmt::format("light cache ({}) built in {:.3f} s: {} bricks x lights at 8/4/2/1 voxels "
+                                "{}/{}/{}/{} ({} with the near field), {} left to exact shadow rays; {} shadow rays",
+                                mib(double(c.bytes)), st.lightCacheSeconds, c.bricks, c.perLevel[0],
+                                c.perLevel[1], c.perLevel[2], c.perLevel[3], c.nearField, c.perLevel[4], c.shadowRays));
+    }
+    const double s = std::max(st.renderSeconds, 1e-9);
+    log.verbose(fmt::format("rendered {}x{} spp {} in {:.3f} s: {:.3g} rays/s, {:.3g} samples/s "
+                            "({} camera + {} shadow samples)",
+                            out.image.width, out.image.height, scene.render.spp, st.renderSeconds,
+                            double(st.cameraRays) / s, double(st.samples + st.shadowSamples) / s, st.samples,
+                            st.shadowSamples));
+}
+
+/// The EXR, the preview and the deep file (already streamed), committed together: all or none.
+void writeOutputs(const RenderRequest& request, const RenderOutput& out, const ExrMetadata& meta,
+                  const std::optional<DisplayConfig>& display, std::optional<PendingFile>& deepFile,
+                  const DeepExrWriter* deep, const RenderLog& log) {
+    PendingFile exr(request.output);
+    writeExr(exr.tempPath(), out.image, request.exr, meta, request.output);
+    std::optional<PendingFile> preview;
+    std::vector<PendingFile*> outputs = {&exr};
+    if (display) {
+        preview.emplace(request.preview);
+        writePreview(preview->tempPath(), out.image, *display, request.preview);
+        outputs.push_back(&*preview);
+    }
+    if (deepFile) outputs.push_back(&*deepFile);
+    commitTogether(outputs);
+    if (!log.verbose) return;
+    log.verbose(fmt::format("wrote {}{}{}", request.output, preview ? ", " + request.preview : "",
+                            deep ? ", " + request.deep : ""));
+    if (deep) {
+        std::error_code ec;
+        const auto bytes = std::filesystem::file_size(request.deep, ec);
+        log.verbose(fmt::format("deep: {} samples, {:.2f} a pixel (deep opacity {:g}), {}", deep->samples(),
+                                double(deep->samples()) / std::max<double>(1.0, double(out.image.width) * out.image.height),
+                                request.deepOpacity, ec ? std::string("size unknown") : mib(double(bytes))));
+    }
+}
+
+/// The whole command: check, load, render, write, advise.
+RenderSummary renderRequest(RenderRequest request, const RenderLog& log) {
     const auto start = std::chrono::steady_clock::now();
     Scene& scene = request.scene;
     const std::optional<DisplayConfig> display = checkRequest(request);
@@ -122,72 +248,12 @@ static RenderSummary renderRequest(RenderRequest request, const RenderLog& log) 
     request.options.threads = effectiveThreads(requestedThreads);
     if (log.verbose && request.options.threads != requestedThreads && requestedThreads > 0)
         log.verbose(fmt::format("--threads {} capped to the machine's {}", requestedThreads, request.options.threads));
-
     std::error_code ec;
     const auto absolute = std::filesystem::absolute(scene.vdb, ec);
     if (!ec) scene.vdb = absolute.lexically_normal().string();
 
-    const LoadedVolume volume =
-        loadVolume(scene.vdb, scene.grid, scene.render.interpolation, scene.levelset, scene.extraGrids());
-    const LoadReport& report = volume.report;
-    for (const auto& w : report.warnings) log.warning(w);
-    scene.grid = report.gridLabel;
-    if (volume.medium) {
-        const MediumGeometry& geom = volume.medium->geometry();
-        if (log.verbose) {
-            log.verbose(fmt::format("loaded grid '{}' ({}) in {:.3f} s: {} active voxels, {} in memory, voxel size {:g}",
-                                    report.gridLabel, report.grid.describe(), report.seconds, geom.activeVoxels,
-                                    mib(double(report.memoryBytes)), geom.voxelSize));
-            if (report.negative > 0) log.verbose(fmt::format("{} negative values read as 0", report.negative));
-        }
-        checkMediumLimits(scene, geom);
-        // model.md §8: with an emission grid of its own the step is the finer voxel's and
-        // rays also cross the emission's box: both boxes at the step the march will take.
-        if (volume.emission && volume.emission != volume.medium) {
-            MediumGeometry d = geom, e = volume.emission->geometry();
-            d.voxelSize = e.voxelSize = std::min(geom.voxelSize, e.voxelSize);
-            checkMediumLimits(scene, d);
-            checkMediumLimits(scene, e);
-        }
-        // Emission and point lights depend on the grids' values and voxels: bounded here,
-        // before the render, not found as an Inf pixel after it.
-        SourceExtent extent;
-        extent.density = &geom;
-        if (volume.emission) {
-            extent.emission = &volume.emission->geometry();
-            extent.emissionMax = report.emissionMax;
-            extent.temperature = volume.temperature != nullptr;
-            extent.temperatureMax = report.temperatureMax;
-        }
-        checkSourceLimits(scene, extent);
-    }
-    // Advice, printed once the frame is written: a refused render prints its one error only.
-    std::vector<std::string> advice;
-    if (volume.medium) {
-        const MediumGeometry g = volume.medium->geometry();
-        const double sigmaT = maxComponent(scene.medium.sigma_a + scene.medium.sigma_s);
-        const auto depth = opticalDepthAcross(sigmaT, scene.medium.density_scale, report.mean, g.activeVoxels,
-                                              g.indexToWorld.determinant());
-        if (std::string hint = densityScaleAdvice(scene.medium.density_scale, depth); !hint.empty())
-            advice.push_back(std::move(hint));
-    }
-    // A temperature-only file renders its temperature as density: say so, it is rarely
-    // meant (unless the render gives the file's grids their fire roles itself).
-    const GridRole role = likelyRole(report.grid);
-    const bool firePicked = !scene.emission_grid.empty() || !scene.temperature_grid.empty();
-    if (volume.medium && role != GridRole::None && role != GridRole::Density && !firePicked) {
-        const std::string& g = report.gridLabel;
-        const std::string fire = role == GridRole::Temperature ? fmt::format("--emission-grid {0} --temperature-grid {0}", g)
-                                 : role == GridRole::Emission  ? fmt::format("--emission-grid {}", g)
-                                                               : "";
-        advice.push_back(fmt::format("grid '{}' is named like {} {} grid but was rendered as the density{}", g,
-                                     role == GridRole::Emission ? "an" : "a", roleName(role),
-                                     fire.empty() ? "" : "; for fire, give it as " + fire));
-    } else if (!report.fireFlags.empty() && volume.medium) {
-        advice.push_back(fmt::format("grid '{}' rendered as smoke alone; the file has fire or colour grids too: add {} "
-                                     "(docs/scene.md, 'Fire')", report.gridLabel, report.fireFlags));
-    }
-
+    const LoadedVolume volume = loadChecked(scene, log);
+    const std::vector<std::string> advice = adviceFor(scene, volume);
     // The deep file streams during the render: opened first, committed with the others.
     std::optional<PendingFile> deepFile;
     std::unique_ptr<DeepExrWriter> deep;
@@ -200,30 +266,7 @@ static RenderSummary renderRequest(RenderRequest request, const RenderLog& log) 
     RenderOutput out = renderImage(scene, volume.fields(), request.options);
     if (deep) deep->finish();
     checkPixels(out.image, request.exr);
-    const RenderStats& st = out.stats;
-    if (log.verbose) {
-        if (!volume.medium)
-            log.verbose("traversal: none (the grid is empty: every pixel is the background)");
-        else
-            log.verbose(fmt::format("traversal: {}; occupancy {:.1f}%, dense copy {} (budget {})", st.traversal.reason,
-                                    100.0 * st.traversal.occupancy, mib(double(st.traversal.denseBytes)),
-                                    mib(double(st.traversal.budgetBytes))));
-        if (st.traversal.dense) log.verbose(fmt::format("dense copy built in {:.3f} s", st.setupSeconds));
-        if (!st.lightCacheNote.empty()) log.verbose(st.lightCacheNote);
-        if (st.lightCache.bricks > 0) {
-            const auto& c = st.lightCache;
-            log.verbose(fmt::format("light cache ({}) built in {:.3f} s: {} bricks x lights at 8/4/2/1 voxels "
-                                    "{}/{}/{}/{} ({} with the near field), {} left to exact shadow rays; {} shadow rays",
-                                    mib(double(c.bytes)), st.lightCacheSeconds, c.bricks, c.perLevel[0],
-                                    c.perLevel[1], c.perLevel[2], c.perLevel[3], c.nearField, c.perLevel[4], c.shadowRays));
-        }
-        const double s = std::max(st.renderSeconds, 1e-9);
-        log.verbose(fmt::format("rendered {}x{} spp {} in {:.3f} s: {:.3g} rays/s, {:.3g} samples/s "
-                                "({} camera + {} shadow samples)",
-                                out.image.width, out.image.height, scene.render.spp, st.renderSeconds,
-                                double(st.cameraRays) / s, double(st.samples + st.shadowSamples) / s, st.samples,
-                                st.shadowSamples));
-    }
+    if (log.verbose) logStats(log, out, scene, !volume.medium);
 
     ExrMetadata meta;
     meta.sceneJson = sceneToJson(scene);
@@ -232,38 +275,17 @@ static RenderSummary renderRequest(RenderRequest request, const RenderLog& log) 
     meta.renderSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     meta.emptyMedium = !volume.medium;
     meta.layers = layerMeanings(request.options.layers, scene);
-
-    // Both temporaries are written first and then committed together: all or none.
-    PendingFile exr(request.output);
-    writeExr(exr.tempPath(), out.image, request.exr, meta, request.output);
-    std::optional<PendingFile> preview;
-    std::vector<PendingFile*> outputs = {&exr};
-    if (display) {
-        preview.emplace(request.preview);
-        writePreview(preview->tempPath(), out.image, *display, request.preview);
-        outputs.push_back(&*preview);
-    }
-    if (deepFile) outputs.push_back(&*deepFile);
-    commitTogether(outputs);
-    if (log.verbose) {
-        log.verbose(fmt::format("wrote {}{}{}", request.output, preview ? ", " + request.preview : "",
-                                deep ? ", " + request.deep : ""));
-        if (deep) {
-            std::error_code ec;
-            const auto bytes = std::filesystem::file_size(request.deep, ec);
-            log.verbose(fmt::format("deep: {} samples, {:.2f} a pixel (deep opacity {:g}), {}", deep->samples(),
-                                    double(deep->samples()) / std::max<double>(1.0, double(out.image.width) * out.image.height),
-                                    request.deepOpacity, ec ? std::string("size unknown") : mib(double(bytes))));
-        }
-    }
+    writeOutputs(request, out, meta, display, deepFile, deep.get(), log);
     for (const std::string& a : advice) log.warning(a);
     RenderSummary summary;
     summary.scene = std::move(scene);
-    summary.stats = st;
+    summary.stats = out.stats;
     summary.emptyMedium = !volume.medium;
     summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return summary;
 }
+
+}  // namespace
 
 std::optional<DisplayConfig> checkRenderRequest(const RenderRequest& request) {
     return inUserTerms(request.scene, [&] { return checkRequest(request); });

@@ -324,6 +324,112 @@ FieldSet LoadedVolume::fields() const {
     return f;
 }
 
+namespace {
+
+/// The isolated reader's reply, decoded: the file's grids, each slot's index and grid.
+struct Reply {
+    std::vector<GridEntry> grids;
+    std::array<std::int32_t, kSlots> slots;
+    std::array<openvdb::GridBase::Ptr, kSlots> bySlot;
+    const GridEntry& density() const { return grids[std::size_t(slots[kDensity])]; }
+};
+
+/// The density's sanitised copy (model.md §1), what the report says of it and its
+/// warnings; `emptied` says why an empty one is (a level set without interior, or empty).
+FloatGrid::Ptr sanitisedDensity(const std::string& path, Reply& reply, const VdbLayout& layout, LevelSetMode levelSets,
+                                LoadReport& report, bool& positive, std::string& emptied) {
+    const GridEntry& entry = reply.density();
+    openvdb::GridBase::Ptr base = std::move(reply.bySlot[kDensity]);
+    Counts counts;
+    FloatGrid::Ptr grid;
+    if (auto f = openvdb::gridPtrCast<FloatGrid>(base)) {
+        report.background = f->background();
+        grid = sanitisedCopy(*f, counts);
+    } else if (auto d = openvdb::gridPtrCast<openvdb::DoubleGrid>(base)) {
+        report.background = d->background();
+        grid = sanitisedCopy(*d, counts);
+    } else {
+        throw inputError(fmt::format("{}: grid '{}' has an unsupported tree layout ({})", path, entry.label(),
+                                     base->type()));
+    }
+    if (counts.inconsistent)
+        throw inputError(fmt::format("{}: corrupt VDB file: grid '{}' has an inconsistent tree", path, entry.label()));
+    report.grid = entry;
+    report.gridLabel = entry.label();
+    report.nonFinite = counts.nonFinite;
+    report.negative = counts.negative;
+    if (const std::uint64_t n = grid->activeVoxelCount(); n > 0) report.mean = counts.sum / double(n);
+    report.max = counts.max;
+    report.memoryBytes = grid->memUsage();
+    positive = counts.positive;
+    if (report.nonFinite > 0)
+        report.warnings.push_back(fmt::format("grid '{}': {} NaN/Inf values read as 0", entry.label(), report.nonFinite));
+    if (report.background != 0)
+        report.warnings.push_back(fmt::format("grid '{}': non-zero background {} ignored (inactive space reads as 0)",
+                                              entry.label(), report.background));
+    // A level set read as fog is empty when it has no interior, not when the file's
+    // grid is: say which, with the file's own count.
+    const std::size_t at = std::size_t(reply.slots[kDensity]);
+    const std::uint64_t inFile = layout.grids.size() == reply.grids.size() ? layout.grids[at].activeVoxels : 0;
+    emptied = entry.isLevelSet() && levelSets == LevelSetMode::Fog && inFile > 0
+                  ? fmt::format("is a level set whose {} active voxels hold no interior (no value below 0), so "
+                                "--levelset fog (medium.levelset) leaves no fog", inFile)
+                  : "is empty";
+    return grid;
+}
+
+/// model.md §8's grids into `out` (its medium already set, or null for an empty density):
+/// emission and temperature (one naming the density's grid is the density's field), fire
+/// without smoke, and the colour's three channels.
+void addRoleFields(const std::string& path, Reply& reply, Interpolation interp, const std::string& emptied,
+                   LoadReport& report, LoadedVolume& out) {
+    const auto& slots = reply.slots;
+    auto scalarSlot = [&](int slot, double& max) -> std::shared_ptr<const SparseField> {
+        const std::int32_t i = slots[std::size_t(slot)];
+        if (i < 0) return nullptr;
+        max = report.max;
+        if (i == slots[kDensity]) return out.medium;
+        return scalarField(path, reply.grids[std::size_t(i)], slotField(slot), reply.bySlot[std::size_t(slot)], interp,
+                           report, max);
+    };
+    const bool empty = !out.medium;
+    out.emission = scalarSlot(kEmission, report.emissionMax);
+    out.temperature = scalarSlot(kTemperature, report.temperatureMax);
+    if (out.emission && slots[kTemperature] >= 0 && !out.temperature) {
+        report.warnings.push_back("with an empty temperature grid every temperature is 0 K: there is no emission");
+        out.emission.reset();
+    }
+    const std::string label = reply.density().label();
+    if (empty && slots[kEmission] >= 0) {
+        // Fire without smoke (model.md §8: the medium is the union of both supports):
+        // a density of 0 on the emission's own voxels, so the fire renders alone.
+        if (out.emission) {
+            const FloatGrid& e = out.emission->grid();
+            auto zero = FloatGrid::create(std::make_shared<FloatGrid::TreeType>(e.tree(), 0.0f, openvdb::TopologyCopy()));
+            zero->setTransform(e.transform().copy());
+            out.medium = std::make_shared<SparseField>(zero, out.emission->geometry());
+            report.warnings.push_back(fmt::format("grid '{}' {}: the emission renders alone, without smoke", label, emptied));
+        } else {
+            report.warnings.push_back(fmt::format("grid '{}' {} and so is the emission: the image is the background",
+                                                  label, emptied));
+        }
+    }
+    if (slots[kColorR] < 0) return;
+    std::map<std::int32_t, std::uint64_t> nonFinite;  // per grid: a vec3 grid is one
+    auto channel = [&](int c) {
+        const std::int32_t i = slots[std::size_t(kColorR + c)];
+        return colorChannel(path, reply.grids[std::size_t(i)], reply.bySlot[std::size_t(kColorR + c)], c, interp,
+                            report, nonFinite[i]);
+    };
+    out.color = std::make_shared<ColorField>(ColorField{{channel(0), channel(1), channel(2)}});
+    for (const auto& [i, n] : nonFinite)
+        if (n > 0)
+            report.warnings.push_back(fmt::format("grid '{}': {} NaN/Inf values read as 0",
+                                                  reply.grids[std::size_t(i)].label(), n));
+}
+
+}  // namespace
+
 LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest, Interpolation interp,
                         LevelSetMode levelSets, const ExtraGridNames& extra) {
     if (!extra.temperature.empty() && extra.emission.empty())
@@ -334,114 +440,32 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
     const bool nano = isNvdbPath(path);
     const NvdbLayout nanoLayout = nano ? readNvdbLayout(path) : NvdbLayout{};
     const VdbLayout layout = nano ? vdbLayoutOfNvdb(nanoLayout) : readVdbLayout(path);
-    const std::string reply = runIsolated(path, readLimitsFor(layout, readBound(layout, extra)), [&] {
+    const std::string bytes = runIsolated(path, readLimitsFor(layout, readBound(layout, extra)), [&] {
         return nano ? readChosenNvdb(path, nanoLayout, gridRequest, levelSets, extra)
                     : readChosenGrid(path, layout, gridRequest, levelSets, extra);
     });
     initOpenVdb();
     try {
-        std::vector<GridEntry> grids;
-        std::array<std::int32_t, kSlots> slots;
-        std::array<openvdb::GridBase::Ptr, kSlots> bySlot;
-        decodeReply(reply, grids, slots, bySlot);
-        const GridEntry& entry = grids[std::size_t(slots[kDensity])];
-        openvdb::GridBase::Ptr base = bySlot[kDensity];
-
-        Counts counts;
+        Reply reply;
+        decodeReply(bytes, reply.grids, reply.slots, reply.bySlot);
         LoadReport report;
-        FloatGrid::Ptr grid;
-        if (auto f = openvdb::gridPtrCast<FloatGrid>(base)) {
-            report.background = f->background();
-            grid = sanitisedCopy(*f, counts);
-        } else if (auto d = openvdb::gridPtrCast<openvdb::DoubleGrid>(base)) {
-            report.background = d->background();
-            grid = sanitisedCopy(*d, counts);
-        } else {
-            throw inputError(fmt::format("{}: grid '{}' has an unsupported tree layout ({})", path, entry.label(),
-                                         base->type()));
-        }
-        base.reset();
-        bySlot[kDensity].reset();
-        if (counts.inconsistent)
-            throw inputError(fmt::format("{}: corrupt VDB file: grid '{}' has an inconsistent tree", path, entry.label()));
+        bool positive = false;
+        std::string emptied;
+        const FloatGrid::Ptr grid = sanitisedDensity(path, reply, layout, levelSets, report, positive, emptied);
         // model.md §1 rev 3: an empty grid (the first frames of a simulation) is no error.
-        const bool empty = grid->activeVoxelCount() == 0;
-
-        report.grid = entry;
-        report.gridLabel = entry.label();
-        report.nonFinite = counts.nonFinite;
-        report.negative = counts.negative;
-        if (const std::uint64_t n = grid->activeVoxelCount(); n > 0) report.mean = counts.sum / double(n);
-        report.max = counts.max;
-        report.memoryBytes = grid->memUsage();
-        if (report.nonFinite > 0)
-            report.warnings.push_back(fmt::format("grid '{}': {} NaN/Inf values read as 0", entry.label(), report.nonFinite));
-        if (report.background != 0)
-            report.warnings.push_back(fmt::format("grid '{}': non-zero background {} ignored (inactive space reads as 0)",
-                                                  entry.label(), report.background));
-        // A level set read as fog is empty when it has no interior, not when the file's
-        // grid is: say which, with the file's own count.
-        const std::size_t at = std::size_t(slots[kDensity]);
-        const std::uint64_t inFile = layout.grids.size() == grids.size() ? layout.grids[at].activeVoxels : 0;
-        const std::string emptied =
-            entry.isLevelSet() && levelSets == LevelSetMode::Fog && inFile > 0
-                ? fmt::format("is a level set whose {} active voxels hold no interior (no value below 0), so "
-                              "--levelset fog (medium.levelset) leaves no fog", inFile)
-                : "is empty";
-        if (empty && slots[kEmission] < 0)
-            report.warnings.push_back(fmt::format("grid '{}' {}{}: the image is the background", entry.label(), emptied,
+        const std::uint64_t active = grid->activeVoxelCount();
+        const std::string label = reply.density().label();
+        if (active == 0 && reply.slots[kEmission] < 0)
+            report.warnings.push_back(fmt::format("grid '{}' {}{}: the image is the background", label, emptied,
                                                   emptied == "is empty" ? " (no active voxels or tiles; bounding-box "
                                                                           "metadata is not trusted)" : ""));
-        else if (!empty && !counts.positive)
+        else if (active > 0 && !positive)
             report.warnings.push_back(fmt::format("grid '{}' holds no value above 0 in its {} active voxels: it "
-                                                  "renders as nothing", entry.label(), grid->activeVoxelCount()));
-
+                                                  "renders as nothing", label, active));
         LoadedVolume out;
-        if (!empty) out.medium = std::make_shared<SparseField>(grid, geometryOf(path, entry.label(), *grid, interp));
-        // model.md §8's grids; one naming the density's grid is the density's field.
-        auto scalarSlot = [&](int slot, double& max) -> std::shared_ptr<const SparseField> {
-            const std::int32_t i = slots[std::size_t(slot)];
-            if (i < 0) return nullptr;
-            max = report.max;
-            if (i == slots[kDensity]) return out.medium;
-            return scalarField(path, grids[std::size_t(i)], slotField(slot), bySlot[std::size_t(slot)], interp, report,
-                               max);
-        };
-        out.emission = scalarSlot(kEmission, report.emissionMax);
-        out.temperature = scalarSlot(kTemperature, report.temperatureMax);
-        if (out.emission && slots[kTemperature] >= 0 && !out.temperature) {
-            report.warnings.push_back("with an empty temperature grid every temperature is 0 K: there is no emission");
-            out.emission.reset();
-        }
-        if (empty && slots[kEmission] >= 0) {
-            // Fire without smoke (model.md §8: the medium is the union of both supports):
-            // a density of 0 on the emission's own voxels, so the fire renders alone.
-            if (out.emission) {
-                const FloatGrid& e = out.emission->grid();
-                auto zero = FloatGrid::create(std::make_shared<FloatGrid::TreeType>(e.tree(), 0.0f, openvdb::TopologyCopy()));
-                zero->setTransform(e.transform().copy());
-                out.medium = std::make_shared<SparseField>(zero, out.emission->geometry());
-                report.warnings.push_back(fmt::format("grid '{}' {}: the emission renders alone, without smoke",
-                                                      entry.label(), emptied));
-            } else {
-                report.warnings.push_back(fmt::format("grid '{}' {} and so is the emission: the image is the "
-                                                      "background", entry.label(), emptied));
-            }
-        }
-        if (slots[kColorR] >= 0) {
-            std::map<std::int32_t, std::uint64_t> nonFinite;  // per grid: a vec3 grid is one
-            auto channel = [&](int c) {
-                const std::int32_t i = slots[std::size_t(kColorR + c)];
-                return colorChannel(path, grids[std::size_t(i)], bySlot[std::size_t(kColorR + c)], c, interp, report,
-                                    nonFinite[i]);
-            };
-            out.color = std::make_shared<ColorField>(ColorField{{channel(0), channel(1), channel(2)}});
-            for (const auto& [i, n] : nonFinite)
-                if (n > 0)
-                    report.warnings.push_back(fmt::format("grid '{}': {} NaN/Inf values read as 0",
-                                                          grids[std::size_t(i)].label(), n));
-        }
-        if (!extra.any()) report.fireFlags = unusedFire(layout, grids);
+        if (active > 0) out.medium = std::make_shared<SparseField>(grid, geometryOf(path, label, *grid, interp));
+        addRoleFields(path, reply, interp, emptied, report, out);
+        if (!extra.any()) report.fireFlags = unusedFire(layout, reply.grids);
         report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         out.report = std::move(report);
         return out;
