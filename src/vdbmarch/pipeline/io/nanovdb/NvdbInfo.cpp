@@ -1,7 +1,6 @@
 #include "vdbmarch/pipeline/io/nanovdb/NvdbInfo.h"
 
 #include <cmath>
-#include <map>
 
 #include <fmt/format.h>
 #include <nanovdb/NanoVDB.h>
@@ -45,17 +44,15 @@ std::optional<VdbValueStats> valuesOf(const NvdbGrid& g) {
 
 std::vector<GridEntry> catalogFromNvdb(const NvdbLayout& layout) {
     std::vector<GridEntry> out;
-    std::map<std::string, int> seen;
     for (const NvdbGridInfo& g : layout.grids) {
         GridEntry e;
         e.name = g.name;
-        e.nameIndex = seen[g.name]++;
         e.valueType = !g.scalar() ? g.type : g.type == "double" ? "double" : "float";
         e.gridClass = g.gridClass == "level set" || g.gridClass == "fog volume" || g.gridClass == "staggered"
                           ? g.gridClass : "unknown";
         out.push_back(std::move(e));
     }
-    for (GridEntry& e : out) e.sameNameCount = seen[e.name];
+    numberSameNames(out);
     return out;
 }
 

@@ -58,20 +58,24 @@ DefaultGrid chooseDefaultGrid(const std::vector<GridEntry>& grids, LevelSetMode 
     return out;
 }
 
+void numberSameNames(std::vector<GridEntry>& grids) {
+    std::map<std::string, int> seen;
+    for (GridEntry& e : grids) e.nameIndex = seen[e.name]++;
+    for (GridEntry& e : grids) e.sameNameCount = seen[e.name];
+}
+
 std::vector<GridEntry> catalogFromLayout(const VdbLayout& layout) {
     std::vector<GridEntry> out;
-    std::map<std::string, int> seen;
     for (const VdbGridLayout& g : layout.grids) {
         GridEntry e;
         e.name = g.metaName;
-        e.nameIndex = seen[e.name]++;
         e.valueType = valueTypeOfTree(g.treeType);
         e.gridClass = g.gridClass;
         e.halfStored = g.savedAsHalf;
         e.linearTransform = g.mapType != "NonlinearFrustumMap";
         out.push_back(e);
     }
-    for (auto& e : out) e.sameNameCount = seen[e.name];
+    numberSameNames(out);
     return out;
 }
 

@@ -45,6 +45,9 @@ std::vector<GridEntry> catalogFromLayout(const VdbLayout& layout);
 /// "Tree_float_5_4_3", "bool" for a mask tree.
 std::string valueTypeOfTree(const std::string& treeType);
 
+/// @brief Sets each grid's nameIndex and sameNameCount from the names, in file order.
+void numberSameNames(std::vector<GridEntry>& grids);
+
 /// @brief "a (float, fog volume), b (vec3s, unknown)" — for one-line error messages.
 std::string describeGrids(const std::vector<GridEntry>& grids);
 

@@ -143,18 +143,16 @@ openvdb::GridPtrVec readAllMetadata(VdbFile& vdb) {
 
 std::vector<GridEntry> catalogFromMetadata(const openvdb::GridPtrVec& grids) {
     std::vector<GridEntry> out;
-    std::map<std::string, int> seen;
     for (const auto& grid : grids) {
         GridEntry e;
         e.name = grid->getName();
-        e.nameIndex = seen[e.name]++;
         e.valueType = grid->valueType();
         e.gridClass = openvdb::GridBase::gridClassToString(grid->getGridClass());
         e.halfStored = grid->saveFloatAsHalf();
         e.linearTransform = grid->transform().isLinear();
         out.push_back(e);
     }
-    for (auto& e : out) e.sameNameCount = seen[e.name];
+    numberSameNames(out);
     return out;
 }
 
