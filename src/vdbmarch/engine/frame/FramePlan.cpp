@@ -8,7 +8,7 @@
 #include "vdbmarch/core/MemoryBudget.h"
 #include "vdbmarch/core/Saturating.h"
 #include "vdbmarch/engine/EngineError.h"
-#include "vdbmarch/engine/field/openvdb/SparseField.h"
+#include "vdbmarch/engine/field/DensityField.h"
 #include "vdbmarch/engine/film/Camera.h"
 #include "vdbmarch/engine/MarchParams.h"
 
@@ -30,7 +30,7 @@ double exactRaysPerBrick(const Camera& camera, const MarchParams& p, int spp) {
 
 }  // namespace
 
-FramePlan planFrame(const RenderSettings& settings, const SparseField& density, const MarchParams& params,
+FramePlan planFrame(const RenderSettings& settings, const DensityField& density, const MarchParams& params,
                     const Camera& camera) {
     FramePlan plan;
     // Index boxes near the int32 limits: the samplers read two lattice points past [a, b].

@@ -8,13 +8,13 @@
 #include <cstdint>
 
 #include "vdbmarch/engine/RenderSettings.h"
-#include "vdbmarch/engine/field/openvdb/Densify.h"
+#include "vdbmarch/engine/field/TraversalChoice.h"
 #include "vdbmarch/engine/transmittance/SparseLightCache.h"
 
 namespace vdbmarch {
 
 class Camera;
-class SparseField;
+class DensityField;
 struct MarchParams;
 
 struct FramePlan {
@@ -27,7 +27,7 @@ struct FramePlan {
 /// @brief Resolves the frame's choices from the settings and the field; throws
 /// EngineError for a refused combination or size (GridIndexRange, LightCacheWithoutExact,
 /// LightCacheOverBudget, or chooseTraversal's).
-FramePlan planFrame(const RenderSettings& settings, const SparseField& density, const MarchParams& params,
+FramePlan planFrame(const RenderSettings& settings, const DensityField& density, const MarchParams& params,
                     const Camera& camera);
 
 }  // namespace vdbmarch

@@ -30,10 +30,15 @@ void renderTilesWith(const FieldT& field, const TileFrame& frame, Image& image, 
         else if (params.shadowEstimator == ShadowEstimator::Lattice) tiles(kind, Lattice{}, std::false_type{});
         else tiles(kind, Exact{}, std::false_type{});
     };
-    const bool terms = params.medium.terms != nullptr, grey = params.medium.grey();
-    if (terms && grey) shadows(FrameKind<true, GreyExtinction, SinkT>{});
-    else if (terms) shadows(FrameKind<true, RgbExtinction, SinkT>{});
-    else if (grey) shadows(FrameKind<false, GreyExtinction, SinkT>{});
+    // Grey extinction only speeds up the beauty's kernels: frames that keep layers or deep
+    // samples take the RGB kernel for a grey σt too (the same bits: Extinction.h), which
+    // spares 36 of the 96 kernels' compile time.
+    const bool terms = params.medium.terms != nullptr, grey = std::is_same_v<SinkT, NoSink> && params.medium.grey();
+    if constexpr (std::is_same_v<SinkT, NoSink>) {
+        if (terms && grey) return shadows(FrameKind<true, GreyExtinction, SinkT>{});
+        if (grey) return shadows(FrameKind<false, GreyExtinction, SinkT>{});
+    }
+    if (terms) shadows(FrameKind<true, RgbExtinction, SinkT>{});
     else shadows(FrameKind<false, RgbExtinction, SinkT>{});
 }
 

@@ -5,9 +5,11 @@
 #include <chrono>
 #include <memory>
 #include <mutex>
+#include <stdexcept>
 
 #include "vdbmarch/engine/EngineError.h"
 #include "vdbmarch/engine/field/dense/DenseField.h"
+#include "vdbmarch/engine/field/openvdb/Densify.h"
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/film/Camera.h"
 #include "vdbmarch/engine/film/LayerPixel.h"
@@ -183,9 +185,13 @@ std::unique_ptr<GridTerms> gridTermsOf(const RenderSettings& settings, const Fie
 
 }  // namespace
 
-RenderOutput renderImage(RenderSettings& settings, const FieldSet& fields, const RenderOptions& options) {
-    if (!fields.density) return renderEmpty(settings, options);
-    const SparseField& density = *fields.density;
+namespace {
+
+/// The frame over `density`, a field of a concrete type: the plan, the dense copy if the
+/// plan says so, then renderFrame over whichever field the traversal walks.
+template <class FieldT>
+RenderOutput renderField(RenderSettings& settings, const FieldSet& fields, const FieldT& density,
+                         const RenderOptions& options) {
     RenderOutput out;
     const Camera camera = resolveCamera(settings.camera, fields);
     out.worldToCamera = camera.worldToCamera();
@@ -212,6 +218,17 @@ RenderOutput renderImage(RenderSettings& settings, const FieldSet& fields, const
         renderFrame(density, params, camera, spp, plan, options, bricks, out);
     }
     return out;
+}
+
+}  // namespace
+
+RenderOutput renderImage(RenderSettings& settings, const FieldSet& fields, const RenderOptions& options) {
+    if (!fields.density) return renderEmpty(settings, options);
+    // The one place a field's concrete type is named (a new kind of field: a branch here
+    // and its kernels in frame/kernels/).
+    if (const auto* sparse = dynamic_cast<const SparseField*>(fields.density))
+        return renderField(settings, fields, *sparse, options);
+    throw std::logic_error("renderImage: a density field of a type no kernel was compiled for");
 }
 
 }  // namespace vdbmarch

@@ -13,7 +13,7 @@
 #include "vdbmarch/engine/film/Layers.h"
 #include "vdbmarch/engine/film/PixelWindow.h"
 #include "vdbmarch/engine/frame/Progress.h"
-#include "vdbmarch/engine/field/openvdb/Densify.h"
+#include "vdbmarch/engine/field/TraversalChoice.h"
 #include "vdbmarch/engine/transmittance/SparseLightCache.h"
 #include "vdbmarch/engine/RenderSettings.h"
 

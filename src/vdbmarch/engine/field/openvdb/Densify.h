@@ -1,37 +1,14 @@
 #pragma once
 /// @file Densify.h
-/// Building the dense medium from the sparse one, and the rule that picks between them.
-#include <cstdint>
+/// Building the dense medium from the sparse one (TraversalChoice.h says when).
 #include <memory>
-#include <string>
 
-#include "vdbmarch/engine/Options.h"
+#include "vdbmarch/engine/field/TraversalChoice.h"
 
 namespace vdbmarch {
 
 class SparseField;
 class DenseField;
-struct MediumGeometry;
-
-/// @brief The traversal decision of issue #2 / model.md §6 and the figures behind it.
-struct TraversalChoice {
-    bool dense = false;
-    double occupancy = 0;              ///< active voxels / dense points
-    std::uint64_t denseBytes = 0;      ///< denseCopyBytes(): values, occupancy, bricks (saturating)
-    std::uint64_t budgetBytes = 0;     ///< memoryBudgetBytes(), what a dense copy is refused over
-    std::uint64_t autoLimitBytes = 0;  ///< min(2 GiB, 10 % of physical RAM): auto's size limit
-    std::string reason;                ///< one line for -v
-};
-
-/// @brief Bytes a dense copy of M needs: 4 per lattice point, 1 per cell (occupancy) and 1
-/// per 8³-cell brick, saturating at UINT64_MAX (never wraps, so never "fits" by accident).
-std::uint64_t denseCopyBytes(const MediumGeometry& geometry);
-
-/// @brief auto: dense when the copy fits min(2 GiB, 10 % of RAM), fits the memory budget
-/// next to `otherBytes` (the light cache, allocated beside it) and occupancy ≥ 25 %. A
-/// forced `dda` whose copy does not fit the budget next to `otherBytes` is refused with a
-/// usage error (exit 2) naming both sizes.
-TraversalChoice chooseTraversal(const MediumGeometry& geometry, Traversal requested, std::uint64_t otherBytes = 0);
 
 /// @brief Copies the sanitised tree into a flat array over M's lattice points. The copy
 /// must have been checked against the budget (chooseTraversal); an impossible size throws.

@@ -6,7 +6,7 @@
 namespace vdbmarch {
 
 SparseField::SparseField(openvdb::FloatGrid::ConstPtr grid, const MediumGeometry& geometry)
-    : mGrid(std::move(grid)), mGeometry(geometry) {
+    : DensityField(geometry), mGrid(std::move(grid)) {
     // The brick list costs 20 bytes a slot while the map is built: only below a bound,
     // within the memory budget (the map itself too, beside the list), and only for an
     // index box the renderer accepts (brick origins are int). The map answers every span;

@@ -12,6 +12,7 @@
 
 #include "vdbmarch/core/Brick.h"
 #include "vdbmarch/engine/field/BrickSampler.h"
+#include "vdbmarch/engine/field/DensityField.h"
 #include "vdbmarch/engine/field/MediumGeometry.h"
 #include "vdbmarch/engine/field/openvdb/BrickCover.h"
 #include "vdbmarch/engine/majorant/BrickMap.h"
@@ -19,7 +20,7 @@
 
 namespace vdbmarch {
 
-class SparseField {
+class SparseField : public DensityField {
 public:
     SparseField(openvdb::FloatGrid::ConstPtr grid, const MediumGeometry& geometry);
 
@@ -29,7 +30,6 @@ public:
     /// Bricks (BrickCover.h) up to which rays walk a BrickMap instead of the tree.
     static constexpr std::uint64_t kMaxMapBricks = std::uint64_t(1) << 24;
 
-    const MediumGeometry& geometry() const { return mGeometry; }
     const openvdb::FloatGrid& grid() const { return *mGrid; }
 
     /// @brief densityBricks(tree) (BrickCover.h), read off the brick map where there is one
@@ -38,7 +38,7 @@ public:
         return mBrickMap.empty() ? densityBricks(mGrid->tree()) : mBrickMap.origins();
     }
     /// @brief An upper bound of bricks().size(), without building the list.
-    std::uint64_t brickBound() const { return densityBrickBound(mGrid->tree()); }
+    std::uint64_t brickBound() const override { return densityBrickBound(mGrid->tree()); }
 
     /// The tree's side of the shared sampler (BrickSampler.h), through a per-thread accessor.
     class Leaves {
@@ -75,7 +75,6 @@ public:
 
 private:
     openvdb::FloatGrid::ConstPtr mGrid;
-    MediumGeometry mGeometry;
     std::optional<Hdda> mHdda;
     BrickMap mBrickMap;
 };
