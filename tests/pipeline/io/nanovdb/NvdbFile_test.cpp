@@ -1,15 +1,15 @@
 // NanoVDB input (model.md §11) in-process, so that the sanitizer build runs the reader
-// on what NanoVDB itself writes — every value type, codec and checksum mode — and on
-// every truncation and corruption of it: each must load the same values or be refused
-// with an Input error, never read outside its buffer.
+// on what NanoVDB itself writes — every value type, codec and checksum mode, written by
+// NanoVDB's nanovdb_convert (Debian libnanovdb-tools) — and on every truncation and
+// corruption of it: each must load the same values or be refused with an Input error,
+// never read outside its buffer.
 #include <gtest/gtest.h>
 
-#define NANOVDB_USE_ZIP
-#define NANOVDB_USE_BLOSC
 #include <nanovdb/util/IO.h>
-#include <nanovdb/util/OpenToNanoVDB.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 
@@ -36,13 +36,13 @@ openvdb::FloatGrid::Ptr lumpyGrid() {
     return grid;
 }
 
-template <class NanoBuildT = float>
-std::string writeNvdb(const std::string& name, const openvdb::FloatGrid& grid, nanovdb::io::Codec codec,
-                      nanovdb::ChecksumMode checksum) {
-    auto handle = nanovdb::openToNanoVDB<nanovdb::HostBuffer, openvdb::FloatTree, NanoBuildT>(
-        grid, nanovdb::StatsMode::All, checksum);
+/// `grid` written as a .vdb, then converted by nanovdb_convert with `flags` (codec -z / -b,
+/// checksum -c none|partial|full, quantisation --fp4 … --fpN), stats for every node.
+std::string writeNvdb(const std::string& name, const openvdb::GridBase::Ptr& grid, const std::string& flags) {
+    const std::string vdb = test::writeVdb(name + ".vdb", {grid});
     const std::string path = test::tempDir() + "/" + name;
-    nanovdb::io::writeGrid(path, handle, codec);
+    const std::string cmd = "nanovdb_convert -f -s all " + flags + " '" + vdb + "' '" + path + "' >/dev/null 2>&1";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
     return path;
 }
 
@@ -69,18 +69,18 @@ void expectSameValues(const openvdb::FloatGrid& want, const openvdb::GridBase::P
 
 TEST(NvdbFile, ReadsEveryCodecAndChecksumModeNanoVdbWrites) {
     const auto grid = lumpyGrid();
-    using nanovdb::ChecksumMode;
-    using nanovdb::io::Codec;
-    for (const Codec codec : {Codec::NONE, Codec::ZIP, Codec::BLOSC})
-        for (const ChecksumMode mode : {ChecksumMode::Disable, ChecksumMode::Partial, ChecksumMode::Full}) {
-            const std::string path = writeNvdb("codec.nvdb", *grid, codec, mode);
+    for (const std::string codec : {"none", "zip", "blosc"})
+        for (const std::string mode : {"none", "partial", "full"}) {
+            SCOPED_TRACE(codec + ", checksum " + mode);
+            const std::string flag = codec == "zip" ? "-z" : codec == "blosc" ? "-b" : "";
+            const std::string path = writeNvdb("codec.nvdb", grid, flag + " -c " + mode);
             const NvdbLayout layout = readNvdbLayout(path);
             ASSERT_EQ(layout.grids.size(), 1u);
             const NvdbGridInfo& g = layout.grids[0];
             EXPECT_EQ(g.name, "density");
             EXPECT_EQ(g.type, "float");
             EXPECT_EQ(g.gridClass, "fog volume");
-            EXPECT_EQ(g.codec, codec == Codec::NONE ? "none" : codec == Codec::ZIP ? "zip" : "blosc");
+            EXPECT_EQ(g.codec, codec);
             EXPECT_EQ(g.voxels, grid->activeVoxelCount());
             EXPECT_EQ(g.indexHi[0], 135);  // the tile's far corner
             expectSameValues(*grid, readNvdbAsOpenVdb(path, layout, 0), 0.0f);
@@ -96,12 +96,10 @@ TEST(NvdbFile, QuantisedGridsDecodeWithinTheirQuantum) {
         // A leaf's codes span its own range: at most half a step of the whole range.
         expectSameValues(*grid, readNvdbAsOpenVdb(path, layout, 0), float(0.5 * range / (std::pow(2.0, bits) - 1) + 1e-6));
     };
-    const auto none = nanovdb::io::Codec::NONE;
-    const auto full = nanovdb::ChecksumMode::Full;
-    check(writeNvdb<nanovdb::Fp4>("fp4.nvdb", *grid, none, full), "fp4", 4);
-    check(writeNvdb<nanovdb::Fp8>("fp8.nvdb", *grid, none, full), "fp8", 8);
-    check(writeNvdb<nanovdb::Fp16>("fp16.nvdb", *grid, nanovdb::io::Codec::BLOSC, full), "fp16", 16);
-    check(writeNvdb<nanovdb::FpN>("fpn.nvdb", *grid, nanovdb::io::Codec::ZIP, full), "fpN", 1);  // FpN: within its tolerance
+    check(writeNvdb("fp4.nvdb", grid, "--fp4 -c full"), "fp4", 4);
+    check(writeNvdb("fp8.nvdb", grid, "--fp8 -c full"), "fp8", 8);
+    check(writeNvdb("fp16.nvdb", grid, "--fp16 -b -c full"), "fp16", 16);
+    check(writeNvdb("fpn.nvdb", grid, "--fpN -z -c full"), "fpN", 1);  // FpN: within its tolerance
 }
 
 /// Loads `bytes` as a .nvdb: true if loaded, false if refused with an Input error.
@@ -120,8 +118,8 @@ bool loads(const std::string& bytes) {
 }
 
 TEST(NvdbFile, EveryTruncationIsRefused) {
-    for (const auto codec : {nanovdb::io::Codec::NONE, nanovdb::io::Codec::BLOSC}) {
-        const std::string whole = bytesOf(writeNvdb("whole.nvdb", *lumpyGrid(), codec, nanovdb::ChecksumMode::Full));
+    for (const std::string codec : {"", "-b"}) {
+        const std::string whole = bytesOf(writeNvdb("whole.nvdb", lumpyGrid(), codec + " -c full"));
         ASSERT_TRUE(loads(whole));
         int refused = 0, tried = 0;
         for (std::size_t n = 0; n < whole.size(); n += 1 + whole.size() / 300, ++tried) refused += !loads(whole.substr(0, n));
@@ -133,7 +131,7 @@ TEST(NvdbFile, BitFlipsAreRefusedOrReadBackTheSameValuesAndNeverReadOutside) {
     // With a full checksum, a flip anywhere in a grid's buffer is caught; one in the
     // file's own headers either is refused or changes nothing a render reads.
     const auto grid = lumpyGrid();
-    const std::string whole = bytesOf(writeNvdb("flip.nvdb", *grid, nanovdb::io::Codec::NONE, nanovdb::ChecksumMode::Full));
+    const std::string whole = bytesOf(writeNvdb("flip.nvdb", grid, "-c full"));
     const std::size_t gridStart = whole.size() - std::size_t(readNvdbLayout(test::tempDir() + "/flip.nvdb").grids[0].gridBytes);
     int refusedInBuffer = 0, flipsInBuffer = 0;
     for (std::size_t at = 0; at < whole.size(); at += 97) {
@@ -149,8 +147,7 @@ TEST(NvdbFile, BitFlipsAreRefusedOrReadBackTheSameValuesAndNeverReadOutside) {
 }
 
 TEST(NvdbFile, ImpossibleSizesAreRefusedBeforeAnyAllocation) {
-    const std::string whole = bytesOf(writeNvdb("sizes.nvdb", *lumpyGrid(), nanovdb::io::Codec::NONE,
-                                                nanovdb::ChecksumMode::Partial));
+    const std::string whole = bytesOf(writeNvdb("sizes.nvdb", lumpyGrid(), "-c partial"));
     auto with = [&](std::size_t offset, std::uint64_t value, std::size_t bytes) {
         std::string m = whole;
         std::memcpy(&m[offset], &value, bytes);
@@ -169,9 +166,7 @@ TEST(NvdbFile, NonScalarGridsAreListedButNotRead) {
     auto v = openvdb::Vec3SGrid::create(openvdb::Vec3s(0));
     v->setName("vel");
     v->tree().setValue({1, 2, 3}, openvdb::Vec3s(1, 2, 3));
-    auto handle = nanovdb::openToNanoVDB(openvdb::GridBase::Ptr(v));
-    const std::string path = test::tempDir() + "/vel.nvdb";
-    nanovdb::io::writeGrid(path, handle);
+    const std::string path = writeNvdb("vel.nvdb", v, "");
     const NvdbLayout layout = readNvdbLayout(path);
     ASSERT_EQ(layout.grids.size(), 1u);
     EXPECT_FALSE(layout.grids[0].scalar());
@@ -188,7 +183,7 @@ TEST(NvdbFile, TheLoaderGivesTheVdbsFieldBitForBit) {
     // and in their geometry (model.md §11: a float .nvdb renders as its .vdb).
     const auto grid = lumpyGrid();
     const LoadedVolume vdb = test::loadThroughFile(grid, "same.vdb");
-    const std::string path = writeNvdb("same.nvdb", *grid, nanovdb::io::Codec::BLOSC, nanovdb::ChecksumMode::Full);
+    const std::string path = writeNvdb("same.nvdb", grid, "-b -c full");
     const LoadedVolume nvdb = loadVolume(path, "", Interpolation::Trilinear);
     ASSERT_TRUE(vdb.medium && nvdb.medium);
     const MediumGeometry& a = vdb.medium->geometry();
