@@ -9,7 +9,7 @@
 
 namespace vdbmarch {
 
-/// The terms of one camera ray kept apart for model.md §9's layers (MarchParams::splitTerms):
+/// The terms of one camera ray kept apart for model.md §9's layers (LayerSink, StepSinks.h):
 /// they add up to Radiance::L, each accumulated with the same weights as L itself.
 struct RayLayers {
     std::vector<Rgb> light;  ///< in-scattered light per scene light
