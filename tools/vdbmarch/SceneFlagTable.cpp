@@ -2,8 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <string>
 #include <tuple>
+#include <variant>
 
 #include "vdbmarch/pipeline/scene/SceneCheck.h"
 #include "vdbmarch/pipeline/scene/SceneFlags.h"
@@ -64,17 +66,15 @@ void SceneFlagTable::add(CLI::App& render) {
                "): exact shadow depth per light cached on a "
            "sparse lattice, coarse where light varies slowly, instead of a shadow ray per sample; auto uses it "
            "when it traces fewer shadow rays than it saves (see docs/model.md)");
-    render.add_option("--light", mLights,
-                      "directional light X,Y,Z,R,G,B or X,Y,Z,E (toward the light); repeatable, replaces the "
-                      "default light normalize(0.3,0.8,0.52) with irradiance 3")
-        ->allow_extra_args(false)
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-    render.add_option("--point-light", mPointLights,
-                      "point light X,Y,Z,R,G,B or X,Y,Z,I: world position and radiant intensity in W/sr, lighting "
-                      "I/r^2 (r at least half a voxel); repeatable, with --light replaces the default light (the "
-                      "--light lights first, then these)")
-        ->allow_extra_args(false)
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+    // One repeatable flag per light type (engine/light/), in LightSpec's order.
+    for (std::size_t type = 0; type < kLightTypeCount; ++type)
+        std::visit(
+            [&](const auto& l) {
+                render.add_option(l.kFlag, mLightFlags[type], l.kFlagHelp)
+                    ->allow_extra_args(false)
+                    ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+            },
+            defaultLight(type));
 }
 
 void SceneFlagTable::addMedium(CLI::App& app) {
@@ -107,14 +107,13 @@ void SceneFlagTable::apply(const CLI::App& app, Scene& s) const {
     applyMedium(app, s);
     if (has("--g")) s.medium.g = num("--g");
     if (has("--levelset")) s.levelset = parseLevelSetMode(text("--levelset"), "--levelset");
-    if (has("--emission-grid")) s.emission_grid = text("--emission-grid");
+    for (const GridRoleSpec& role : kGridRoles)
+        if (has(role.flag)) s.roleGrids[role.role] = text(role.flag);
     if (has("--emission-scale")) s.medium.emission_scale = num("--emission-scale");
     if (has("--emission-color")) s.medium.emission_color = parseRgbFlag("--emission-color", text("--emission-color"));
-    if (has("--temperature-grid")) s.temperature_grid = text("--temperature-grid");
     if (has("--temperature-scale")) s.medium.temperature_scale = num("--temperature-scale");
     if (has("--temperature-offset")) s.medium.temperature_offset = num("--temperature-offset");
     if (has("--blackbody-mode")) s.medium.blackbody_mode = parseBlackbodyMode(text("--blackbody-mode"), "--blackbody-mode");
-    if (has("--color-grid")) s.color_grid = text("--color-grid");
     if (has("--background")) s.background = parseRgbFlag("--background", text("--background"));
     if (has("--step")) s.render.step = num("--step");
     if (has("--shadow-step")) s.render.shadow_step = num("--shadow-step");
@@ -126,10 +125,10 @@ void SceneFlagTable::apply(const CLI::App& app, Scene& s) const {
         s.render.shadow_estimator = parseShadowEstimator(text("--shadow-estimator"), "--shadow-estimator");
     if (has("--min-transmittance")) s.render.min_transmittance = num("--min-transmittance");
     if (has("--light-cache")) s.render.light_cache = parseLightCacheMode(text("--light-cache"), "--light-cache");
-    if (!mLights.empty() || !mPointLights.empty()) {
+    if (std::any_of(mLightFlags.begin(), mLightFlags.end(), [](const auto& f) { return !f.empty(); })) {
         s.lights.clear();
-        for (const auto& l : mLights) s.lights.push_back(parseLightFlag("--light", l));
-        for (const auto& l : mPointLights) s.lights.push_back(parsePointLightFlag("--point-light", l));
+        for (std::size_t type = 0; type < kLightTypeCount; ++type)
+            for (const auto& l : mLightFlags[type]) s.lights.push_back(parseLightFlag(type, l));
     }
 }
 

@@ -3,6 +3,7 @@
 // errors are worded like the scene file's.
 #include <CLI/CLI.hpp>
 
+#include <array>
 #include <map>
 #include <string>
 #include <vector>
@@ -27,7 +28,7 @@ private:
     }
 
     std::map<std::string, std::string> mValues;  // flag -> text, for the flags given
-    std::vector<std::string> mLights, mPointLights;
+    std::array<std::vector<std::string>, kLightTypeCount> mLightFlags;  ///< per light type
 };
 
 }  // namespace vdbmarch::cli

@@ -18,15 +18,7 @@ MarchParams MarchParams::fromSettings(const RenderSettings& scene, const MediumG
     p.medium.terms = terms;
     p.background = scene.background;
     p.seed = scene.render.seed;
-    for (std::size_t i = 0; i < scene.lights.size(); ++i) {
-        const LightSpec& l = scene.lights[i];
-        if (l.isPoint()) {
-            p.lights.point.push_back(PointLight{i, l.position, l.intensity, 0.5 * geometry.voxelSize});
-        } else {
-            const Vec3 dir = normalize(l.dir);
-            p.lights.directional.push_back(DirectionalLight{i, dir, geometry.worldToIndex.applyLinear(dir), l.irradiance});
-        }
-    }
+    p.lights = LightSet::of(scene.lights, geometry);
     return p;
 }
 

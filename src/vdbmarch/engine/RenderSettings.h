@@ -3,15 +3,13 @@
 /// What the engine renders a frame with: camera, optical coefficients, lights, background
 /// and numerics, in the units of model.md (coefficients in 1 / world unit per unit
 /// density, steps in voxels). No file, flag or JSON: the pipeline's Scene adds those.
-#include <algorithm>
-#include <cmath>
 #include <cstdint>
 #include <optional>
-#include <string>
 #include <vector>
 
 #include "vdbmarch/core/Vec3.h"
 #include "vdbmarch/engine/Options.h"
+#include "vdbmarch/engine/light/LightSpec.h"
 
 namespace vdbmarch {
 
@@ -41,39 +39,6 @@ struct MediumSpec {
 inline constexpr int kMaxResolution = 65536;
 inline constexpr int kMaxSpp = 1 << 20;
 
-/// @brief dir / |dir|, but left as is when already unit to 1e-12: normalising twice can
-/// change the last bit, and a resolved scene must re-parse to the identical Scene.
-/// Expects a finite, non-zero dir.
-inline Vec3 normalizeLightDir(const Vec3& dir) {
-    const double len = length(dir);
-    if (!(len > 1e-150 && len < 1e150))  // the squares under- or overflowed: rescale first
-        return normalize(dir / std::max({std::abs(dir.x), std::abs(dir.y), std::abs(dir.z)}));
-    return std::abs(len - 1) > 1e-12 ? dir / len : dir;
-}
-
-/// @brief The default light direction of model.md §2, normalised.
-inline Vec3 defaultLightDir() { return normalize(Vec3(0.3, 0.8, 0.52)); }
-
-/// The light types a scene may name, each with its type in engine/light/.
-inline const std::vector<std::string>& lightTypes() {
-    static const std::vector<std::string> types = {"directional", "point"};
-    return types;
-}
-
-inline bool isLightType(const std::string& type) {
-    const auto& t = lightTypes();
-    return std::find(t.begin(), t.end(), type) != t.end();
-}
-
-struct LightSpec {
-    std::string type = "directional";  ///< or "point"
-    Vec3 dir = defaultLightDir();  ///< directional: from the volume toward the light; normalised
-    Rgb irradiance{3.0};           ///< directional: W / m², perpendicular to dir
-    Vec3 position{0.0};            ///< point: world position
-    Rgb intensity{0.0};            ///< point: radiant intensity, W / sr
-    bool isPoint() const { return type == "point"; }
-};
-
 struct RenderSpec {
     double step = 0.5;         ///< in voxels of the smallest voxel edge
     double shadow_step = 1.0;  ///< in voxels of the smallest voxel edge; `lattice` only
@@ -91,7 +56,7 @@ struct RenderSpec {
 struct RenderSettings {
     CameraSpec camera;
     MediumSpec medium;
-    std::vector<LightSpec> lights{LightSpec{}};
+    std::vector<LightSpec> lights{DirectionalLightSpec{}};  ///< model.md §2's default light
     Rgb background{0.0};
     RenderSpec render;
 };

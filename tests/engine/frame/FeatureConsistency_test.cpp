@@ -71,9 +71,8 @@ RenderSettings pyroScene(bool pointInside) {
     s.medium.g = 0.3;
     s.medium.emission_scale = 2.0;
     s.medium.temperature_scale = 1000;
-    s.lights = {LightSpec{"directional", normalize(Vec3(0.3, 0.8, 0.52)), Rgb(2.0)}};
-    LightSpec point;
-    point.type = "point";
+    s.lights = {DirectionalLightSpec{normalize(Vec3(0.3, 0.8, 0.52)), Rgb(2.0)}};
+    PointLightSpec point;
     point.position = pointInside ? Vec3(0.1, 0.05, -0.1) : Vec3(-1.6, 0.9, 0.8);
     point.intensity = Rgb(3.0, 2.0, 1.0);
     s.lights.push_back(point);

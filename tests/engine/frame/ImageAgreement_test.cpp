@@ -29,8 +29,8 @@ RenderSettings blobScene() {
     s.medium.sigma_s = Rgb(3.0, 4.0, 5.0);
     s.medium.sigma_a = Rgb(0.5);
     s.medium.g = 0.4;
-    s.lights = {LightSpec{"directional", normalize(Vec3(0.3, 0.8, 0.52)), Rgb(3.0)},
-                LightSpec{"directional", normalize(Vec3(-1, 0.2, -0.3)), Rgb(1.0, 0.5, 0.25)}};
+    s.lights = {DirectionalLightSpec{normalize(Vec3(0.3, 0.8, 0.52)), Rgb(3.0)},
+                DirectionalLightSpec{normalize(Vec3(-1, 0.2, -0.3)), Rgb(1.0, 0.5, 0.25)}};
     return s;
 }
 

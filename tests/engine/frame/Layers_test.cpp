@@ -48,7 +48,7 @@ RenderSettings settingsWith(const std::vector<test::BoxLight>& lights, const Rgb
     s.medium.sigma_a = sigmaA;
     s.medium.sigma_s = sigmaS;
     s.lights.clear();
-    for (const auto& l : lights) s.lights.push_back(LightSpec{"directional", l.dir, l.E});
+    for (const auto& l : lights) s.lights.push_back(DirectionalLightSpec{l.dir, l.E});
     s.background = background;
     s.render.step = 0.2;
     s.render.spp = spp;

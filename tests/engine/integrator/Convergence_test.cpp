@@ -55,7 +55,7 @@ MarchParams paramsFor(double step, const Vec3& lightDir, bool withLight) {
     s.render.shadow_step = step;
     s.render.min_transmittance = 0;  // no termination bias in a convergence study
     s.lights = {};
-    if (withLight) s.lights.push_back(LightSpec{"directional", lightDir, Rgb(1.0)});
+    if (withLight) s.lights.push_back(DirectionalLightSpec{lightDir, Rgb(1.0)});
     return MarchParams::fromSettings(s, slab().geometry());
 }
 

@@ -60,7 +60,7 @@ struct Frame {
         s.medium.g = kG;
         s.render.step = 0.05;  // voxels: h = 0.005, second-order error ~ (σt h)² < 1e-4
         s.render.min_transmittance = 0;
-        s.lights = {LightSpec{"directional", Vec3(0, 0, 1), Rgb(1.0)}};
+        s.lights = {DirectionalLightSpec{Vec3(0, 0, 1), Rgb(1.0)}};
         terms.emission = &slab();
         terms.emissionIsDensity = true;
         terms.emissionScale = kScale;

@@ -100,7 +100,7 @@ Comparison compare(const Case& c, double step = 0.2, double minT = 0) {
     s.medium.g = c.g;
     s.medium.density_scale = c.densityScale;
     s.lights.clear();
-    for (const Light& l : c.lights) s.lights.push_back(LightSpec{"directional", l.dir, l.E});
+    for (const Light& l : c.lights) s.lights.push_back(DirectionalLightSpec{l.dir, l.E});
     s.background = c.background;
     s.render.step = step;
     s.render.spp = spp;

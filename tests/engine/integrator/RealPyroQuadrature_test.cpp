@@ -142,7 +142,7 @@ TEST(RealPyroQuadrature, EmissionAndScatteringTogetherMatchAnIndependentQuadratu
     s.medium.sigma_a = Vec3(sigmaA);
     s.medium.sigma_s = Vec3(sigmaS);
     s.medium.emission_scale = scale;
-    s.lights = {LightSpec{"directional", Vec3(light.x(), light.y(), light.z()), Rgb(E)}};
+    s.lights = {DirectionalLightSpec{Vec3(light.x(), light.y(), light.z()), Rgb(E)}};
     s.render.step = 0.25;
     s.render.min_transmittance = 0;
     s.render.light_cache = LightCacheMode::Off;

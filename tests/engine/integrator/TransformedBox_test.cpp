@@ -208,7 +208,7 @@ Result compare(const Placement& pl, Interpolation interp) {
     s.medium.sigma_s = sigmaS;
     s.medium.g = g;
     s.lights.clear();
-    for (const BoxLight& l : lights) s.lights.push_back(LightSpec{"directional", l.dir, l.E});
+    for (const BoxLight& l : lights) s.lights.push_back(DirectionalLightSpec{l.dir, l.E});
     s.render.step = 0.1;
     s.render.spp = spp;
     s.render.interpolation = interp;

@@ -67,8 +67,7 @@ TEST(PointLightInside, OnAVoxelInsideTheMediumItMatchesTheClosedForms) {
     s.medium.sigma_s = Rgb(kSigmaS);
     s.medium.sigma_a = Rgb(kSigmaA);
     s.medium.g = 0;
-    LightSpec point;
-    point.type = "point";
+    PointLightSpec point;
     point.position = kLight;
     point.intensity = Rgb(kIntensity);
     s.lights = {point};

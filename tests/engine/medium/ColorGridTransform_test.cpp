@@ -52,7 +52,7 @@ TEST(ColorGridTransform, TheColourIsReadWhereItsOwnTransformPutsIt) {
     s.camera.height = 8;
     s.medium.sigma_s = Rgb(2.0);
     s.medium.sigma_a = Rgb(0.0);
-    s.lights = {LightSpec{"directional", normalize(Vec3(0.2, 0.3, 0.93)), Rgb(3.0)}};
+    s.lights = {DirectionalLightSpec{normalize(Vec3(0.2, 0.3, 0.93)), Rgb(3.0)}};
     s.background = Rgb(0.0);
     s.render.interpolation = Interpolation::Nearest;
     RenderOptions o;

@@ -45,7 +45,7 @@ TEST(HenyeyGreensteinConvention, ForwardScatteringGlowsLookingIntoTheLight) {
         s.camera.height = 24;
         s.medium.g = g;
         // The light is behind the volume, straight ahead of the camera: dir = ω = -z.
-        s.lights = {LightSpec{"directional", Vec3(0, 0, -1), Rgb(1.0)}};
+        s.lights = {DirectionalLightSpec{Vec3(0, 0, -1), Rgb(1.0)}};
         const Image img = renderImage(s, *v.medium, {}).image;
         double sum = 0;
         for (std::size_t i = 0; i < img.values.size(); i += 4) sum += img.values[i];

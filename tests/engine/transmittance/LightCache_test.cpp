@@ -34,8 +34,8 @@ Scene scene(bool cache, Traversal t = Traversal::Hdda) {
     s.camera.fov = 50;
     s.medium.sigma_s = Rgb(4.0);
     s.medium.g = 0.3;
-    s.lights = {LightSpec{"directional", normalize(Vec3(0.3, 0.8, 0.52)), Rgb(3.0)},
-                LightSpec{"directional", normalize(Vec3(-1, 0.1, 0.2)), Rgb(1.0)}};
+    s.lights = {DirectionalLightSpec{normalize(Vec3(0.3, 0.8, 0.52)), Rgb(3.0)},
+                DirectionalLightSpec{normalize(Vec3(-1, 0.1, 0.2)), Rgb(1.0)}};
     s.render.spp = 4;
     s.render.light_cache = cache ? LightCacheMode::On : LightCacheMode::Off;
     s.render.traversal = t;

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 #include <ostream>
+#include <type_traits>
+#include <variant>
 
 #include <fmt/format.h>
 
@@ -45,25 +47,42 @@ TEST(SceneFlags, Rgb) {
         EXPECT_NE(usageMessage([&] { parseRgbFlag("--sigma-a", bad); }).find("--sigma-a"), std::string::npos) << bad;
 }
 
+const std::size_t kDirectional = LightSpec(DirectionalLightSpec{}).index();
+const std::size_t kPoint = LightSpec(PointLightSpec{}).index();
+
+DirectionalLightSpec directionalFlag(const std::string& text) {
+    return std::get<DirectionalLightSpec>(parseLightFlag(kDirectional, text));
+}
+
 TEST(SceneFlags, Light) {
-    const LightSpec a = parseLightFlag("--light", "0,0,2,1,2,3");
-    EXPECT_EQ(a.type, "directional");
+    const DirectionalLightSpec a = directionalFlag("0,0,2,1,2,3");
     EXPECT_EQ(a.dir, Vec3(0, 0, 1));
     EXPECT_EQ(a.irradiance, Rgb(1, 2, 3));
-    const LightSpec b = parseLightFlag("--light", "3,0,-4,5");
+    const DirectionalLightSpec b = directionalFlag("3,0,-4,5");
     EXPECT_NEAR(b.dir.x, 0.6, 1e-15);
     EXPECT_NEAR(b.dir.z, -0.8, 1e-15);
     EXPECT_EQ(b.dir.y, 0);
     EXPECT_EQ(b.irradiance, Rgb(5));
-    const LightSpec huge = parseLightFlag("--light", "1e300,0,0,1");  // |dir|^2 overflows
-    EXPECT_EQ(huge.dir, Vec3(1, 0, 0));
+    EXPECT_EQ(directionalFlag("1e300,0,0,1").dir, Vec3(1, 0, 0));  // |dir|^2 overflows
 
-    EXPECT_EQ(usageMessage([] { parseLightFlag("--light", "0,0,0,1"); }), "--light '0,0,0,1' has a zero direction");
-    EXPECT_EQ(usageMessage([] { parseLightFlag("--light", "0,1,0,1,-2,1"); }),
-              "--light '0,1,0,1,-2,1' has a negative irradiance");
+    EXPECT_EQ(usageMessage([] { directionalFlag("0,0,0,1"); }), "--light '0,0,0,1' has a zero direction");
+    EXPECT_EQ(usageMessage([] { directionalFlag("0,1,0,1,-2,1"); }), "--light '0,1,0,1,-2,1' has a negative irradiance");
     for (const char* bad : {"0,1,0", "0,1,0,1,2", "0,1,0,1,2,3,4", "0,1,0,x", ""})
-        EXPECT_EQ(usageMessage([&] { parseLightFlag("--light", bad); }),
+        EXPECT_EQ(usageMessage([&] { directionalFlag(bad); }),
                   std::string("--light '") + bad + "' is not X,Y,Z,R,G,B or X,Y,Z,E (finite numbers)");
+}
+
+TEST(SceneFlags, PointLight) {
+    // A position is not a direction: neither normalised nor refused at the origin.
+    const PointLightSpec a = std::get<PointLightSpec>(parseLightFlag(kPoint, "0,0,2,1,2,3"));
+    EXPECT_EQ(a.position, Vec3(0, 0, 2));
+    EXPECT_EQ(a.intensity, Rgb(1, 2, 3));
+    const PointLightSpec b = std::get<PointLightSpec>(parseLightFlag(kPoint, "0,0,0,5"));
+    EXPECT_EQ(b.position, Vec3(0));
+    EXPECT_EQ(b.intensity, Rgb(5));
+    EXPECT_EQ(usageMessage([] { parseLightFlag(kPoint, "0,1,0,-1"); }), "--point-light '0,1,0,-1' has a negative intensity");
+    EXPECT_EQ(usageMessage([] { parseLightFlag(kPoint, "0,1,0"); }),
+              "--point-light '0,1,0' is not X,Y,Z,R,G,B or X,Y,Z,I (finite numbers: world position, intensity in W/sr)");
 }
 
 TEST(SceneFlags, Res) {

@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <ostream>
+#include <type_traits>
+#include <variant>
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -84,9 +86,13 @@ void expectSameScene(const Scene& a, const Scene& b) {
     EXPECT_EQ(a.medium.density_scale, b.medium.density_scale);
     ASSERT_EQ(a.lights.size(), b.lights.size());
     for (size_t i = 0; i < a.lights.size(); ++i) {
-        EXPECT_EQ(a.lights[i].type, b.lights[i].type) << "light " << i;
-        EXPECT_EQ(a.lights[i].dir, b.lights[i].dir) << "light " << i;
-        EXPECT_EQ(a.lights[i].irradiance, b.lights[i].irradiance) << "light " << i;
+        ASSERT_EQ(a.lights[i].index(), b.lights[i].index()) << "light " << i;
+        std::visit(
+            [&](const auto& la) {
+                const auto& lb = std::get<std::decay_t<decltype(la)>>(b.lights[i]);
+                for (const auto& param : la.params()) EXPECT_EQ(la.*param.member, lb.*param.member) << param.key;
+            },
+            a.lights[i]);
     }
     EXPECT_EQ(a.background, b.background);
     EXPECT_EQ(a.render.step, b.render.step);
@@ -114,10 +120,10 @@ TEST(SceneJson, ExampleParsesToExactValues) {
     EXPECT_EQ(s.medium.g, 0.3);
     EXPECT_EQ(s.medium.density_scale, 1.0);
     ASSERT_EQ(s.lights.size(), 1u);
-    EXPECT_EQ(s.lights[0].type, "directional");
-    EXPECT_EQ(s.lights[0].dir, normalize(Vec3(0.577, 0.577, 0.577)));  // normalised, not as written
-    EXPECT_NEAR(length(s.lights[0].dir), 1.0, 1e-15);
-    EXPECT_EQ(s.lights[0].irradiance, Rgb(3));
+    const auto& l = std::get<DirectionalLightSpec>(s.lights[0]);
+    EXPECT_EQ(l.dir, normalize(Vec3(0.577, 0.577, 0.577)));  // normalised, not as written
+    EXPECT_NEAR(length(l.dir), 1.0, 1e-15);
+    EXPECT_EQ(l.irradiance, Rgb(3));
     EXPECT_EQ(s.background, Rgb(0));
     EXPECT_EQ(s.render.step, 0.5);
     EXPECT_EQ(s.render.shadow_step, 1.0);
@@ -156,10 +162,12 @@ TEST(SceneJson, MissingFieldsKeepDefaults) {
 TEST(SceneJson, LightsReplaceTheDefaultListAndKeepPerLightDefaults) {
     const Scene s = parse(R"({"lights": [{"irradiance": 2}, {"dir": [0, 0, -5]}]})");
     ASSERT_EQ(s.lights.size(), 2u);
-    EXPECT_EQ(s.lights[0].dir, defaultLightDir());
-    EXPECT_EQ(s.lights[0].irradiance, Rgb(2));
-    EXPECT_EQ(s.lights[1].dir, Vec3(0, 0, -1));
-    EXPECT_EQ(s.lights[1].irradiance, Rgb(3));
+    const auto& a = std::get<DirectionalLightSpec>(s.lights[0]);
+    const auto& b = std::get<DirectionalLightSpec>(s.lights[1]);
+    EXPECT_EQ(a.dir, defaultLightDir());
+    EXPECT_EQ(a.irradiance, Rgb(2));
+    EXPECT_EQ(b.dir, Vec3(0, 0, -1));
+    EXPECT_EQ(b.irradiance, Rgb(3));
     EXPECT_TRUE(parse(R"({"lights": []})").lights.empty());  // allowed: see readLights
 }
 
@@ -322,7 +330,8 @@ Scene unusualScene() {
     s.medium.sigma_s = Rgb(1.0 / 7.0, 5, 6e-5);
     s.medium.g = -0.77;
     s.medium.density_scale = 2.125;
-    s.lights = {LightSpec{}, LightSpec{"directional", normalize(Vec3(-1, 2, -3)), Rgb(0.5, 7, 1e-3)}};
+    s.lights = {DirectionalLightSpec{}, DirectionalLightSpec{normalize(Vec3(-1, 2, -3)), Rgb(0.5, 7, 1e-3)},
+                PointLightSpec{Vec3(-0.1, 1e-9, 3e5), Rgb(0, 1.0 / 3.0, 12)}};
     s.background = Rgb(0.01, 0.02, 0.03);
     s.render.step = 0.3;
     s.render.shadow_step = 2.7;
@@ -360,7 +369,9 @@ TEST(SceneJson, ToJsonWritesEveryFieldAsScenemdSpellsIt) {
     EXPECT_TRUE(j["render"]["seed"].is_number_unsigned());
     EXPECT_TRUE(j["render"]["spp"].is_number_integer());
     EXPECT_EQ(j["medium"]["sigma_s"].size(), 3u);  // RGB always as 3-arrays
-    EXPECT_EQ(j["lights"].size(), 2u);
+    ASSERT_EQ(j["lights"].size(), 3u);
+    EXPECT_EQ(j["lights"][2]["type"], "point");
+    EXPECT_EQ(j["lights"][2].size(), 3u);  // type, position, intensity: no directional field
     EXPECT_EQ(j["camera"].size(), 6u);
     EXPECT_EQ(j.size(), 7u);
 
@@ -394,7 +405,7 @@ TEST(ValidateScene, MessagesNameTheFlagAndValue) {
     EXPECT_EQ(message([](Scene& s) { s.grid = std::string(2000, 'g'); }),
               "--grid \"" + std::string(40, 'g') + "...\" is 2000 bytes long, over the limit of 1024");
     EXPECT_EQ(message([](Scene& s) { s.lights.resize(1025); }), "1025 lights are over the limit of 1024");
-    EXPECT_EQ(message([](Scene& s) { s.lights.push_back(LightSpec{"directional", Vec3(0), Rgb(1)}); }),
+    EXPECT_EQ(message([](Scene& s) { s.lights.push_back(DirectionalLightSpec{Vec3(0), Rgb(1)}); }),
               "--light #2 direction 0,0,0 must be non-zero and finite");
     EXPECT_EQ(message([](Scene& s) { s.camera.eye = s.camera.lookat = Vec3(1, 2, 3); }),
               "--eye 1,2,3 equals the lookat point, so the camera has no view direction");

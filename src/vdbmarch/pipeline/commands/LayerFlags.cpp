@@ -73,6 +73,29 @@ LayerRequest parseLayers(const std::string& text, std::size_t lightCount, const 
     return r;
 }
 
+namespace {
+
+/// "single-scattered light of point light 1 at (0, 0, 2), intensity 5": the type and each
+/// parameter by its meaning, a direction or position as a point, a power as rgbText.
+std::string lightMeaning(const LightSpec& light, const std::string& number) {
+    return std::visit(
+        [&](const auto& l) {
+            std::string text = fmt::format("single-scattered light of {} light {}", l.kType, number);
+            const char* sep = " ";
+            for (const auto& param : l.params()) {
+                const Vec3& v = l.*param.member;
+                text += param.kind == LightParamKind::Power
+                            ? fmt::format("{}{} {}", sep, param.meaning, rgbText(v))
+                            : fmt::format("{}{} ({:g}, {:g}, {:g})", sep, param.meaning, v.x, v.y, v.z);
+                sep = ", ";
+            }
+            return text;
+        },
+        light);
+}
+
+}  // namespace
+
 std::vector<std::pair<std::string, std::string>> layerMeanings(const LayerRequest& request, const Scene& scene) {
     std::vector<std::pair<std::string, std::string>> out;
     for (const std::string& name : request.names()) {
@@ -82,14 +105,7 @@ std::vector<std::pair<std::string, std::string>> layerMeanings(const LayerReques
         if (term != std::end(kTermLayers)) {
             meaning = term->meaning;
         } else {
-            const LightSpec& l = scene.lights[std::size_t(std::stoul(name.substr(5)))];
-            meaning = l.isPoint() ? fmt::format("single-scattered light of point light {} at ({:g}, {:g}, {:g}), "
-                                                "intensity {}",
-                                                name.substr(5), l.position.x, l.position.y, l.position.z,
-                                                rgbText(l.intensity))
-                                  : fmt::format("single-scattered light of directional light {} toward ({:g}, {:g}, "
-                                                "{:g}), irradiance {}",
-                                                name.substr(5), l.dir.x, l.dir.y, l.dir.z, rgbText(l.irradiance));
+            meaning = lightMeaning(scene.lights[std::size_t(std::stoul(name.substr(5)))], name.substr(5));
         }
         out.emplace_back(name, meaning);
     }

@@ -108,7 +108,7 @@ CameraSpec defaultCameraOf(const RenderRequest& request, bool* empty) {
     Scene scene = request.scene;
     validateScene(scene);
     const LoadedVolume volume =
-        loadVolume(scene.vdb, scene.grid, scene.render.interpolation, scene.levelset, scene.extraGrids());
+        loadVolume(scene.vdb, scene.grid, scene.render.interpolation, scene.levelset, scene.roleGrids);
     if (empty) *empty = !volume.medium;
     resolveCamera(scene.camera, volume.fields());
     return scene.camera;
@@ -120,7 +120,7 @@ namespace {
 /// bounded before the render (RenderLimits.h).
 LoadedVolume loadChecked(Scene& scene, const RenderLog& log) {
     LoadedVolume volume =
-        loadVolume(scene.vdb, scene.grid, scene.render.interpolation, scene.levelset, scene.extraGrids());
+        loadVolume(scene.vdb, scene.grid, scene.render.interpolation, scene.levelset, scene.roleGrids);
     const LoadReport& report = volume.report;
     for (const auto& w : report.warnings) log.warning(w);
     scene.grid = report.gridLabel;
@@ -170,7 +170,7 @@ std::vector<std::string> adviceFor(const Scene& scene, const LoadedVolume& volum
     // A temperature-only file renders its temperature as density: say so, it is rarely
     // meant (unless the render gives the file's grids their fire roles itself).
     const GridRole role = likelyRole(report.grid);
-    const bool firePicked = !scene.emission_grid.empty() || !scene.temperature_grid.empty();
+    const bool firePicked = !scene.roleGrids[GridRole::Emission].empty() || !scene.roleGrids[GridRole::Temperature].empty();
     if (role != GridRole::None && role != GridRole::Density && !firePicked) {
         const std::string& name = report.gridLabel;
         const std::string fire = role == GridRole::Temperature ? fmt::format("--emission-grid {0} --temperature-grid {0}", name)

@@ -4,8 +4,11 @@
 #include <tbb/info.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 #include "vdbmarch/core/Error.h"
@@ -66,7 +69,13 @@ void checkFrameLimits(const Scene& scene, const ExrOptions& exr, bool preview, i
     const double pMax = henyeyGreensteinMax(scene.medium.g);
     for (int ch = 0; ch < 3; ++ch) {
         double bound = scene.background[ch];
-        for (const LightSpec& l : scene.lights) bound += l.irradiance[ch] * pMax;
+        // The lights of uniform irradiance; the others need the medium (checkSourceLimits).
+        for (const LightSpec& light : scene.lights)
+            std::visit(
+                [&](const auto& l) {
+                    if constexpr (std::decay_t<decltype(l)>::kUniform) bound += l.irradianceBound(0)[ch] * pMax;
+                },
+                light);
         if (!(bound <= kFloatMax))
             throw usageError(fmt::format(
                 "the lights and background can make a pixel as bright as {:.4g} (sum of irradiance x max phase "
@@ -135,24 +144,30 @@ void checkSourceLimits(const Scene& scene, const SourceExtent& extent) {
     std::vector<SourceTerm> terms;
     // checkFrameLimits' terms, repeated so the sum is the whole pixel.
     SourceTerm fixed{scene.background, "the directional lights and background", "their irradiance or the background"};
-    for (const LightSpec& l : scene.lights)
-        if (!l.isPoint()) fixed.bound = fixed.bound + l.irradiance * pMax;
-    terms.push_back(fixed);
     double voxel = extent.density->voxelSize;
     if (extent.emission) voxel = std::min(voxel, extent.emission->voxelSize);
-    const double closest = 0.5 * voxel;  // MarchParams: r is never taken below this
-    for (std::size_t i = 0, point = 0; i < scene.lights.size(); ++i) {
-        const LightSpec& l = scene.lights[i];
-        if (!l.isPoint()) continue;
-        ++point;
-        // A dark light adds nothing, even where (voxel/2)² underflows to 0.
-        const Rgb bound = maxComponent(l.intensity) > 0 ? l.intensity * (pMax / (closest * closest)) : Rgb(0.0);
-        terms.push_back({bound,
-                         fmt::format("point light #{} (lights[{}].intensity, --point-light) of intensity {:g} seen "
-                                     "from half a voxel ({:g} world units) away",
-                                     point, i, maxComponent(l.intensity), closest),
-                         "its intensity"});
+    const double closest = 0.5 * voxel;  // a point light's r is never taken below this (engine/light)
+    std::array<std::size_t, kLightTypeCount> ofType{};
+    for (std::size_t i = 0; i < scene.lights.size(); ++i) {
+        const std::size_t n = ++ofType[scene.lights[i].index()];
+        std::visit(
+            [&](const auto& l) {
+                const Rgb bound = l.irradianceBound(closest) * pMax;
+                if constexpr (std::decay_t<decltype(l)>::kUniform) {
+                    fixed.bound = fixed.bound + bound;
+                    return;
+                }
+                const auto power = l.params().back();  // the power: what to lower
+                terms.push_back({bound,
+                                 fmt::format("{} light #{} (lights[{}].{}, {}) of {} {:g} seen from half a voxel "
+                                             "({:g} world units) away",
+                                             l.kType, n, i, power.key, l.kFlag, power.key,
+                                             maxComponent(l.*power.member), closest),
+                                 std::string("its ") + power.key});
+            },
+            scene.lights[i]);
     }
+    terms.insert(terms.begin(), fixed);
     if (extent.emission) {
         Vec3 lo, hi, elo, ehi;
         extent.density->worldBounds(lo, hi);

@@ -17,12 +17,9 @@ struct Scene : RenderSettings {
     std::string frames;
     std::string grid;  ///< empty = the default choice of scene.md
     LevelSetMode levelset = LevelSetMode::Refuse;  ///< medium.levelset: how a level-set grid is read
-    // model.md §8, picked like `grid` ("" = none); their constants are in `medium`.
-    std::string emission_grid;     ///< medium.emission_grid
-    std::string temperature_grid;  ///< medium.temperature_grid (needs emission_grid)
-    std::string color_grid;        ///< medium.color_grid: a vec3 grid or "R,G,B"
-
-    ExtraGridNames extraGrids() const { return {emission_grid, temperature_grid, color_grid}; }
+    /// model.md §8's grids by role (medium.emission_grid, ...: io/GridRole.h), picked like
+    /// `grid`; their constants are in `medium`.
+    ExtraGridNames roleGrids;
 };
 
 }  // namespace vdbmarch

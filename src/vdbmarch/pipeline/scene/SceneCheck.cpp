@@ -5,6 +5,7 @@
 #include "vdbmarch/engine/film/Camera.h"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
@@ -79,24 +80,49 @@ void checkText(const Site& s, const std::string& text, std::size_t maxBytes, con
 
 /// model.md §8's grids and constants.
 void checkGrids(const Site& s, const Scene& sc) {
-    checkText(s, sc.emission_grid, kMaxGridNameBytes, "medium.emission_grid", "--emission-grid");
-    checkText(s, sc.temperature_grid, kMaxGridNameBytes, "medium.temperature_grid", "--temperature-grid");
-    checkText(s, sc.color_grid, 3 * kMaxGridNameBytes + 2, "medium.color_grid", "--color-grid");
+    for (const GridRoleSpec& role : kGridRoles)
+        checkText(s, sc.roleGrids[role.role], role.channels ? 3 * kMaxGridNameBytes + 2 : kMaxGridNameBytes,
+                  std::string("medium.") + role.key, role.flag);
     checkNumber(s, sc.medium.emission_scale, kNonNegative, "medium.emission_scale", "--emission-scale");
     checkRgb(s, sc.medium.emission_color, "medium.emission_color", "--emission-color");
     checkNumber(s, sc.medium.temperature_scale, kFinite, "medium.temperature_scale", "--temperature-scale");
     checkNumber(s, sc.medium.temperature_offset, kFinite, "medium.temperature_offset", "--temperature-offset");
-    if (!sc.temperature_grid.empty() && sc.emission_grid.empty())
-        throw usageError(fmt::format("{} needs an emission grid ({}): the temperature gives the emission its colour",
-                                     s.subject("medium.temperature_grid", "--temperature-grid",
-                                               '"' + printable(sc.temperature_grid) + '"'),
-                                     s.flags ? "--emission-grid" : "medium.emission_grid"));
-    const std::string& c = sc.color_grid;
-    const auto commas = std::count(c.begin(), c.end(), ',');
-    const bool emptyName = c.find(",,") != std::string::npos || (commas > 0 && (c.front() == ',' || c.back() == ','));
-    if (!c.empty() && ((commas != 0 && commas != 2) || emptyName))
-        throw usageError(fmt::format("{} must name one vec3 grid or three scalar grids as R,G,B",
-                                     s.subject("medium.color_grid", "--color-grid", '"' + printable(c) + '"')));
+    if (const GridRoleSpec* r = unmetNeed(sc.roleGrids)) {
+        const GridRoleSpec& needed = gridRoleSpec(r->needs);
+        throw usageError(fmt::format("{} needs an {} ({}): {}",
+                                     s.subject(std::string("medium.") + r->key, r->flag,
+                                               '"' + printable(sc.roleGrids[r->role]) + '"'),
+                                     needed.what, s.flags ? needed.flag : std::string("medium.") + needed.key,
+                                     r->why));
+    }
+    for (const GridRoleSpec& role : kGridRoles) {
+        const std::string& c = sc.roleGrids[role.role];
+        if (!role.channels || c.empty()) continue;
+        const auto commas = std::count(c.begin(), c.end(), ',');
+        const bool emptyName = c.find(",,") != std::string::npos || (commas > 0 && (c.front() == ',' || c.back() == ','));
+        if ((commas != 0 && commas != 2) || emptyName)
+            throw usageError(fmt::format("{} must name one vec3 grid or three scalar grids as R,G,B",
+                                         s.subject(std::string("medium.") + role.key, role.flag,
+                                                   '"' + printable(c) + '"')));
+    }
+}
+
+/// Each parameter by its kind; the flags list each type's lights in their own flag
+/// ("--light #2 direction", "--point-light #1 intensity").
+void checkLight(const Site& s, const LightSpec& light, std::size_t index, std::size_t ofType) {
+    std::visit(
+        [&](const auto& l) {
+            const std::string path = fmt::format("lights[{}].", index), flag = fmt::format("{} #{} ", l.kFlag, ofType);
+            for (const auto& param : l.params()) {
+                const Vec3& v = l.*param.member;
+                switch (param.kind) {
+                case LightParamKind::Direction: checkDirection(s, v, path + param.key, flag + "direction"); break;
+                case LightParamKind::Position: checkPoint(s, v, path + param.key, flag + param.key); break;
+                case LightParamKind::Power: checkRgb(s, v, path + param.key, flag + param.key); break;
+                }
+            }
+        },
+        light);
 }
 
 void checkCamera(const Site& s, const CameraSpec& c) {
@@ -158,25 +184,8 @@ void checkScene(const Scene& sc, const std::string& prefix, bool flags) {
     if (sc.lights.size() > kMaxLights)
         throw usageError(fmt::format("{}{} lights are over the limit of {}", flags ? "" : prefix, sc.lights.size(),
                                      kMaxLights));
-    for (size_t i = 0, directional = 0; i < sc.lights.size(); ++i) {
-        const LightSpec& l = sc.lights[i];
-        // Flags list the --light lights first, then the --point-light ones.
-        directional += l.isPoint() ? 0 : 1;
-        const std::string path = fmt::format("lights[{}].", i),
-                          flag = l.isPoint() ? fmt::format("--point-light #{} ", i + 1 - directional)
-                                             : fmt::format("--light #{} ", directional);
-        // A scene built in code, not read by SceneJson (which refuses the type first).
-        if (!isLightType(l.type))
-            throw usageError(fmt::format("{} is not one of: directional, point",
-                                         s.subject(path + "type", flag + "type", '"' + printable(l.type) + '"')));
-        if (l.isPoint()) {
-            checkPoint(s, l.position, path + "position", flag + "position");
-            checkRgb(s, l.intensity, path + "intensity", flag + "intensity");
-        } else {
-            checkDirection(s, l.dir, path + "dir", flag + "direction");
-            checkRgb(s, l.irradiance, path + "irradiance", flag + "irradiance");
-        }
-    }
+    std::array<std::size_t, kLightTypeCount> ofType{};  // flags number each type's lights apart
+    for (size_t i = 0; i < sc.lights.size(); ++i) checkLight(s, sc.lights[i], i, ++ofType[sc.lights[i].index()]);
     checkRgb(s, sc.background, "background", "--background");
     checkNumber(s, sc.render.step, kPositive, "render.step", "--step");
     checkNumber(s, sc.render.shadow_step, kPositive, "render.shadow_step", "--shadow-step");

@@ -5,6 +5,8 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 #include <fmt/format.h>
@@ -89,30 +91,37 @@ Rgb parseRgbFlag(const std::string& flag, const std::string& text) {
     return v.size() == 1 ? Rgb(v[0]) : Rgb(v[0], v[1], v[2]);
 }
 
-LightSpec parseLightFlag(const std::string& flag, const std::string& text) {
+namespace {
+
+/// Each parameter three numbers but a power given last, which may be one (grey).
+template <class Spec>
+Spec lightFromFlag(const std::string& text) {
+    constexpr auto params = Spec::params();
+    const std::size_t full = 3 * params.size();
+    const bool greyLast = params.back().kind == LightParamKind::Power;
     std::vector<double> v;
-    if (!toNumbers(text, v) || (v.size() != 4 && v.size() != 6))
-        bad(flag, text, "X,Y,Z,R,G,B or X,Y,Z,E (finite numbers)");
-    LightSpec l;
-    const Vec3 dir(v[0], v[1], v[2]);
-    if (dir == Vec3(0)) throw usageError(fmt::format("{} '{}' has a zero direction", flag, printable(text)));
-    l.dir = normalizeLightDir(dir);
-    l.irradiance = v.size() == 4 ? Rgb(v[3]) : Rgb(v[3], v[4], v[5]);
-    if (minComponent(l.irradiance) < 0)
-        throw usageError(fmt::format("{} '{}' has a negative irradiance", flag, printable(text)));
+    if (!toNumbers(text, v) || !(v.size() == full || (greyLast && v.size() == full - 2)))
+        bad(Spec::kFlag, text, Spec::kFlagFormat);
+    Spec l;
+    std::size_t at = 0;
+    for (const auto& param : params) {
+        const Vec3 x = v.size() - at == 1 ? Vec3(v[at]) : Vec3(v[at], v[at + 1], v[at + 2]);
+        at += 3;
+        if (param.kind == LightParamKind::Direction && x == Vec3(0))
+            throw usageError(fmt::format("{} '{}' has a zero direction", Spec::kFlag, printable(text)));
+        if (param.kind == LightParamKind::Power && minComponent(x) < 0)
+            throw usageError(fmt::format("{} '{}' has a negative {}", Spec::kFlag, printable(text), param.key));
+        l.*param.member = x;
+    }
     return l;
 }
 
-LightSpec parsePointLightFlag(const std::string& flag, const std::string& text) {
-    std::vector<double> v;
-    if (!toNumbers(text, v) || (v.size() != 4 && v.size() != 6))
-        bad(flag, text, "X,Y,Z,R,G,B or X,Y,Z,I (finite numbers: world position, intensity in W/sr)");
-    LightSpec l;
-    l.type = "point";
-    l.position = Vec3(v[0], v[1], v[2]);
-    l.intensity = v.size() == 4 ? Rgb(v[3]) : Rgb(v[3], v[4], v[5]);
-    if (minComponent(l.intensity) < 0)
-        throw usageError(fmt::format("{} '{}' has a negative intensity", flag, printable(text)));
+}  // namespace
+
+LightSpec parseLightFlag(std::size_t type, const std::string& text) {
+    LightSpec l = std::visit([&](const auto& d) -> LightSpec { return lightFromFlag<std::decay_t<decltype(d)>>(text); },
+                             defaultLight(type));
+    normalizeLightDirs(l);
     return l;
 }
 

@@ -21,14 +21,13 @@ Vec3 parseVec3Flag(const std::string& flag, const std::string& text);
 /// @brief "r,g,b" or one number for all three channels, e.g. `--sigma-s 2`.
 Rgb parseRgbFlag(const std::string& flag, const std::string& text);
 
-/// @brief "X,Y,Z,R,G,B" or "X,Y,Z,E": direction toward the light (normalised, non-zero),
-/// then irradiance (>= 0).
-LightSpec parseLightFlag(const std::string& flag, const std::string& text);
+/// @brief A light of the type-th type (LightSpec's order) from its flag (the type's
+/// kFlag): its parameters in order, three numbers each, a power given last may be one;
+/// directions normalised and non-zero, powers >= 0. E.g. `--light 0,1,0,3` (direction,
+/// irradiance), `--point-light 0,0,2,5` (position, intensity).
+LightSpec parseLightFlag(std::size_t type, const std::string& text);
 
 /// @brief "WxH", e.g. `--res 640x360`; both integers in [1, kMaxResolution].
-/// @brief "X,Y,Z,R,G,B" or "X,Y,Z,I": a point light at world X,Y,Z of intensity I (W/sr).
-LightSpec parsePointLightFlag(const std::string& flag, const std::string& text);
-
 std::pair<int, int> parseResFlag(const std::string& flag, const std::string& text);
 
 }  // namespace vdbmarch

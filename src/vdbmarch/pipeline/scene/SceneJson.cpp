@@ -136,9 +136,14 @@ void readCamera(const Reader& r, const json& j, CameraSpec& c) {
 }
 
 void readMedium(const Reader& r, const json& j, Scene& s) {
-    r.object(j, "medium", {"sigma_a", "sigma_s", "g", "density_scale", "levelset", "emission_grid", "emission_scale",
-                           "emission_color", "temperature_grid", "temperature_scale", "temperature_offset",
-                           "blackbody_mode", "color_grid"});
+    std::vector<std::string> known = {"sigma_a",        "sigma_s",           "g",
+                                      "density_scale",  "levelset",          "emission_scale",
+                                      "emission_color", "temperature_scale", "temperature_offset",
+                                      "blackbody_mode"};
+    for (const GridRoleSpec& role : kGridRoles) known.emplace_back(role.key);
+    r.object(j, "medium", known);
+    for (const GridRoleSpec& role : kGridRoles)
+        if (auto v = field(j, role.key)) s.roleGrids[role.role] = r.string(*v, std::string("medium.") + role.key);
     MediumSpec& m = s.medium;
     if (auto v = field(j, "sigma_a")) m.sigma_a = r.rgb(*v, "medium.sigma_a");
     if (auto v = field(j, "sigma_s")) m.sigma_s = r.rgb(*v, "medium.sigma_s");
@@ -146,15 +151,12 @@ void readMedium(const Reader& r, const json& j, Scene& s) {
     if (auto v = field(j, "density_scale")) m.density_scale = r.number(*v, "medium.density_scale");
     if (auto v = field(j, "levelset"))
         s.levelset = parseLevelSetMode(r.string(*v, "medium.levelset"), r.prefix() + "medium.levelset");
-    if (auto v = field(j, "emission_grid")) s.emission_grid = r.string(*v, "medium.emission_grid");
     if (auto v = field(j, "emission_scale")) m.emission_scale = r.number(*v, "medium.emission_scale");
     if (auto v = field(j, "emission_color")) m.emission_color = r.rgb(*v, "medium.emission_color");
-    if (auto v = field(j, "temperature_grid")) s.temperature_grid = r.string(*v, "medium.temperature_grid");
     if (auto v = field(j, "temperature_scale")) m.temperature_scale = r.number(*v, "medium.temperature_scale");
     if (auto v = field(j, "temperature_offset")) m.temperature_offset = r.number(*v, "medium.temperature_offset");
     if (auto v = field(j, "blackbody_mode"))
         m.blackbody_mode = parseBlackbodyMode(r.string(*v, "medium.blackbody_mode"), r.prefix() + "medium.blackbody_mode");
-    if (auto v = field(j, "color_grid")) s.color_grid = r.string(*v, "medium.color_grid");
 }
 
 /// " (did you mean 'point'?)" for a near miss of a light type ("Point", "spot"), else "".
@@ -165,6 +167,22 @@ std::string closeLightType(const std::string& type) {
     return close.empty() ? "" : " (did you mean '" + close + "'?)";
 }
 
+/// A light's fields are its type's parameters (engine/light/), each read as a vector or an
+/// rgb by its kind; a required one left out is refused.
+template <class Spec>
+void readLightParams(const Reader& r, const json& e, const std::string& path, Spec& l) {
+    std::vector<std::string> known{"type"};
+    for (const auto& param : Spec::params()) known.emplace_back(param.key);
+    r.object(e, path, known);
+    for (const auto& param : Spec::params()) {
+        const std::string at = path + "." + param.key;
+        const json* v = field(e, param.key);
+        if (!v && param.required)
+            r.fail(path, e, fmt::format("is a {} light without '{}'", Spec::kType, param.key));
+        if (v) l.*param.member = param.kind == LightParamKind::Power ? r.rgb(*v, at) : r.vec3(*v, at);
+    }
+}
+
 /// An empty list is accepted: it is explicit intent (e.g. an alpha or transmittance-only
 /// render) and simply leaves only the background, which is not an error.
 void readLights(const Reader& r, const json& j, std::vector<LightSpec>& lights) {
@@ -173,29 +191,20 @@ void readLights(const Reader& r, const json& j, std::vector<LightSpec>& lights) 
     for (size_t i = 0; i < j.size(); ++i) {
         const std::string path = fmt::format("lights[{}]", i);
         const json& e = j[i];
-        LightSpec l;
+        std::optional<LightSpec> l = LightSpec{};
+        if (!e.is_object()) r.fail(path, e, "must be an object");
         if (auto v = field(e, "type")) {
-            l.type = r.string(*v, path + ".type");
             // The type decides which fields are known: "Point" must not read as a
             // directional light with an unknown 'intensity'.
-            if (!isLightType(l.type))
-                throw usageError(fmt::format("{}{}.type '{}' is not a light type: directional or point{}", r.prefix(),
-                                             path, printable(l.type),
-                                             closeLightType(l.type)));
+            const std::string type = r.string(*v, path + ".type");
+            l = defaultLightOfType(type);
+            if (!l)
+                throw usageError(fmt::format("{}{}.type '{}' is not a light type: {}{}", r.prefix(), path,
+                                             printable(type), fmt::join(lightTypes(), " or "),
+                                             closeLightType(type)));
         }
-        if (l.isPoint()) {
-            // A point light has its own fields, both required (no default place or power).
-            r.object(e, path, {"type", "position", "intensity"});
-            for (const char* f : {"position", "intensity"})
-                if (!field(e, f)) r.fail(path, e, std::string("is a point light without '") + f + "'");
-            l.position = r.vec3(*field(e, "position"), path + ".position");
-            l.intensity = r.rgb(*field(e, "intensity"), path + ".intensity");
-        } else {
-            r.object(e, path, {"type", "dir", "irradiance"});
-            if (auto v = field(e, "dir")) l.dir = r.vec3(*v, path + ".dir");
-            if (auto v = field(e, "irradiance")) l.irradiance = r.rgb(*v, path + ".irradiance");
-        }
-        lights.push_back(l);
+        std::visit([&](auto& spec) { readLightParams(r, e, path, spec); }, *l);
+        lights.push_back(*l);
     }
 }
 
@@ -352,8 +361,7 @@ Scene sceneFromJson(const std::string& text, const std::string& sceneDir, const 
     if (auto v = field(j, "render")) readRender(r, *v, s.render);
 
     checkScene(s, prefix, false);
-    for (LightSpec& l : s.lights)
-        if (!l.isPoint()) l.dir = normalizeLightDir(l.dir);  // after the zero check
+    for (LightSpec& l : s.lights) normalizeLightDirs(l);  // after the zero check
     return s;
 }
 
@@ -393,12 +401,14 @@ std::string sceneToJson(const Scene& s) {
                    {"g", s.medium.g},
                    {"density_scale", s.medium.density_scale}};
     ojson lights = ojson::array();
-    for (const LightSpec& l : s.lights) {
-        if (l.isPoint())
-            lights.push_back({{"type", l.type}, {"position", array3(l.position)}, {"intensity", array3(l.intensity)}});
-        else
-            lights.push_back({{"type", l.type}, {"dir", array3(l.dir)}, {"irradiance", array3(l.irradiance)}});
-    }
+    for (const LightSpec& light : s.lights)
+        std::visit(
+            [&](const auto& l) {
+                ojson o = {{"type", l.kType}};
+                for (const auto& param : l.params()) o[param.key] = array3(l.*param.member);
+                lights.push_back(std::move(o));
+            },
+            light);
     j["lights"] = std::move(lights);
     j["background"] = array3(s.background);
     j["render"] = {{"step", s.render.step},
@@ -416,18 +426,20 @@ std::string sceneToJson(const Scene& s) {
     // model.md §8's fields, written with the grids that use them, so that the headers of
     // renders without them stay as they were.
     ojson& m = j["medium"];
-    if (!s.emission_grid.empty()) {
-        m["emission_grid"] = s.emission_grid;
+    const std::string &emission = s.roleGrids[GridRole::Emission], &temperature = s.roleGrids[GridRole::Temperature],
+                      &color = s.roleGrids[GridRole::Color];
+    if (!emission.empty()) {
+        m["emission_grid"] = emission;
         m["emission_scale"] = s.medium.emission_scale;
-        if (s.temperature_grid.empty()) m["emission_color"] = array3(s.medium.emission_color);
+        if (temperature.empty()) m["emission_color"] = array3(s.medium.emission_color);
     }
-    if (!s.temperature_grid.empty()) {
-        m["temperature_grid"] = s.temperature_grid;
+    if (!temperature.empty()) {
+        m["temperature_grid"] = temperature;
         m["temperature_scale"] = s.medium.temperature_scale;
         m["temperature_offset"] = s.medium.temperature_offset;
         m["blackbody_mode"] = toString(s.medium.blackbody_mode);
     }
-    if (!s.color_grid.empty()) m["color_grid"] = s.color_grid;
+    if (!color.empty()) m["color_grid"] = color;
     std::string out;
     write(j, "", false, out);
     return out + "\n";

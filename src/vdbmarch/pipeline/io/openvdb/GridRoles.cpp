@@ -74,8 +74,11 @@ std::string fireFlags(const std::vector<GridEntry>& grids, const std::vector<boo
     const std::string temperature = first(GridRole::Temperature, false, {"temperature", "temp", "heat"});
     std::string emission = first(GridRole::Emission, false, {"flame", "flames", "fire", "emission"});
     if (emission.empty()) emission = temperature;
-    if (!emission.empty()) flags += "--emission-grid " + emission;
-    if (!temperature.empty()) flags += " --temperature-grid " + temperature;
+    auto add = [&](GridRole role, const std::string& name) {
+        if (!name.empty()) flags += (flags.empty() ? "" : " ") + std::string(gridRoleSpec(role).flag) + " " + name;
+    };
+    add(GridRole::Emission, emission);
+    add(GridRole::Temperature, temperature);
     std::string color = first(GridRole::Color, true, {"cd", "color", "colour"});
     if (color.empty()) {
         // Three scalar grids of one stem, each present.
@@ -92,7 +95,7 @@ std::string fireFlags(const std::vector<GridEntry>& grids, const std::vector<boo
             }
         }
     }
-    if (!color.empty()) flags += (flags.empty() ? "" : " ") + std::string("--color-grid ") + color;
+    add(GridRole::Color, color);
     return flags;
 }
 

@@ -7,11 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "vdbmarch/pipeline/io/GridRole.h"
 #include "vdbmarch/pipeline/io/openvdb/GridCatalog.h"
 
 namespace vdbmarch {
-
-enum class GridRole { None, Density, Emission, Temperature, Color, Velocity };
 
 /// @brief The role the grid's name and value type suggest (None when they say nothing).
 GridRole likelyRole(const GridEntry& grid);

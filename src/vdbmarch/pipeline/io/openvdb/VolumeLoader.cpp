@@ -100,17 +100,28 @@ struct ToFog {
     }
 };
 
-/// The grids a render reads, by role, in the reply's order: the density, model.md §8's
-/// emission and temperature, and the colour's three channels (a vec3 grid in all three).
+/// The grids a render reads, in the reply's order: the density, then each role of
+/// io/GridRoles.h, a role of channels taking three slots (a vec3 grid in all three).
 enum Slot { kDensity, kEmission, kTemperature, kColorR, kColorG, kColorB, kSlots };
 
-const char* slotField(int slot) {
-    switch (slot) {
-        case kEmission: return "emission grid";
-        case kTemperature: return "temperature grid";
-        case kDensity: return "density grid";
-        default: return "colour grid";
+/// @brief The first slot of a role.
+constexpr int slotOf(GridRole role) {
+    int slot = 1;
+    for (const GridRoleSpec& r : kGridRoles) {
+        if (r.role == role) break;
+        slot += r.channels ? 3 : 1;
     }
+    return slot;
+}
+static_assert(slotOf(GridRole::Emission) == kEmission && slotOf(GridRole::Temperature) == kTemperature &&
+                  slotOf(GridRole::Color) == kColorR && kColorR + 3 == kSlots,
+              "the slots follow io/GridRoles.h");
+
+const char* slotField(int slot) {
+    if (slot == kDensity) return "density grid";
+    for (const GridRoleSpec& r : kGridRoles)
+        if (slot >= slotOf(r.role) && slot < slotOf(r.role) + (r.channels ? 3 : 1)) return r.what;
+    return "grid";
 }
 
 bool isVec3(const GridEntry& g) { return g.valueType == "vec3s" || g.valueType == "vec3d"; }
@@ -138,8 +149,10 @@ int pickRole(const std::string& path, const std::vector<GridEntry>& grids, const
     return index;
 }
 
-/// The colour grid's names: one vec3 grid, or three scalar grids "R,G,B".
-std::vector<std::string> colorNames(const std::string& request) {
+/// A role's grid names: one grid, or for a role of channels one vec3 grid or three
+/// scalar grids "R,G,B".
+std::vector<std::string> roleNames(const GridRoleSpec& role, const std::string& request) {
+    if (!role.channels) return {request};
     std::vector<std::string> names;
     std::size_t from = 0;
     for (;;) {
@@ -157,16 +170,20 @@ std::array<std::int32_t, kSlots> pickRoles(const std::string& path, const std::v
     std::array<std::int32_t, kSlots> slots;
     slots.fill(-1);
     slots[kDensity] = density;
-    if (!extra.emission.empty()) slots[kEmission] = pickRole(path, grids, extra.emission, kEmission, false, levelSets);
-    if (!extra.temperature.empty())
-        slots[kTemperature] = pickRole(path, grids, extra.temperature, kTemperature, false, levelSets);
-    if (!extra.color.empty()) {
-        const std::vector<std::string> names = colorNames(extra.color);
-        if (names.size() == 1) {
-            slots[kColorR] = slots[kColorG] = slots[kColorB] = pickRole(path, grids, names[0], kColorR, true, levelSets);
+    for (const GridRoleSpec& role : kGridRoles) {
+        const std::string& request = extra[role.role];
+        if (request.empty()) continue;
+        const int first = slotOf(role.role);
+        const std::vector<std::string> names = roleNames(role, request);
+        if (role.channels && names.size() != 1 && names.size() != 3)
+            throw usageError(fmt::format("the {} '{}' names {} grids: one vec3 grid or three scalar grids R,G,B",
+                                         role.what, request, names.size()));
+        if (role.channels && names.size() == 1) {
+            slots[std::size_t(first)] = slots[std::size_t(first + 1)] = slots[std::size_t(first + 2)] =
+                pickRole(path, grids, names[0], first, true, levelSets);
         } else {
-            for (int c = 0; c < 3; ++c)
-                slots[kColorR + c] = pickRole(path, grids, names[std::size_t(c)], kColorR + c, false, levelSets);
+            for (std::size_t c = 0; c < names.size(); ++c)
+                slots[std::size_t(first) + c] = pickRole(path, grids, names[c], first + int(c), false, levelSets);
         }
     }
     return slots;
@@ -296,11 +313,10 @@ std::uint64_t readBound(const VdbLayout& layout, const ExtraGridNames& extra) {
     for (std::size_t i = 0; i < layout.grids.size(); ++i) bound = std::max(bound, layout.gridMemoryBound(i));
     if (!extra.any()) return bound;
     const std::vector<GridEntry> grids = catalogFromLayout(layout);
-    std::vector<std::string> names = colorNames(extra.color);
-    names.push_back(extra.emission);
-    names.push_back(extra.temperature);
-    for (const std::string& name : names)
-        if (const int i = name.empty() ? -1 : findGrid(grids, name); i >= 0) extras += layout.gridMemoryBound(std::size_t(i));
+    for (const GridRoleSpec& role : kGridRoles)
+        for (const std::string& name : roleNames(role, extra[role.role]))
+            if (const int i = name.empty() ? -1 : findGrid(grids, name); i >= 0)
+                extras += layout.gridMemoryBound(std::size_t(i));
     return bound + extras;
 }
 
@@ -428,13 +444,21 @@ void addRoleFields(const std::string& path, Reply& reply, Interpolation interp, 
                                                   reply.grids[std::size_t(i)].label(), n));
 }
 
+/// A role named without the one it needs (a scene built in code: SceneCheck words it for
+/// the scene file and the flags).
+void checkRoleNeeds(const ExtraGridNames& extra) {
+    if (const GridRoleSpec* r = unmetNeed(extra)) {
+        const GridRoleSpec& needed = gridRoleSpec(r->needs);
+        throw usageError(fmt::format("a {} needs an {} (medium.{}, {}): {}", r->what, needed.what, needed.key,
+                                     needed.flag, r->why));
+    }
+}
+
 }  // namespace
 
 LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest, Interpolation interp,
                         LevelSetMode levelSets, const ExtraGridNames& extra) {
-    if (!extra.temperature.empty() && extra.emission.empty())
-        throw usageError("a temperature grid needs an emission grid (medium.emission_grid, --emission-grid): it "
-                         "gives the emission its colour");
+    checkRoleNeeds(extra);
     const auto start = std::chrono::steady_clock::now();
     // The one place file types part: a .nvdb's own pre-read and reader, then the same load.
     const bool nano = isNvdbPath(path);

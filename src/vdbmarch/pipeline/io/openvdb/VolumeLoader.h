@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "vdbmarch/engine/field/MediumGeometry.h"
+#include "vdbmarch/pipeline/io/GridRole.h"
 #include "vdbmarch/pipeline/io/openvdb/GridCatalog.h"
 
 namespace vdbmarch {
@@ -14,14 +15,6 @@ namespace vdbmarch {
 class SparseField;
 struct ColorField;
 struct FieldSet;
-
-/// The grids beyond the density a render names (scene.md medium.*_grid, model.md §8),
-/// each picked like `grid` (`name` or `name[N]`); "" = none.
-struct ExtraGridNames {
-    std::string emission, temperature;
-    std::string color;  ///< a vec3 grid, or "R,G,B": three scalar grids, one per channel
-    bool any() const { return !emission.empty() || !temperature.empty() || !color.empty(); }
-};
 
 /// @brief What loading found, for -v and for warnings the CLI prints.
 struct LoadReport {
