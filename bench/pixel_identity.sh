@@ -19,6 +19,8 @@ sample=$out/sample.vdb
 [ -f "$sample" ] || "$(dirname "$new")/vdbmarch_make_sample" "$sample" >/dev/null
 plume=$out/plume.vdb
 [ -f "$plume" ] || "$(dirname "$new")/vdbmarch_make_sample" "$plume" --fire >/dev/null
+flame=$out/flame-alone.vdb
+[ -f "$flame" ] || "$(dirname "$new")/vdbmarch_make_sample" "$flame" --fire --no-smoke >/dev/null
 res="--res 320x180"
 cases=(
   "sample-defaults|$sample|$res"
@@ -54,6 +56,10 @@ cases=(
   # Layers and deep together, chromatic σt with and without grid terms (the kernel's sinks).
   "sample-chromatic-layers-deep|$sample|$res --sigma-a 0.1,0.3,0.6 --light 0,1,0,1 --light -1,0.2,0.3,2 --layers all --deep DEEP"
   "plume-chromatic-terms-layers-deep-dda|$plume|$res --emission-grid flame --emission-scale 6 --temperature-grid temperature --sigma-a 0.5,1,2 --layers all --deep DEEP --traversal dda --light-cache off"
+  # Fire without smoke (model.md §8): an empty density, the emission's support alone.
+  "flame-alone|$flame|$res --emission-grid flame --emission-scale 6 --temperature-grid temperature"
+  "flame-alone-hdda-layers|$flame|$res --emission-grid flame --emission-scale 6 --traversal hdda --layers all"
+  "flame-alone-dda-deep|$flame|$res --emission-grid flame --emission-scale 6 --traversal dda --deep DEEP"
   "embergen-deep-fine|$pyro/embergen_fire_a_30.vdb|$res --grid flames --sigma-s 6 --sigma-a 2 --emission-grid flames --emission-scale 3 --temperature-grid temperature --deep DEEP --deep-opacity 0.005"
 )
 # Two deep files hold the same samples: byte for byte but for the header's capDate (the

@@ -23,11 +23,8 @@ run_suite() {  # $1 = release | asan, $2 = the release build's OpenVDB grid arch
     targets=(--target vdbmarch_tests vdbmarch_image_tests vdbmarch_guard_tests)
     exclude=(-E '^(LightCacheRealFiles|ImageAgreement)\.')
     # OpenVDB's grid instantiations are built without sanitizers in both builds (CMakeLists.txt).
-    # The tests' own sources at -O0 (the library stays -O1): under the sanitizers their
-    # compile time is all code generation, which -O0 halves (VolumeLoader_test 31 -> 15 s).
     cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVDBMARCH_SANITIZE=ON \
-      "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" "-DVDBMARCH_PREBUILT_GRIDS=${2:-}" \
-      -DVDBMARCH_TEST_OPT_FLAGS=-O0
+      "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" "-DVDBMARCH_PREBUILT_GRIDS=${2:-}"
     export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   else
     dir=build

@@ -154,7 +154,7 @@ void fillFire(openvdb::FloatGrid& density, openvdb::FloatGrid& temperature, open
 }
 
 int usage(const char* message) {
-    std::fprintf(stderr, "vdbmarch_make_sample: %s\nusage: vdbmarch_make_sample OUT.vdb [--seed N] [--frame F] [--dense N | --scatter N | --fire]\n",
+    std::fprintf(stderr, "vdbmarch_make_sample: %s\nusage: vdbmarch_make_sample OUT.vdb [--seed N] [--frame F] [--dense N | --scatter N | --fire [--no-smoke]]\n",
                  message);
     return 2;
 }
@@ -163,7 +163,7 @@ struct Args {
     std::string out;
     std::uint32_t seed = 1;
     int dense = 0, scatter = 0;
-    bool fire = false;
+    bool fire = false, noSmoke = false;
     float time = 0;
 };
 
@@ -187,7 +187,7 @@ int parseArgs(int argc, char** argv, Args& args) {
         const std::string arg = argv[a];
         long v = 0;
         if (arg == "-h" || arg == "--help") {
-            std::printf("usage: vdbmarch_make_sample OUT.vdb [--seed N] [--frame F] [--dense N | --scatter N | --fire]\n"
+            std::printf("usage: vdbmarch_make_sample OUT.vdb [--seed N] [--frame F] [--dense N | --scatter N | --fire [--no-smoke]]\n"
                         "Writes a deterministic cloud-like fog volume grid 'density' "
                         "(voxel size %g, seed default 1).\n"
                         "--frame F animates the cloud: frame F of a 24 fps sequence (wind, billowing)\n"
@@ -196,12 +196,16 @@ int parseArgs(int argc, char** argv, Args& args) {
                         "--scatter N writes instead N small puffs strewn through a 16-unit cube\n"
                         "(the sparse benchmark case: well under 1%% of its box active).\n"
                         "--fire writes instead a pyro plume as Houdini names it: grids 'density',\n"
-                        "'temperature' (1 = 1000 K at the default scale) and 'flame' (docs/scene.md, Fire).\n",
+                        "'temperature' (1 = 1000 K at the default scale) and 'flame' (docs/scene.md, Fire);\n"
+                        "--no-smoke leaves its 'density' empty: a simulation's first frames, flame\n"
+                        "before smoke (model.md section 8: the fire renders alone).\n",
                         kVoxelSize);
             return 0;
         }
         if (arg == "--fire") {
             args.fire = true;
+        } else if (arg == "--no-smoke") {
+            args.noSmoke = true;
         } else if (arg == "--dense") {
             if (!intValue(argc, argv, a, 2, 1024, v)) return 2;
             args.dense = int(v);
@@ -229,6 +233,7 @@ int parseArgs(int argc, char** argv, Args& args) {
         }
     }
     if (args.out.empty()) return usage("missing OUT.vdb");
+    if (args.noSmoke && !args.fire) return usage("--no-smoke needs --fire");
     return -1;
 }
 
@@ -317,6 +322,7 @@ int main(int argc, char** argv) {
             grids.push_back(g);
         }
         fillFire(*grid, *temperature, *flame, seed);
+        if (args.noSmoke) grid->clear();
         for (auto& g : grids) openvdb::tools::pruneInactive(openvdb::gridPtrCast<openvdb::FloatGrid>(g)->tree());
     } else if (args.dense > 0) {
         fillDense(*grid, args.dense, seed);

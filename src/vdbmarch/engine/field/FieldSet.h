@@ -17,7 +17,9 @@ struct FieldSet {
     /// No medium: an empty density grid (model.md §1 rev 3), whose frame is the background.
     FieldSet() = default;
 
-    const DensityField* density = nullptr;  ///< null only for an empty medium
+    /// Null for an empty density grid: then the frame is the background, or with an
+    /// emission the fire alone (model.md §8: the medium is the union of both supports).
+    const DensityField* density = nullptr;
     const SparseField* emission = nullptr;     ///< may be `density` itself
     const SparseField* temperature = nullptr;  ///< needs `emission`
     const ColorField* color = nullptr;

@@ -141,16 +141,18 @@ RenderOutput renderEmpty(RenderSettings& settings, const RenderOptions& options)
 }
 
 Camera resolveCamera(CameraSpec& spec, const FieldSet& fields) {
-    if (!fields.density) return Camera::resolveEmpty(spec);
+    // model.md §8: the medium is the union of the density's and the emission's supports.
+    bool any = false;
     Vec3 lo, hi;
-    fields.density->geometry().worldBounds(lo, hi);
-    if (fields.emission && fields.emission != fields.density) {
-        Vec3 elo, ehi;
-        fields.emission->geometry().worldBounds(elo, ehi);
-        lo = vmin(lo, elo);
-        hi = vmax(hi, ehi);
+    for (const DensityField* part : {fields.density, static_cast<const DensityField*>(fields.emission)}) {
+        if (!part) continue;
+        Vec3 plo, phi;
+        part->geometry().worldBounds(plo, phi);
+        lo = any ? vmin(lo, plo) : plo;
+        hi = any ? vmax(hi, phi) : phi;
+        any = true;
     }
-    return Camera::resolve(spec, lo, hi);
+    return any ? Camera::resolve(spec, lo, hi) : Camera::resolveEmpty(spec);
 }
 
 namespace {
@@ -223,7 +225,15 @@ RenderOutput renderField(RenderSettings& settings, const FieldSet& fields, const
 }  // namespace
 
 RenderOutput renderImage(RenderSettings& settings, const FieldSet& fields, const RenderOptions& options) {
-    if (!fields.density) return renderEmpty(settings, options);
+    if (!fields.density && !fields.emission) return renderEmpty(settings, options);
+    if (!fields.density) {
+        // Fire without smoke (model.md §8): the medium is the emission's support alone,
+        // of no density; the frame marches the emission's spans.
+        const std::unique_ptr<SparseField> none = SparseField::withoutDensity(fields.emission->geometry());
+        FieldSet fire = fields;
+        fire.density = none.get();
+        return renderField(settings, fire, *none, options);
+    }
     // The one place a field's concrete type is named (a new kind of field: a branch here
     // and its kernels in frame/kernels/).
     if (const auto* sparse = dynamic_cast<const SparseField*>(fields.density))

@@ -109,7 +109,7 @@ CameraSpec defaultCameraOf(const RenderRequest& request, bool* empty) {
     validateScene(scene);
     const LoadedVolume volume =
         loadVolume(scene.vdb, scene.grid, scene.render.interpolation, scene.levelset, scene.roleGrids);
-    if (empty) *empty = !volume.medium;
+    if (empty) *empty = volume.empty();
     resolveCamera(scene.camera, volume.fields());
     return scene.camera;
 }
@@ -124,8 +124,8 @@ LoadedVolume loadChecked(Scene& scene, const RenderLog& log) {
     const LoadReport& report = volume.report;
     for (const auto& w : report.warnings) log.warning(w);
     scene.grid = report.gridLabel;
-    if (!volume.medium) return volume;
-    const MediumGeometry& geom = volume.medium->geometry();
+    if (volume.empty()) return volume;
+    const MediumGeometry& geom = *volume.support();
     if (log.verbose) {
         log.verbose(fmt::format("loaded grid '{}' ({}) in {:.3f} s: {} active voxels, {} in memory, voxel size {:g}",
                                 report.gridLabel, report.grid.describe(), report.seconds, geom.activeVoxels,
@@ -135,7 +135,7 @@ LoadedVolume loadChecked(Scene& scene, const RenderLog& log) {
     checkMediumLimits(scene, geom);
     // model.md §8: with an emission grid of its own the step is the finer voxel's and
     // rays also cross the emission's box: both boxes at the step the march will take.
-    if (volume.emission && volume.emission != volume.medium) {
+    if (volume.medium && volume.emission && volume.emission != volume.medium) {
         MediumGeometry d = geom, e = volume.emission->geometry();
         d.voxelSize = e.voxelSize = std::min(geom.voxelSize, e.voxelSize);
         checkMediumLimits(scene, d);
@@ -159,9 +159,9 @@ LoadedVolume loadChecked(Scene& scene, const RenderLog& log) {
 /// only): a density scale that would show the medium, and grids rendered in the wrong role.
 std::vector<std::string> adviceFor(const Scene& scene, const LoadedVolume& volume) {
     std::vector<std::string> advice;
-    if (!volume.medium) return advice;
+    if (volume.empty()) return advice;
     const LoadReport& report = volume.report;
-    const MediumGeometry& g = volume.medium->geometry();
+    const MediumGeometry& g = *volume.support();
     const double sigmaT = maxComponent(scene.medium.sigma_a + scene.medium.sigma_s);
     const auto depth = opticalDepthAcross(sigmaT, scene.medium.density_scale, report.mean, g.activeVoxels,
                                           g.indexToWorld.determinant());
@@ -259,28 +259,28 @@ RenderSummary renderRequest(RenderRequest request, const RenderLog& log) {
     std::unique_ptr<DeepExrWriter> deep;
     if (!request.deep.empty()) {
         deepFile.emplace(request.deep);
-        deep = openDeep(request, scene, volume.fields(), !volume.medium, *deepFile);
+        deep = openDeep(request, scene, volume.fields(), volume.empty(), *deepFile);
         request.options.deep = [&deep](const DeepBand& band) { deep->write(band); };
         request.options.deepOpacity = request.deepOpacity;
     }
     RenderOutput out = renderImage(scene, volume.fields(), request.options);
     if (deep) deep->finish();
     checkPixels(out.image, request.exr);
-    if (log.verbose) logStats(log, out, scene, !volume.medium);
+    if (log.verbose) logStats(log, out, scene, volume.empty());
 
     ExrMetadata meta;
     meta.sceneJson = sceneToJson(scene);
     meta.worldToCamera = out.worldToCamera;
     meta.worldToNDC = out.worldToNDC;
     meta.renderSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    meta.emptyMedium = !volume.medium;
+    meta.emptyMedium = volume.empty();
     meta.layers = layerMeanings(request.options.layers, scene);
     writeOutputs(request, out, meta, display, deepFile, deep.get(), log);
     for (const std::string& a : advice) log.warning(a);
     RenderSummary summary;
     summary.scene = std::move(scene);
     summary.stats = out.stats;
-    summary.emptyMedium = !volume.medium;
+    summary.emptyMedium = volume.empty();
     summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return summary;
 }

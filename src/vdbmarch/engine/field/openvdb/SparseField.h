@@ -24,6 +24,13 @@ class SparseField : public DensityField {
 public:
     SparseField(openvdb::FloatGrid::ConstPtr grid, const MediumGeometry& geometry);
 
+    /// @brief A field of no density over `geometry`: the medium of a fire without smoke
+    /// (model.md §8), whose support is the emission's alone, so its spans are the
+    /// emission's (the marcher's union) and it scatters and absorbs nothing.
+    static std::unique_ptr<SparseField> withoutDensity(const MediumGeometry& geometry) {
+        return std::make_unique<SparseField>(openvdb::FloatGrid::create(0.0f), geometry);
+    }
+
     /// @brief Whether spans come from the brick map (else from the tree's HDDA).
     bool usesBrickMap() const { return !mHdda; }
 

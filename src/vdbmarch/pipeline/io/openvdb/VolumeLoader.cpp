@@ -331,9 +331,13 @@ std::string unusedFire(const VdbLayout& layout, const std::vector<GridEntry>& gr
 
 }  // namespace
 
+const MediumGeometry* LoadedVolume::support() const {
+    return medium ? &medium->geometry() : emission ? &emission->geometry() : nullptr;
+}
+
 FieldSet LoadedVolume::fields() const {
-    if (!medium) return FieldSet();
-    FieldSet f(*medium);
+    FieldSet f;
+    if (medium) f = FieldSet(*medium);
     f.emission = emission.get();
     f.temperature = temperature.get();
     f.color = color.get();
@@ -417,13 +421,9 @@ void addRoleFields(const std::string& path, Reply& reply, Interpolation interp, 
     }
     const std::string label = reply.density().label();
     if (empty && slots[kEmission] >= 0) {
-        // Fire without smoke (model.md §8: the medium is the union of both supports):
-        // a density of 0 on the emission's own voxels, so the fire renders alone.
+        // Fire without smoke (model.md §8: the medium is the union of both supports): no
+        // density, and the engine marches the emission's support alone.
         if (out.emission) {
-            const FloatGrid& e = out.emission->grid();
-            auto zero = FloatGrid::create(std::make_shared<FloatGrid::TreeType>(e.tree(), 0.0f, openvdb::TopologyCopy()));
-            zero->setTransform(e.transform().copy());
-            out.medium = std::make_shared<SparseField>(zero, out.emission->geometry());
             report.warnings.push_back(fmt::format("grid '{}' {}: the emission renders alone, without smoke", label, emptied));
         } else {
             report.warnings.push_back(fmt::format("grid '{}' {} and so is the emission: the image is the background",

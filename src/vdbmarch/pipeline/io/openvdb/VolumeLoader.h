@@ -41,9 +41,14 @@ struct LoadedVolume {
     std::shared_ptr<const ColorField> color;
     LoadReport report;
 
-    /// @brief The fields to render: none without a density (an empty grid renders as the
-    /// background), else the density and what came with it.
+    /// @brief The fields to render: the density (null when its grid is empty) and what
+    /// came with it; none at all renders as the background.
     FieldSet fields() const;
+    /// @brief No density and no emission: the frame is the background (model.md §1, §8).
+    bool empty() const { return !medium && !emission; }
+    /// @brief Where the medium is for the checks before a render: the density's
+    /// geometry, or a fire's without smoke the emission's; null when empty().
+    const MediumGeometry* support() const;
 };
 
 /// @brief Opens `path`, picks the grid (empty request = scene.md's default), reads only
