@@ -162,6 +162,32 @@ TEST(NvdbFile, ImpossibleSizesAreRefusedBeforeAnyAllocation) {
     EXPECT_FALSE(loads(""));
 }
 
+/// The message of reading every grid of `bytes`, "" when it loads.
+std::string loadError(const std::string& bytes) {
+    const std::string path = test::tempDir() + "/claims.nvdb";
+    writeBytes(path, bytes);
+    try {
+        const NvdbLayout layout = readNvdbLayout(path);
+        for (std::size_t i = 0; i < layout.grids.size(); ++i) readNvdbAsOpenVdb(path, layout, i);
+        return "";
+    } catch (const Error& e) {
+        return e.what();
+    }
+}
+
+TEST(NvdbFile, CompressedGridsCannotClaimMoreThanTheirBytesHold) {
+    // The fuzz target's first finding: a 5 KB blosc grid claiming 4.3 GB, which the reader
+    // allocated (and zeroed) before the chunks failed. Deflate expands at most 1032 : 1 and
+    // LZ4 255 : 1, so such a claim is refused before any allocation.
+    for (const char* codec : {"-z", "-b"}) {
+        std::string bytes = bytesOf(writeNvdb(std::string("claims") + codec + ".nvdb", lumpyGrid(), codec));
+        const std::uint64_t claim = std::uint64_t(1) << 31;  // 2 GiB: within a farm node's budget
+        std::memcpy(&bytes[sizeof(nanovdb::io::Header)], &claim, sizeof(claim));  // MetaData::gridSize
+        const std::string why = loadError(bytes);
+        EXPECT_NE(why.find("cannot expand"), std::string::npos) << codec << ": " << why;
+    }
+}
+
 TEST(NvdbFile, NonScalarGridsAreListedButNotRead) {
     auto v = openvdb::Vec3SGrid::create(openvdb::Vec3s(0));
     v->setName("vel");

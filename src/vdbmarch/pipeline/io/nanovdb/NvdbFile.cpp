@@ -17,6 +17,7 @@
 
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/core/MemoryBudget.h"
+#include "vdbmarch/core/Saturating.h"
 #include "vdbmarch/pipeline/io/GuardedFile.h"
 
 namespace vdbmarch {
@@ -187,6 +188,44 @@ std::shared_ptr<std::uint8_t> alignedBuffer(std::uint64_t bytes) {
     return std::shared_ptr<std::uint8_t>(static_cast<std::uint8_t*>(p), [](std::uint8_t* q) { std::free(q); });
 }
 
+/// The most a byte of compressed data expands to: deflate's limit (1032 : 1), above LZ4's
+/// (255 : 1, what NanoVDB's blosc chunks hold) and blosclz's.
+constexpr std::uint64_t kMaxExpansion = 1032;
+
+/// Whether the stored bytes can hold the grid they claim, read off the codec's framing
+/// before the grid's buffer is allocated, so that a few kilobytes cannot claim gigabytes
+/// (found by the fuzz target): "" or what is wrong.
+std::string expansionProblem(const std::string& stored, const NvdbGridInfo& info) {
+    auto bound = [](std::uint64_t n) {
+        const std::uint64_t most = saturatingMul(n, kMaxExpansion);
+        return most > std::numeric_limits<std::uint64_t>::max() - 4096 ? most : most + 4096;
+    };
+    switch (nio::Codec(info.codecValue)) {
+        case nio::Codec::ZIP:
+            if (stored.size() >= 8 && info.gridBytes > bound(stored.size() - 8))
+                return fmt::format("its {} zip bytes cannot expand to the {} bytes it claims", stored.size() - 8,
+                                   info.gridBytes);
+            return "";
+        case nio::Codec::BLOSC: {
+            std::uint64_t pos = 0, done = 0;
+            while (done < info.gridBytes) {
+                std::uint64_t n = 0;
+                if (!fits(pos, sizeof(n), stored.size())) return "its blosc chunks are cut short";
+                std::memcpy(&n, stored.data() + pos, sizeof(n));
+                pos += sizeof(n);
+                if (!fits(pos, n, stored.size())) return "a blosc chunk runs past the grid's bytes";
+                const std::uint64_t chunk = std::min(info.gridBytes - done, kBloscChunk);
+                if (chunk > bound(n))
+                    return fmt::format("a blosc chunk of {} bytes cannot expand to the {} bytes it must hold", n, chunk);
+                pos += n;
+                done += chunk;
+            }
+            return "";
+        }
+        default: return "";
+    }
+}
+
 /// The grid's stored bytes decompressed into `out` (info.gridBytes); "" or what failed.
 std::string decompress(const std::string& stored, const NvdbGridInfo& info, std::uint8_t* out) {
     switch (nio::Codec(info.codecValue)) {
@@ -334,6 +373,8 @@ NvdbGrid readNvdbGrid(const std::string& path, const NvdbLayout& layout, std::si
     std::string stored(std::size_t(info.fileBytes), '\0');
     if (!file.readAt(info.offset, stored.data(), stored.size()))
         throw corrupt(path, fmt::format("grid '{}': {}", info.name, file.problem()));
+    if (const std::string why = expansionProblem(stored, info); !why.empty())
+        throw corrupt(path, fmt::format("grid '{}': {}", info.name, why));
     NvdbGrid out;
     out.info = info;
     out.bytes = alignedBuffer(info.gridBytes);
