@@ -50,12 +50,14 @@ set(VDBMARCH_TEST_TIMEOUT 300 CACHE STRING "ctest TIMEOUT of each test, in secon
 # The tests' own code is checks, not the hot path (the library keeps its build type's
 # flags): -O1 compiles them in 60 % of -O3's time (VdbLayout_test: 71 s -> 45 s).
 set(VDBMARCH_TEST_OPT_FLAGS -O1 CACHE STRING "optimisation flags of the test sources")
-# The tests of files, scenes and the binary (tests/pipeline, tests/cli) spend their time in
-# the library, in I/O and in child processes, not in their own code: -O0 halves their
-# compile time (under the sanitizers VolumeLoader_test 31 -> 15 s) and leaves their run
+# The tests of files and scenes (tests/pipeline) spend their time in the library and in
+# I/O, not in their own code: -O0 compiles them in about half the time (VolumeLoader_test
+# 17.5 -> 10 s in the release build, 31 -> 15 s under the sanitizers) and leaves their run
 # time as it was. The engine's tests keep -O1: they instantiate the marcher's and the
-# traversals' templates, whose run time -O0 would multiply (FeatureConsistency 15 -> 84 s).
-set(VDBMARCH_IO_TEST_OPT_FLAGS -O0 CACHE STRING "optimisation flags of tests/pipeline and tests/cli")
+# traversals' templates, whose run time -O0 would multiply (FeatureConsistency under ASan
+# 15 -> 84 s); so do the binary's (tests/cli), which -O0 compiles no faster (Cli_test 12.6
+# s with the precompiled header at -O1, 14.3 s at -O0 without it).
+set(VDBMARCH_IO_TEST_OPT_FLAGS -O0 CACHE STRING "optimisation flags of tests/pipeline")
 
 # Most test sources include OpenVDB and GoogleTest, the bulk of their compile time: they
 # are parsed once, as a precompiled header that the test support builds and the three
@@ -82,7 +84,7 @@ target_link_libraries(vdbmarch_test_support PUBLIC vdbmarch_lib OpenVDB::openvdb
 function(vdbmarch_test_executable name)
   add_executable(${name} ${ARGN})
   foreach(_src IN LISTS ARGN)
-    if(_src MATCHES "/tests/(pipeline|cli)/")
+    if(_src MATCHES "/tests/pipeline/")
       # Its own flags, after the target's (the last -O wins); the precompiled header is
       # built with the target's and GCC refuses it at another optimisation level.
       set_source_files_properties(${_src} PROPERTIES
