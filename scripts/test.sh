@@ -10,7 +10,7 @@
 # same code under ASan); the tests that run the vdbmarch binary (tests/cli,
 # tests/cluster, the corpus) run in the release suite only, but for tests/cli/guard (the
 # binary's guards against hostile input and farm limits), which runs the ASan binary too. Build and test times are
-# printed; on the 2-core reference machine a fresh clone takes 25–29 minutes in all
+# printed; on the 2-core reference machine a fresh clone takes 26–30 minutes in all, more when the VM is slow
 # (docs/testing.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
