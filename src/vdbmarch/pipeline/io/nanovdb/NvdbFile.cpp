@@ -188,6 +188,28 @@ std::shared_ptr<std::uint8_t> alignedBuffer(std::uint64_t bytes) {
     return std::shared_ptr<std::uint8_t>(static_cast<std::uint8_t*>(p), [](std::uint8_t* q) { std::free(q); });
 }
 
+/// Walks the blosc chunks of a grid's stored bytes (each an 8-byte size, then the chunk,
+/// holding kBloscChunk bytes of the grid but the last): `visit(data, bytes, offset, size)`
+/// for each, with its place and size in the grid; "" or what is wrong with the framing or
+/// what `visit` returned.
+template <class Visit>
+std::string walkBloscChunks(const std::string& stored, std::uint64_t gridBytes, Visit visit) {
+    std::uint64_t pos = 0, done = 0;
+    while (done < gridBytes) {
+        std::uint64_t n = 0;
+        if (!fits(pos, sizeof(n), stored.size())) return "its blosc chunks are cut short";
+        std::memcpy(&n, stored.data() + pos, sizeof(n));
+        pos += sizeof(n);
+        if (!fits(pos, n, stored.size())) return "a blosc chunk runs past the grid's bytes";
+        const std::uint64_t chunk = std::min(gridBytes - done, kBloscChunk);
+        if (std::string why = visit(stored.data() + pos, n, done, chunk); !why.empty()) return why;
+        pos += n;
+        done += chunk;
+    }
+    if (pos != stored.size()) return "bytes follow its last blosc chunk";
+    return "";
+}
+
 /// The most a byte of compressed data expands to: deflate's limit (1032 : 1), above LZ4's
 /// (255 : 1, what NanoVDB's blosc chunks hold) and blosclz's.
 constexpr std::uint64_t kMaxExpansion = 1032;
@@ -206,22 +228,12 @@ std::string expansionProblem(const std::string& stored, const NvdbGridInfo& info
                 return fmt::format("its {} zip bytes cannot expand to the {} bytes it claims", stored.size() - 8,
                                    info.gridBytes);
             return "";
-        case nio::Codec::BLOSC: {
-            std::uint64_t pos = 0, done = 0;
-            while (done < info.gridBytes) {
-                std::uint64_t n = 0;
-                if (!fits(pos, sizeof(n), stored.size())) return "its blosc chunks are cut short";
-                std::memcpy(&n, stored.data() + pos, sizeof(n));
-                pos += sizeof(n);
-                if (!fits(pos, n, stored.size())) return "a blosc chunk runs past the grid's bytes";
-                const std::uint64_t chunk = std::min(info.gridBytes - done, kBloscChunk);
-                if (chunk > bound(n))
-                    return fmt::format("a blosc chunk of {} bytes cannot expand to the {} bytes it must hold", n, chunk);
-                pos += n;
-                done += chunk;
-            }
-            return "";
-        }
+        case nio::Codec::BLOSC:
+            return walkBloscChunks(stored, info.gridBytes, [&](const char*, std::uint64_t n, std::uint64_t,
+                                                               std::uint64_t chunk) -> std::string {
+                if (chunk <= bound(n)) return "";
+                return fmt::format("a blosc chunk of {} bytes cannot expand to the {} bytes it must hold", n, chunk);
+            });
         default: return "";
     }
 }
@@ -242,25 +254,15 @@ std::string decompress(const std::string& stored, const NvdbGridInfo& info, std:
             if (status != Z_OK || got != info.gridBytes) return "its zip data do not decompress to the grid's size";
             return "";
         }
-        case nio::Codec::BLOSC: {
-            std::uint64_t pos = 0, done = 0;
-            while (done < info.gridBytes) {
-                std::uint64_t n = 0;
-                if (!fits(pos, sizeof(n), stored.size())) return "its blosc chunks are cut short";
-                std::memcpy(&n, stored.data() + pos, sizeof(n));
-                pos += sizeof(n);
-                if (!fits(pos, n, stored.size())) return "a blosc chunk runs past the grid's bytes";
-                const std::uint64_t chunk = std::min(info.gridBytes - done, kBloscChunk);
+        case nio::Codec::BLOSC:
+            return walkBloscChunks(stored, info.gridBytes, [&](const char* data, std::uint64_t n, std::uint64_t done,
+                                                               std::uint64_t chunk) -> std::string {
                 std::size_t nbytes = 0;
-                if (blosc_cbuffer_validate(stored.data() + pos, std::size_t(n), &nbytes) != 0 || nbytes != chunk ||
-                    blosc_decompress_ctx(stored.data() + pos, out + done, std::size_t(chunk), 1) != int(chunk))
+                if (blosc_cbuffer_validate(data, std::size_t(n), &nbytes) != 0 || nbytes != chunk ||
+                    blosc_decompress_ctx(data, out + done, std::size_t(chunk), 1) != int(chunk))
                     return "a blosc chunk does not decompress to its size";
-                pos += n;
-                done += chunk;
-            }
-            if (pos != stored.size()) return "bytes follow its last blosc chunk";
-            return "";
-        }
+                return "";
+            });
         default: return "an unknown codec";
     }
 }
