@@ -58,6 +58,15 @@ set(VDBMARCH_TEST_OPT_FLAGS -O1 CACHE STRING "optimisation flags of the test sou
 # 15 -> 84 s); so do the binary's (tests/cli), which -O0 compiles no faster (Cli_test 12.6
 # s with the precompiled header at -O1, 14.3 s at -O0 without it).
 set(VDBMARCH_IO_TEST_OPT_FLAGS -O0 CACHE STRING "optimisation flags of tests/pipeline")
+# The tests that run the binary (vdbmarch_cli_tests, vdbmarch_guard_tests) are drivers: a
+# process started, its files read back. Their own code is compiled at -O0 with a
+# precompiled header of their own at -O0 (RealFiles_test 14.6 s at -O1 -> 10.4 s), and in
+# the sanitizer build without the sanitizers: the binary they run is the instrumented code
+# (EmptyValues_test 47 s of a 4-job build -> 8 s alone).
+set(VDBMARCH_CLI_TEST_OPT_FLAGS -O0 CACHE STRING "optimisation flags of the tests that run the binary")
+if(VDBMARCH_SANITIZE)
+  list(APPEND VDBMARCH_CLI_TEST_OPT_FLAGS -fno-sanitize=all)
+endif()
 
 # Most test sources include OpenVDB and GoogleTest, the bulk of their compile time: they
 # are parsed once, as a precompiled header that the test support builds and the three
@@ -65,13 +74,23 @@ set(VDBMARCH_IO_TEST_OPT_FLAGS -O0 CACHE STRING "optimisation flags of tests/pip
 option(VDBMARCH_TEST_PCH "Precompile OpenVDB's and GoogleTest's headers for the tests" ON)
 set(_test_pch "${PROJECT_SOURCE_DIR}/src/vdbmarch/core/openvdb/Grids.h" <gtest/gtest.h> <string> <vector> <functional>)
 
+# The guard tests host the drivers' precompiled header; vdbmarch_cli_tests reuses it.
+set(_driver_targets vdbmarch_guard_tests vdbmarch_cli_tests)
+
 function(vdbmarch_test_target name)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_options(${name} PRIVATE ${VDBMARCH_WARNINGS} ${VDBMARCH_TEST_OPT_FLAGS})
+  if(name IN_LIST _driver_targets)
+    target_compile_options(${name} PRIVATE ${VDBMARCH_WARNINGS} ${VDBMARCH_CLI_TEST_OPT_FLAGS})
+  else()
+    target_compile_options(${name} PRIVATE ${VDBMARCH_WARNINGS} ${VDBMARCH_TEST_OPT_FLAGS})
+  endif()
   target_compile_definitions(${name} PRIVATE ${VDBMARCH_TEST_DEFINITIONS})
-  if(VDBMARCH_TEST_PCH AND name STREQUAL vdbmarch_test_support)
+  if(NOT VDBMARCH_TEST_PCH)
+  elseif(name STREQUAL vdbmarch_test_support OR name STREQUAL vdbmarch_guard_tests)
     target_precompile_headers(${name} PRIVATE ${_test_pch})
-  elseif(VDBMARCH_TEST_PCH)
+  elseif(name STREQUAL vdbmarch_cli_tests)
+    target_precompile_headers(${name} REUSE_FROM vdbmarch_guard_tests)
+  else()
     target_precompile_headers(${name} REUSE_FROM vdbmarch_test_support)
   endif()
 endfunction()
@@ -84,7 +103,7 @@ target_link_libraries(vdbmarch_test_support PUBLIC vdbmarch_lib OpenVDB::openvdb
 function(vdbmarch_test_executable name)
   add_executable(${name} ${ARGN})
   foreach(_src IN LISTS ARGN)
-    if(_src MATCHES "/tests/pipeline/")
+    if(_src MATCHES "/tests/pipeline/" AND NOT name IN_LIST _driver_targets)
       # Its own flags, after the target's (the last -O wins); the precompiled header is
       # built with the target's and GCC refuses it at another optimisation level.
       set_source_files_properties(${_src} PROPERTIES
