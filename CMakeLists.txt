@@ -51,7 +51,7 @@ file(GLOB_RECURSE VDBMARCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/v
 # The volume side (the engine, OpenVDB reading, and the render and info commands on them)
 # is the volume module, opened by the commands that read voxels; the rest is the
 # executable, whose start-up then loads no OpenVDB (pipeline/modules/VolumeModule.h).
-set(_volume_regex "/engine/|/io/nanovdb/NvdbGrids\\.cpp$|/io/openvdb/(VdbFile|VolumeLoader|GridFields|IsolatedRead|OpenVdbInspect)\\.cpp$|/commands/(RenderCommand|RenderLimits|RenderRun|EngineMessages|SequenceRun)\\.cpp$|/modules/volume/")
+set(_volume_regex "/engine/|/io/nanovdb/(NvdbGrids|NvdbDensity)\\.cpp$|/io/openvdb/(VdbFile|VolumeLoader|GridFields|IsolatedRead|OpenVdbInspect)\\.cpp$|/commands/(RenderCommand|RenderLimits|RenderRun|EngineMessages|SequenceRun)\\.cpp$|/modules/volume/")
 set(VDBMARCH_VOLUME_SOURCES ${VDBMARCH_SOURCES})
 list(FILTER VDBMARCH_VOLUME_SOURCES INCLUDE REGEX "${_volume_regex}")
 # Engine files the front uses too: the option names (the scene's words) and pixel windows

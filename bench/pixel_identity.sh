@@ -8,7 +8,9 @@
 # physical blackbody, colour grids, point lights, layers and deep files on real caches. The new binary gets the
 # camera the baseline resolved (read from its EXR header): the default framing is the
 # contract's to change (model.md §4 rev 3) and Camera_test's to check; this script checks
-# that the same camera gives the same pixels.
+# that the same camera gives the same pixels. A case whose file is written nvdb:PATH renders
+# PATH with the baseline and, with the new binary, the .nvdb nanovdb_convert makes of it
+# (model.md §11: a float .nvdb renders as its .vdb; its density is a NanoField).
 set -euo pipefail
 base=$1 new=$2 out=${3:-bench/out/identity}
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -60,6 +62,13 @@ cases=(
   "flame-alone|$flame|$res --emission-grid flame --emission-scale 6 --temperature-grid temperature"
   "flame-alone-hdda-layers|$flame|$res --emission-grid flame --emission-scale 6 --traversal hdda --layers all"
   "flame-alone-dda-deep|$flame|$res --emission-grid flame --emission-scale 6 --traversal dda --deep DEEP"
+  # NanoVDB (issue #24 item 3): the density a NanoField, the other grids decoded.
+  "sample-nvdb|nvdb:$sample|$res"
+  "sample-nvdb-hdda-deep|nvdb:$sample|$res --traversal hdda --deep DEEP --light-cache on"
+  "smoke1-nvdb-point-layers-hdda|nvdb:$shared/openvdb_sample_smoke1_houdini_lib1.1.vdb|$res --point-light 0,0,0,40 --traversal hdda --layers all"
+  "smoke1-nvdb-lattice-dda|nvdb:$shared/openvdb_sample_smoke1_houdini_lib1.1.vdb|$res --shadow-estimator lattice --traversal dda"
+  "blender-nvdb-cache-on|nvdb:$shared/blender_mantaflow_smoke_lib8_24grids_0001.vdb|$res --light-cache on --traversal hdda"
+  "plume-nvdb-fire-layers|nvdb:$plume|$res --emission-grid flame --emission-scale 6 --temperature-grid temperature --layers all --traversal hdda"
   "embergen-deep-fine|$pyro/embergen_fire_a_30.vdb|$res --grid flames --sigma-s 6 --sigma-a 2 --emission-grid flames --emission-scale 3 --temperature-grid temperature --deep DEEP --deep-opacity 0.005"
 )
 # Two deep files hold the same samples: byte for byte but for the header's capDate (the
@@ -76,9 +85,21 @@ same_deep() {
   [ $((last - first)) -lt 19 ] && grep -qa capDate <(head -c "$last" "$1")
 }
 
+# The same deep samples in two files whose headers differ (another input's path): every
+# pixel's samples as oiiotool dumps them, but for the first line, which names the file.
+same_deep_samples() {
+  [ -f "$1" ] && [ -f "$2" ] || return 1
+  cmp -s <(oiiotool --dumpdata "$1" | tail -n +2) <(oiiotool --dumpdata "$2" | tail -n +2)
+}
+
 fail=0
 for c in "${cases[@]}"; do
   IFS='|' read -r name vdb flags <<<"$c"
+  input=$vdb
+  if [[ $vdb == nvdb:* ]]; then
+    vdb=${vdb#nvdb:} input=$out/$name.nvdb
+    [ -f "$input" ] || nanovdb_convert -f "$vdb" "$input" >/dev/null
+  fi
   [ -f "$vdb" ] || { echo "skip $name: no $vdb"; continue; }
   # shellcheck disable=SC2086
   "$base" render "$vdb" -o "$out/$name.base.exr" ${flags//DEEP/$out/$name.base.deep.exr} >/dev/null 2>"$out/$name.base.log" || echo "baseline $name: exit $?"
@@ -91,8 +112,10 @@ scene = json.loads(text[start:text.rindex("}") + 1].replace("\\\"", "\""))
 c = scene["camera"]
 print("--eye %r,%r,%r --lookat %r,%r,%r" % (*c["eye"], *c["lookat"]))')
   # shellcheck disable=SC2086
-  "$new" render "$vdb" -o "$out/$name.new.exr" ${flags//DEEP/$out/$name.new.deep.exr} $camera >/dev/null 2>"$out/$name.new.log" || echo "new $name: exit $?"
-  if [[ $flags == *DEEP* ]] && ! same_deep "$out/$name.base.deep.exr" "$out/$name.new.deep.exr"; then
+  "$new" render "$input" -o "$out/$name.new.exr" ${flags//DEEP/$out/$name.new.deep.exr} $camera >/dev/null 2>"$out/$name.new.log" || echo "new $name: exit $?"
+  deep_check=same_deep
+  [ "$input" = "$vdb" ] || deep_check=same_deep_samples
+  if [[ $flags == *DEEP* ]] && ! $deep_check "$out/$name.base.deep.exr" "$out/$name.new.deep.exr"; then
     echo "DIFFERENT   $name (deep)"; fail=1; continue
   fi
   if [ ! -f "$out/$name.base.exr" ] && [ ! -f "$out/$name.new.exr" ]; then

@@ -1,5 +1,7 @@
 #include "support/TestVolumes.h"
 
+#include <gtest/gtest.h>
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -81,6 +83,14 @@ std::string writeVdb(const std::string& fileName, const openvdb::GridPtrVec& gri
     openvdb::io::File file(path);
     file.write(grids);
     file.close();
+    return path;
+}
+
+std::string writeNvdb(const std::string& fileName, const openvdb::GridPtrVec& grids, const std::string& flags) {
+    const std::string vdb = writeVdb(fileName + ".vdb", grids);
+    const std::string path = (fs::path(tempDir()) / fileName).string();
+    const std::string cmd = "nanovdb_convert -f -s all " + flags + " '" + vdb + "' '" + path + "' >/dev/null 2>&1";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
     return path;
 }
 

@@ -30,6 +30,10 @@ float blobDensity(const openvdb::Vec3d& p);
 /// @brief Writes grids to tempDir()/fileName and returns the path.
 std::string writeVdb(const std::string& fileName, const openvdb::GridPtrVec& grids);
 
+/// @brief Writes grids to tempDir()/fileName as a .vdb, then converts it with NanoVDB's own
+/// `nanovdb_convert -f -s all FLAGS` into tempDir()/fileName (a .nvdb); returns that path.
+std::string writeNvdb(const std::string& fileName, const openvdb::GridPtrVec& grids, const std::string& flags = "");
+
 /// @brief Writes `grid` to a file and loads it back through the product's loader.
 LoadedVolume loadThroughFile(const openvdb::FloatGrid::Ptr& grid, const std::string& fileName,
                              Interpolation interp = Interpolation::Trilinear);

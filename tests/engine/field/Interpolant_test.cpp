@@ -16,6 +16,7 @@
 #include "vdbmarch/engine/field/dense/DenseField.h"
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/majorant/Ray.h"
+#include "support/LoadedFields.h"
 
 namespace vdbmarch {
 namespace {
@@ -38,8 +39,8 @@ template <typename OvdbSampler>
 void expectSamplerAgrees(Interpolation interp, const char* file) {
     const auto grid = randomField();
     const LoadedVolume v = test::loadThroughFile(grid, file, interp);
-    auto sparse = v.medium->sampler();
-    auto dense = densify(*v.medium);
+    auto sparse = test::sparseOf(v).sampler();
+    auto dense = densify(test::sparseOf(v));
     auto denseSampler = dense->sampler();
     std::mt19937 rng(5);
     // Points over the field and a margin of two voxels around it (index space).

@@ -13,6 +13,7 @@
 #include "vdbmarch/core/MemoryBudget.h"
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/frame/Renderer.h"
+#include "support/LoadedFields.h"
 
 namespace vdbmarch {
 namespace {
@@ -87,7 +88,7 @@ TEST(ImageAgreement, TheTreesHddaGivesTheBrickMapsPixels) {
     auto grid = test::sampleFunction(Transform::createLinearTransform(0.05), Vec3d(-1.1), Vec3d(1.1),
                                      test::blobDensity);
     const LoadedVolume mapped = test::loadThroughFile(grid, "blob-mapped.vdb");
-    ASSERT_TRUE(mapped.medium->usesBrickMap());
+    ASSERT_TRUE(test::sparseOf(mapped).usesBrickMap());
     // The budget is restored however the load ends.
     struct Budget {
         const char* before = std::getenv(kMemoryBudgetEnv);
@@ -99,7 +100,7 @@ TEST(ImageAgreement, TheTreesHddaGivesTheBrickMapsPixels) {
         const Budget small;
         return test::loadThroughFile(grid, "blob-tree.vdb");
     }();
-    ASSERT_FALSE(tree.medium->usesBrickMap());
+    ASSERT_FALSE(test::sparseOf(tree).usesBrickMap());
     RenderSettings s = blobScene();
     for (ShadowEstimator est : {ShadowEstimator::Exact, ShadowEstimator::Lattice}) {
         s.render.shadow_estimator = est;

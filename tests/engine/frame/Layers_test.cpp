@@ -16,6 +16,7 @@
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/film/Layers.h"
 #include "vdbmarch/engine/frame/Renderer.h"
+#include "support/LoadedFields.h"
 
 namespace vdbmarch {
 namespace {
@@ -34,7 +35,7 @@ const SparseField& box() {
         grid->setTransform(openvdb::math::Transform::createLinearTransform(kVoxel));
         return test::loadThroughFile(grid, "layers-box.vdb", Interpolation::Nearest);
     }();
-    return *v.medium;
+    return test::sparseOf(v);
 }
 
 RenderSettings settingsWith(const std::vector<test::BoxLight>& lights, const Rgb& sigmaA, const Rgb& sigmaS,

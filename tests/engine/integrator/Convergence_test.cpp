@@ -9,6 +9,7 @@
 #include "support/TestVolumes.h"
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/integrator/RayMarcher.h"
+#include "support/LoadedFields.h"
 
 namespace vdbmarch {
 namespace {
@@ -26,7 +27,7 @@ const SparseField& slab() {
         grid->setTransform(openvdb::math::Transform::createLinearTransform(kVoxel));
         return test::loadThroughFile(grid, "slab.vdb");
     }();
-    return *volume.medium;
+    return test::sparseOf(volume);
 }
 
 struct Probe {

@@ -10,6 +10,7 @@
 #include "support/TestVolumes.h"
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/integrator/RayMarcher.h"
+#include "support/LoadedFields.h"
 
 namespace vdbmarch {
 namespace {
@@ -25,7 +26,7 @@ const SparseField& slab() {
         grid->setTransform(openvdb::math::Transform::createLinearTransform(kVoxel));
         return test::loadThroughFile(grid, "kernel_slab.vdb");
     }();
-    return *volume.medium;
+    return test::sparseOf(volume);
 }
 
 constexpr double kDepth = 1.0;  // ∫ d ds along the ray below

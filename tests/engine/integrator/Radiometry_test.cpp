@@ -15,6 +15,7 @@
 #include "support/TestVolumes.h"
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/frame/Renderer.h"
+#include "support/LoadedFields.h"
 
 namespace vdbmarch {
 namespace {
@@ -37,7 +38,7 @@ const SparseField& box(float value) {
                                                         Interpolation::Nearest))
                  .first;
     }
-    return *it->second.medium;
+    return test::sparseOf(it->second);
 }
 
 using Light = test::BoxLight;

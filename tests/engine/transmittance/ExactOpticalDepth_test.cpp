@@ -13,6 +13,7 @@
 #include "vdbmarch/engine/transmittance/ExactOpticalDepth.h"
 #include "vdbmarch/engine/MarchParams.h"
 #include "vdbmarch/engine/transmittance/ShadowTracer.h"
+#include "support/LoadedFields.h"
 
 namespace vdbmarch {
 namespace {
@@ -45,7 +46,7 @@ const Media& media(Interpolation interp) {
     if (!out.sparse.medium) {
         out.sparse = test::loadThroughFile(randomField(7), interp == Interpolation::Nearest ? "exact-n.vdb" : "exact-t.vdb",
                                            interp);
-        out.dense = densify(*out.sparse.medium);
+        out.dense = densify(test::sparseOf(out.sparse));
     }
     return out;
 }
@@ -116,7 +117,7 @@ void checkAgainstBruteForce(Interpolation interp) {
                 s0 = 0;
             }
             const double ref = bruteForce(sampler, ray, s0, s1);
-            const double sparse = exactOf(*m.sparse.medium, ray, s0, s1), dense = exactOf(*m.dense, ray, s0, s1);
+            const double sparse = exactOf(test::sparseOf(m.sparse), ray, s0, s1), dense = exactOf(*m.dense, ray, s0, s1);
             EXPECT_EQ(sparse, dense) << rc.what << ": HDDA and dense DDA must give the same bits";
                     // Measured worst: 1.2e-10 (trilinear), 1.1e-5 (nearest, see below).
             const double tol = interp == Interpolation::Nearest ? 3e-5 : 1e-7;
@@ -142,11 +143,11 @@ TEST(ExactOpticalDepth, ZeroWhereTheRayMissesAndStopsPastTheThreshold) {
     Ray ray{Vec3(7.2, -0.4, 0), Vec3(0, 0, 1)};
     double s0 = 0, s1 = std::numeric_limits<double>::infinity();
     ASSERT_TRUE(clipToBox(ray, g.boxLo, g.boxHi, s0, s1));
-    const double full = exactOf(*m.sparse.medium, ray, s0, s1);
+    const double full = exactOf(test::sparseOf(m.sparse), ray, s0, s1);
     ASSERT_GT(full, 0.5);
     SpanList spans;
-    m.sparse.medium->spans(ray, s0, s1, spans);
-    auto sampler = m.sparse.medium->sampler();
+    test::sparseOf(m.sparse).spans(ray, s0, s1, spans);
+    auto sampler = test::sparseOf(m.sparse).sampler();
     ExactDepthQuery q;
     q.s0 = s0;
     q.s1 = s1;
@@ -173,7 +174,7 @@ const LoadedVolume& smallBlob() {
 }
 
 TEST(ExactOpticalDepth, NoJensenBiasWhereTheLatticeSumHasIt) {
-    const SparseField& medium = *smallBlob().medium;
+    const SparseField& medium = test::sparseOf(smallBlob());
     RenderSettings scene;
     scene.render.min_transmittance = 0;
     MarchParams exactP = MarchParams::fromSettings(scene, medium.geometry());

@@ -2,8 +2,8 @@
 /// @file DensityField.h
 /// The field concept, and what a frame sees of a density field before it picks the kernel.
 ///
-/// A density field (SparseField over OpenVDB, DenseField, and any new one beside them in
-/// a folder of its own) provides, for the kernel, which is a template over it:
+/// A density field (SparseField over OpenVDB, NanoField over NanoVDB, DenseField, and
+/// any new one beside them in a folder of its own) provides, for the kernel, which is a template over it:
 ///   geometry()                 the map, its inverse, the box M, the voxel size, the support;
 ///   sampler()                  a per-thread lookup in index space: density(p) at a point,
 ///                              voxel(i, j, k), corners(i, j, k, v[8]) of a lattice cell

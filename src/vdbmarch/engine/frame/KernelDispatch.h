@@ -1,11 +1,9 @@
 #pragma once
 /// @file KernelDispatch.h
 /// renderTilesWith's body (KernelChoice.h), for the files of frame/kernels/ only: each
-/// instantiates it for one sink and both fields.
+/// instantiates it for a sink and the field types it includes.
 #include <type_traits>
 
-#include "vdbmarch/engine/field/dense/DenseField.h"
-#include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/frame/KernelChoice.h"
 #include "vdbmarch/engine/frame/TileLoop.h"
 #include "vdbmarch/engine/integrator/RayMarcher.h"
@@ -44,9 +42,7 @@ void renderTilesWith(const FieldT& field, const TileFrame& frame, Image& image, 
 
 }  // namespace vdbmarch
 
-/// The kernels of one sink, over both fields.
-#define VDBMARCH_KERNELS_OF(SinkT)                                                                              \
-    template void vdbmarch::renderTilesWith<vdbmarch::SinkT, vdbmarch::SparseField>(                            \
-        const vdbmarch::SparseField&, const vdbmarch::TileFrame&, vdbmarch::Image&, vdbmarch::RenderStats&);    \
-    template void vdbmarch::renderTilesWith<vdbmarch::SinkT, vdbmarch::DenseField>(                             \
-        const vdbmarch::DenseField&, const vdbmarch::TileFrame&, vdbmarch::Image&, vdbmarch::RenderStats&)
+/// The kernels of one sink over one field type (its header included before this one).
+#define VDBMARCH_KERNELS(SinkT, FieldT)                                                                         \
+    template void vdbmarch::renderTilesWith<vdbmarch::SinkT, vdbmarch::FieldT>(                                \
+        const vdbmarch::FieldT&, const vdbmarch::TileFrame&, vdbmarch::Image&, vdbmarch::RenderStats&)

@@ -9,6 +9,8 @@
 
 #include "vdbmarch/engine/EngineError.h"
 #include "vdbmarch/engine/field/dense/DenseField.h"
+#include "vdbmarch/engine/field/nanovdb/NanoDensify.h"
+#include "vdbmarch/engine/field/nanovdb/NanoField.h"
 #include "vdbmarch/engine/field/openvdb/Densify.h"
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/engine/film/Camera.h"
@@ -238,6 +240,8 @@ RenderOutput renderImage(RenderSettings& settings, const FieldSet& fields, const
     // and its kernels in frame/kernels/).
     if (const auto* sparse = dynamic_cast<const SparseField*>(fields.density))
         return renderField(settings, fields, *sparse, options);
+    if (const auto* nano = dynamic_cast<const NanoField*>(fields.density))
+        return renderField(settings, fields, *nano, options);
     throw std::logic_error("renderImage: a density field of a type no kernel was compiled for");
 }
 

@@ -47,6 +47,12 @@ inline const std::vector<std::string>& lightTypes() {
     return types;
 }
 
+/// @brief Whether a light's irradiance is the same everywhere (kUniform: a directional
+/// light's), so that a pixel's bound needs no distance to it.
+inline bool isUniform(const LightSpec& light) {
+    return std::visit([](const auto& l) { return std::decay_t<decltype(l)>::kUniform; }, light);
+}
+
 /// @brief The light of type `type` with its defaults, or none for an unknown type.
 inline std::optional<LightSpec> defaultLightOfType(const std::string& type) {
     for (std::size_t i = 0; i < kLightTypeCount; ++i)

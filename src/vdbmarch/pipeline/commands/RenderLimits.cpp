@@ -138,12 +138,20 @@ Rgb brightestBlackbody(double kelvin, BlackbodyMode mode) {
 
 }  // namespace
 
+/// "the directional lights and background": the lights of uniform irradiance, by type.
+static std::string uniformTermName() {
+    std::string types;
+    for (std::size_t i = 0; i < kLightTypeCount; ++i)
+        if (isUniform(defaultLight(i))) types += (types.empty() ? "" : " and ") + lightTypes()[i];
+    return "the " + (types.empty() ? std::string() : types + " lights and ") + "background";
+}
+
 void checkSourceLimits(const Scene& scene, const SourceExtent& extent) {
     if (!extent.density) return;
     const double pMax = henyeyGreensteinMax(scene.medium.g);
     std::vector<SourceTerm> terms;
     // checkFrameLimits' terms, repeated so the sum is the whole pixel.
-    SourceTerm fixed{scene.background, "the directional lights and background", "their irradiance or the background"};
+    SourceTerm fixed{scene.background, uniformTermName(), "their irradiance or the background"};
     double voxel = extent.density->voxelSize;
     if (extent.emission) voxel = std::min(voxel, extent.emission->voxelSize);
     const double closest = 0.5 * voxel;  // a point light's r is never taken below this (engine/light)

@@ -18,6 +18,7 @@
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/pipeline/io/nanovdb/NvdbFile.h"
 #include "vdbmarch/pipeline/io/nanovdb/NvdbGrids.h"
+#include "support/LoadedFields.h"
 
 namespace vdbmarch {
 namespace {
@@ -39,11 +40,7 @@ openvdb::FloatGrid::Ptr lumpyGrid() {
 /// `grid` written as a .vdb, then converted by nanovdb_convert with `flags` (codec -z / -b,
 /// checksum -c none|partial|full, quantisation --fp4 … --fpN), stats for every node.
 std::string writeNvdb(const std::string& name, const openvdb::GridBase::Ptr& grid, const std::string& flags) {
-    const std::string vdb = test::writeVdb(name + ".vdb", {grid});
-    const std::string path = test::tempDir() + "/" + name;
-    const std::string cmd = "nanovdb_convert -f -s all " + flags + " '" + vdb + "' '" + path + "' >/dev/null 2>&1";
-    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
-    return path;
+    return test::writeNvdb(name, {grid}, flags);
 }
 
 std::string bytesOf(const std::string& path) {
@@ -219,11 +216,16 @@ TEST(NvdbFile, TheLoaderGivesTheVdbsFieldBitForBit) {
         EXPECT_EQ(a.boxHi[r], b.boxHi[r]);
         for (int c = 0; c < 3; ++c) EXPECT_EQ(a.indexToWorld.m[r][c], b.indexToWorld.m[r][c]);
     }
-    auto sa = vdb.medium->sampler();
-    auto sb = nvdb.medium->sampler();
-    for (int i = -2; i < 150; ++i)
-        for (int j = -2; j < 20; j += 3)
-            for (int k = -2; k < 20; k += 3) ASSERT_EQ(sa.voxel(i, j, k), sb.voxel(i, j, k)) << i << " " << j << " " << k;
+    // The .nvdb's float density is read natively (NvdbDensity.h): a NanoField over the
+    // file's own buffer, whose voxels are OpenVDB's reading of the .vdb.
+    ASSERT_NE(test::nanoOf(nvdb), nullptr);
+    auto sa = test::sparseOf(vdb).sampler();
+    test::withSampler(nvdb, [&](auto& sb) {
+        for (int i = -2; i < 150; ++i)
+            for (int j = -2; j < 20; j += 3)
+                for (int k = -2; k < 20; k += 3)
+                    ASSERT_EQ(sa.voxel(i, j, k), sb.voxel(i, j, k)) << i << " " << j << " " << k;
+    });
 }
 
 }  // namespace

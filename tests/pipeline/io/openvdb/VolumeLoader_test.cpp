@@ -22,6 +22,7 @@
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/pipeline/io/openvdb/VolumeLoader.h"
+#include "support/LoadedFields.h"
 
 namespace {
 
@@ -50,7 +51,7 @@ std::string inputError(F&& f) {
 bool contains(const std::string& s, const std::string& needle) { return s.find(needle) != std::string::npos; }
 
 double densityAt(const LoadedVolume& v, double x, double y, double z) {
-    auto s = v.medium->sampler();
+    auto s = test::sparseOf(v).sampler();
     return s.density(Vec3(x, y, z));
 }
 
@@ -239,8 +240,8 @@ TEST(VolumeLoader, DoubleGridLoadsTheSameDensitiesAsFloat) {
     EXPECT_EQ(ld.medium->geometry().activeHi, lf.medium->geometry().activeHi);
     EXPECT_EQ(ld.medium->geometry().voxelSize, 0.25);
     // Both are rounded to float once, the same way: bit-identical densities.
-    auto sf = lf.medium->sampler();
-    auto sd = ld.medium->sampler();
+    auto sf = test::sparseOf(lf).sampler();
+    auto sd = test::sparseOf(ld).sampler();
     int nonZero = 0;
     for (double x = -4.2; x < 8; x += 0.77)
         for (double y = -0.9; y < 5; y += 0.61)
@@ -539,7 +540,7 @@ TEST(VolumeLoader, ALevelSetReadAsFogFollowsItsSignedDistance) {
             << request;
     const LoadedVolume v = loadVolume(path, "", Interpolation::Trilinear, LevelSetMode::Fog);
     ASSERT_TRUE(v.medium);
-    auto sampler = v.medium->sampler();
+    auto sampler = test::sparseOf(v).sampler();
     const double w = 0.3;
     int ramp = 0;
     for (int i = -30; i <= 30; ++i) {

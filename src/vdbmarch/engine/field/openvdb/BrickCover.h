@@ -1,8 +1,7 @@
 #pragma once
 /// @file BrickCover.h
-/// The 8³-cell bricks (origins on multiples of 8) whose lattice cells can hold density:
-/// a cell [c, c + 1]³ is non-zero only if a corner voxel is, so a leaf's non-zero voxels'
-/// box [lo, hi] reaches the cells [lo − 1, hi], an active tile's likewise.
+/// The 8³-cell bricks (origins on multiples of 8) whose lattice cells can hold density,
+/// from an OpenVDB tree's leaves and active tiles (field/BrickCoverage.h has the rule).
 /// Includes OpenVDB: include it only where the sparse tree is at hand.
 #include <array>
 #include <cstdint>

@@ -11,6 +11,7 @@
 #include "vdbmarch/core/openvdb/Grids.h"
 
 #include "vdbmarch/core/Brick.h"
+#include "vdbmarch/engine/field/BrickCoverage.h"
 #include "vdbmarch/engine/field/BrickSampler.h"
 #include "vdbmarch/engine/field/DensityField.h"
 #include "vdbmarch/engine/field/MediumGeometry.h"
@@ -35,7 +36,7 @@ public:
     bool usesBrickMap() const { return !mHdda; }
 
     /// Bricks (BrickCover.h) up to which rays walk a BrickMap instead of the tree.
-    static constexpr std::uint64_t kMaxMapBricks = std::uint64_t(1) << 24;
+    static constexpr std::uint64_t kMaxMapBricks = vdbmarch::kMaxMapBricks;
 
     const openvdb::FloatGrid& grid() const { return *mGrid; }
 

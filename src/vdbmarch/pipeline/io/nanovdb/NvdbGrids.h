@@ -1,9 +1,10 @@
 #pragma once
 /// @file NvdbGrids.h
 /// A .nvdb file as the volume loader sees a .vdb (model.md §11): its catalogue of grids,
-/// the bounds the isolated reader runs under, and each grid, checked (NvdbFile.h), as
-/// the OpenVDB grid NanoVDB decodes it into — quantised values as NanoVDB decodes them —
-/// so that sanitising, roles, level sets and every field after it are the .vdb's own.
+/// the bounds the isolated reader runs under, and each grid that is not read natively
+/// (NvdbDensity.h), checked (NvdbFile.h), as the OpenVDB grid NanoVDB decodes it into —
+/// quantised values as NanoVDB decodes them — so that sanitising, roles, level sets and
+/// every field after it are the .vdb's own.
 /// Includes OpenVDB.
 #include <vector>
 

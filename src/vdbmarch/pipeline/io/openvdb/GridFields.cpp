@@ -41,25 +41,34 @@ void checkPlacement(const std::string& path, const std::string& label, const Med
                                      "their precision (corrupt transform?)", path, label, extent, far));
 }
 
-/// The medium's geometry (model.md §1) from the grid's transform and active voxels.
-MediumGeometry geometryOf(const std::string& path, const std::string& label, const FloatGrid& grid,
-                          Interpolation interp) {
+MediumGeometry placedGeometry(const std::string& path, const std::string& label, const Affine& indexToWorld,
+                              const std::array<int, 3>& activeLo, const std::array<int, 3>& activeHi,
+                              std::uint64_t activeVoxels, Interpolation interp) {
     MediumGeometry geom;
-    geom.indexToWorld = affineOf(grid.transform());
+    geom.indexToWorld = indexToWorld;
     if (!(std::abs(geom.indexToWorld.determinant()) > 0))
         throw inputError(fmt::format("{}: grid '{}' has a singular transform", path, label));
     geom.worldToIndex = geom.indexToWorld.inverse();
     geom.voxelSize = std::min({length(geom.indexToWorld.column(0)), length(geom.indexToWorld.column(1)),
                                length(geom.indexToWorld.column(2))});
-    const openvdb::CoordBBox bbox = grid.evalActiveVoxelBoundingBox();
-    for (int i = 0; i < 3; ++i) {
-        geom.activeLo[i] = bbox.min()[i];
-        geom.activeHi[i] = bbox.max()[i];
-    }
-    geom.activeVoxels = grid.activeVoxelCount();
+    geom.activeLo = activeLo;
+    geom.activeHi = activeHi;
+    geom.activeVoxels = activeVoxels;
     geom.setSupport(interp);
     checkPlacement(path, label, geom);
     return geom;
+}
+
+/// The medium's geometry (model.md §1) from the grid's transform and active voxels.
+MediumGeometry geometryOf(const std::string& path, const std::string& label, const FloatGrid& grid,
+                          Interpolation interp) {
+    const openvdb::CoordBBox bbox = grid.evalActiveVoxelBoundingBox();
+    std::array<int, 3> lo, hi;
+    for (int i = 0; i < 3; ++i) {
+        lo[i] = bbox.min()[i];
+        hi[i] = bbox.max()[i];
+    }
+    return placedGeometry(path, label, affineOf(grid.transform()), lo, hi, grid.activeVoxelCount(), interp);
 }
 
 /// A scalar grid of §8 read as a field: sanitised as the density is, over its own

@@ -4,6 +4,7 @@
 /// engine renders — its placement (model.md §1: the map A, the box M, checks that it can
 /// place voxels) and, for model.md §8's grids, a sanitised scalar field or a clamped
 /// colour channel. Includes OpenVDB.
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -20,6 +21,13 @@ namespace vdbmarch {
 
 /// @brief The column-vector affine map of an OpenVDB transform's linear map.
 Affine affineOf(const openvdb::math::Transform& xf);
+
+/// @brief The medium's geometry (model.md §1) from a grid's index-to-world map and its
+/// active voxels' box and count, whatever the tree; an Input error for a singular map or
+/// a box world positions cannot place.
+MediumGeometry placedGeometry(const std::string& path, const std::string& label, const Affine& indexToWorld,
+                              const std::array<int, 3>& activeLo, const std::array<int, 3>& activeHi,
+                              std::uint64_t activeVoxels, Interpolation interp);
 
 /// @brief The medium's geometry (model.md §1) from the grid's transform and active
 /// voxels; an Input error for a singular map or a box world positions cannot place.

@@ -25,6 +25,7 @@
 #include "vdbmarch/engine/field/FieldSet.h"
 #include "vdbmarch/engine/field/openvdb/ColorField.h"
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
+#include "vdbmarch/pipeline/io/nanovdb/NvdbDensity.h"
 #include "vdbmarch/pipeline/io/nanovdb/NvdbGrids.h"
 #include "vdbmarch/pipeline/io/openvdb/GridCopy.h"
 #include "vdbmarch/pipeline/io/openvdb/GridFields.h"
@@ -66,7 +67,11 @@ std::string unusableReason(const GridEntry& g, LevelSetMode levelSets) {
 struct GridSource {
     std::vector<GridEntry> grids;
     std::function<openvdb::GridBase::Ptr(std::size_t)> read;
+    /// Set: whether the parent reads grid i itself as the density (NvdbDensity.h), so the
+    /// reply carries an empty grid in its place.
+    std::function<bool(std::size_t)> readByParent = nullptr;
 };
+
 
 int chooseDefault(const std::string& path, const GridSource& source, LevelSetMode levelSets,
                   openvdb::GridBase::Ptr& read) {
@@ -103,6 +108,13 @@ struct ToFog {
 /// The grids a render reads, in the reply's order: the density, then each role of
 /// io/GridRoles.h, a role of channels taking three slots (a vec3 grid in all three).
 enum Slot { kDensity, kEmission, kTemperature, kColorR, kColorG, kColorB, kSlots };
+
+/// Whether the density of `slots` is read by the parent: `byParent` says so of its grid
+/// and no role shares it.
+bool densityReadByParent(const std::array<std::int32_t, kSlots>& slots, const std::function<bool(std::size_t)>& byParent) {
+    const std::int32_t i = slots[kDensity];
+    return byParent && i >= 0 && std::count(slots.begin(), slots.end(), i) == 1 && byParent(std::size_t(i));
+}
 
 /// @brief The first slot of a role.
 constexpr int slotOf(GridRole role) {
@@ -215,6 +227,11 @@ std::string readChosenGrids(const std::string& path, const GridSource& source, c
             const std::int32_t i = slots[std::size_t(slot)];
             if (i < 0 || std::find(readIndex.begin(), readIndex.end(), i) != readIndex.end()) continue;
             const GridEntry& g = grids[std::size_t(i)];
+            if (slot == kDensity && densityReadByParent(slots, source.readByParent)) {
+                read.push_back(openvdb::FloatGrid::create(0.0f));
+                readIndex.push_back(i);
+                continue;
+            }
             openvdb::GridBase::Ptr grid = slot == kDensity && base ? base : source.read(std::size_t(i));
             checkTransform(path, g.label(), grid->transform());
             checkTopology(path, g.label(), *grid);
@@ -260,10 +277,12 @@ std::string readChosenGrid(const std::string& path, const VdbLayout& layout, con
     return readChosenGrids(path, source, gridRequest, levelSets, extra);
 }
 
-/// The same over a .nvdb (model.md §11): each grid checked and decoded by NvdbGrids.h.
+/// The same over a .nvdb (model.md §11): each grid checked and decoded by NvdbGrids.h, but
+/// with `densityHere` a density the parent reads natively (NvdbDensity.h).
 std::string readChosenNvdb(const std::string& path, const NvdbLayout& layout, const std::string& gridRequest,
-                           LevelSetMode levelSets, const ExtraGridNames& extra) {
+                           LevelSetMode levelSets, const ExtraGridNames& extra, bool densityHere) {
     GridSource source{catalogFromNvdb(layout), [&](std::size_t i) { return readNvdbAsOpenVdb(path, layout, i); }};
+    if (densityHere) source.readByParent = [&](std::size_t i) { return readsNatively(layout.grids[i]); };
     return readChosenGrids(path, source, gridRequest, levelSets, extra);
 }
 
@@ -354,19 +373,17 @@ struct Reply {
     const GridEntry& density() const { return grids[std::size_t(slots[kDensity])]; }
 };
 
-/// The density's sanitised copy (model.md §1), what the report says of it and its
-/// warnings; `emptied` says why an empty one is (a level set without interior, or empty).
-FloatGrid::Ptr sanitisedDensity(const std::string& path, Reply& reply, const VdbLayout& layout, LevelSetMode levelSets,
-                                LoadReport& report, bool& positive, std::string& emptied) {
+/// The density's sanitised copy (model.md §1) and what sanitising saw.
+FloatGrid::Ptr sanitisedDensity(const std::string& path, Reply& reply, DensityCounts& out) {
     const GridEntry& entry = reply.density();
     openvdb::GridBase::Ptr base = std::move(reply.bySlot[kDensity]);
     Counts counts;
     FloatGrid::Ptr grid;
     if (auto f = openvdb::gridPtrCast<FloatGrid>(base)) {
-        report.background = f->background();
+        out.background = f->background();
         grid = sanitisedCopy(*f, counts);
     } else if (auto d = openvdb::gridPtrCast<openvdb::DoubleGrid>(base)) {
-        report.background = d->background();
+        out.background = d->background();
         grid = sanitisedCopy(*d, counts);
     } else {
         throw inputError(fmt::format("{}: grid '{}' has an unsupported tree layout ({})", path, entry.label(),
@@ -374,14 +391,29 @@ FloatGrid::Ptr sanitisedDensity(const std::string& path, Reply& reply, const Vdb
     }
     if (counts.inconsistent)
         throw inputError(fmt::format("{}: corrupt VDB file: grid '{}' has an inconsistent tree", path, entry.label()));
+    out.nonFinite = counts.nonFinite;
+    out.negative = counts.negative;
+    out.positive = counts.positive;
+    out.sum = counts.sum;
+    out.max = counts.max;
+    out.activeVoxels = grid->activeVoxelCount();
+    out.memoryBytes = grid->memUsage();
+    return grid;
+}
+
+/// What the report says of the density, whichever tree it was read into, and its
+/// warnings; `emptied` says why an empty one is (a level set without interior, or empty).
+void reportDensity(const Reply& reply, const VdbLayout& layout, LevelSetMode levelSets, const DensityCounts& counts,
+                   LoadReport& report, std::string& emptied) {
+    const GridEntry& entry = reply.density();
+    report.background = counts.background;
     report.grid = entry;
     report.gridLabel = entry.label();
     report.nonFinite = counts.nonFinite;
     report.negative = counts.negative;
-    if (const std::uint64_t n = grid->activeVoxelCount(); n > 0) report.mean = counts.sum / double(n);
+    if (counts.activeVoxels > 0) report.mean = counts.sum / double(counts.activeVoxels);
     report.max = counts.max;
-    report.memoryBytes = grid->memUsage();
-    positive = counts.positive;
+    report.memoryBytes = counts.memoryBytes;
     if (report.nonFinite > 0)
         report.warnings.push_back(fmt::format("grid '{}': {} NaN/Inf values read as 0", entry.label(), report.nonFinite));
     if (report.background != 0)
@@ -395,7 +427,40 @@ FloatGrid::Ptr sanitisedDensity(const std::string& path, Reply& reply, const Vdb
                   ? fmt::format("is a level set whose {} active voxels hold no interior (no value below 0), so "
                                 "--levelset fog (medium.levelset) leaves no fog", inFile)
                   : "is empty";
-    return grid;
+    const std::string label = entry.label();
+    if (counts.activeVoxels == 0 && reply.slots[kEmission] < 0)
+        report.warnings.push_back(fmt::format("grid '{}' {}{}: the image is the background", label, emptied,
+                                              emptied == "is empty" ? " (no active voxels or tiles; bounding-box "
+                                                                      "metadata is not trusted)" : ""));
+    else if (counts.activeVoxels > 0 && !counts.positive)
+        report.warnings.push_back(fmt::format("grid '{}' holds no value above 0 in its {} active voxels: it "
+                                              "renders as nothing", label, counts.activeVoxels));
+}
+
+/// The density's field (null when its grid is empty): a .nvdb's float grid natively
+/// (NvdbDensity.h) where its bricks fit a brick map, else the sanitised OpenVDB tree;
+/// `decodedByReader` reads the file again with the density decoded by the isolated reader.
+std::shared_ptr<const DensityField> densityField(const std::string& path, const NvdbLayout* nano, Reply& reply,
+                                                 const VdbLayout& layout, LevelSetMode levelSets, Interpolation interp,
+                                                 LoadReport& report, std::string& emptied,
+                                                 const std::function<Reply()>& decodedByReader) {
+    const std::size_t index = std::size_t(reply.slots[kDensity]);
+    const std::string label = reply.density().label();
+    DensityCounts counts;
+    std::shared_ptr<const DensityField> field;
+    bool native = nano && densityReadByParent(reply.slots, [&](std::size_t i) { return readsNatively(nano->grids[i]); });
+    if (native) {
+        field = readNanoDensity(path, *nano, index, label, interp, counts, native);
+        // Past a brick map: the OpenVDB tree, decoded where every grid of a file is, in the
+        // isolated reader (a second read, for grids of over 2²⁴ bricks only).
+        if (!native) reply = decodedByReader();
+    }
+    if (!native) {
+        const FloatGrid::Ptr grid = sanitisedDensity(path, reply, counts);
+        if (counts.activeVoxels > 0) field = std::make_shared<SparseField>(grid, geometryOf(path, label, *grid, interp));
+    }
+    reportDensity(reply, layout, levelSets, counts, report, emptied);
+    return field;
 }
 
 /// model.md §8's grids into `out` (its medium already set, or null for an empty density):
@@ -408,7 +473,9 @@ void addRoleFields(const std::string& path, Reply& reply, Interpolation interp, 
         const std::int32_t i = slots[std::size_t(slot)];
         if (i < 0) return nullptr;
         max = report.max;
-        if (i == slots[kDensity]) return out.medium;
+        // A role sharing the density's grid reads it as the same SparseField (a .nvdb's
+        // shared grid is never read natively: densityReadByParent).
+        if (i == slots[kDensity]) return std::dynamic_pointer_cast<const SparseField>(out.medium);
         return scalarField(path, reply.grids[std::size_t(i)], slotField(slot), reply.bySlot[std::size_t(slot)], interp,
                            report, max);
     };
@@ -464,30 +531,26 @@ LoadedVolume loadVolume(const std::string& path, const std::string& gridRequest,
     const bool nano = isNvdbPath(path);
     const NvdbLayout nanoLayout = nano ? readNvdbLayout(path) : NvdbLayout{};
     const VdbLayout layout = nano ? vdbLayoutOfNvdb(nanoLayout) : readVdbLayout(path);
-    const std::string bytes = runIsolated(path, readLimitsFor(layout, readBound(layout, extra)), [&] {
-        return nano ? readChosenNvdb(path, nanoLayout, gridRequest, levelSets, extra)
-                    : readChosenGrid(path, layout, gridRequest, levelSets, extra);
-    });
-    initOpenVdb();
-    try {
+    // The isolated reader's reply; with `densityHere` a .nvdb's float density is left to
+    // this process, which reads it natively.
+    auto readGrids = [&](bool densityHere) {
+        const std::string bytes = runIsolated(path, readLimitsFor(layout, readBound(layout, extra)), [&] {
+            return nano ? readChosenNvdb(path, nanoLayout, gridRequest, levelSets, extra, densityHere)
+                        : readChosenGrid(path, layout, gridRequest, levelSets, extra);
+        });
+        initOpenVdb();
         Reply reply;
         decodeReply(bytes, reply.grids, reply.slots, reply.bySlot);
+        return reply;
+    };
+    try {
+        Reply reply = readGrids(nano);
         LoadReport report;
-        bool positive = false;
         std::string emptied;
-        const FloatGrid::Ptr grid = sanitisedDensity(path, reply, layout, levelSets, report, positive, emptied);
-        // model.md §1 rev 3: an empty grid (the first frames of a simulation) is no error.
-        const std::uint64_t active = grid->activeVoxelCount();
-        const std::string label = reply.density().label();
-        if (active == 0 && reply.slots[kEmission] < 0)
-            report.warnings.push_back(fmt::format("grid '{}' {}{}: the image is the background", label, emptied,
-                                                  emptied == "is empty" ? " (no active voxels or tiles; bounding-box "
-                                                                          "metadata is not trusted)" : ""));
-        else if (active > 0 && !positive)
-            report.warnings.push_back(fmt::format("grid '{}' holds no value above 0 in its {} active voxels: it "
-                                                  "renders as nothing", label, active));
         LoadedVolume out;
-        if (active > 0) out.medium = std::make_shared<SparseField>(grid, geometryOf(path, label, *grid, interp));
+        // model.md §1 rev 3: an empty grid (the first frames of a simulation) is no error.
+        out.medium = densityField(path, nano ? &nanoLayout : nullptr, reply, layout, levelSets, interp, report, emptied,
+                                  [&] { return readGrids(false); });
         addRoleFields(path, reply, interp, emptied, report, out);
         if (!extra.any()) report.fireFlags = unusedFire(layout, reply.grids);
         report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -12,6 +12,7 @@
 
 namespace vdbmarch {
 
+class DensityField;
 class SparseField;
 struct ColorField;
 struct FieldSet;
@@ -34,7 +35,9 @@ struct LoadReport {
 };
 
 struct LoadedVolume {
-    std::shared_ptr<const SparseField> medium;  ///< null when the grid is empty (a warning says so)
+    /// The density: a SparseField, or a .nvdb's NanoField; null when the grid is empty
+    /// (a warning says so).
+    std::shared_ptr<const DensityField> medium;
     /// model.md §8's grids, each over its own transform; null when not asked for or empty
     /// (a warning says so). `emission` and `temperature` may be `medium` itself.
     std::shared_ptr<const SparseField> emission, temperature;

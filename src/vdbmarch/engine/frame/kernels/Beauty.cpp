@@ -1,4 +1,0 @@
-// The kernels of frames whose steps go to the NoSink (film/StepSinks.h).
-#include "vdbmarch/engine/frame/KernelDispatch.h"
-
-VDBMARCH_KERNELS_OF(NoSink);
