@@ -3,7 +3,9 @@
 # first the release build (build/), then the ASan+UBSan build (build-asan/).
 #   VDBMARCH_SANITIZE=1 scripts/test.sh   # the ASan+UBSan build only
 #   VDBMARCH_SANITIZE=0 scripts/test.sh   # the release build only
-# The sanitizer build is -O1 with line tables, builds only the test executables and runs
+# The sanitizer build is -O1 with line tables, the product's code under ASan+UBSan, the
+# tests' own code under ASan alone and the drivers of the binary (tests/cli) under
+# neither (tests/CMakeLists.txt says why); it builds only the test executables and runs
 # every in-process test but LightCacheRealFiles and ImageAgreement (whole-image
 # consistency comparisons of traversals, threads and real files that take minutes under
 # ASan; the release suite runs them, and the traversal, cache and DDA unit tests run the

@@ -41,7 +41,8 @@ set(VDBMARCH_TEST_DEFINITIONS
   VDBMARCH_MAKE_SAMPLE="$<TARGET_FILE:vdbmarch_make_sample>"
   VDBMARCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   VDBMARCH_BUILD_DIR="${CMAKE_BINARY_DIR}"
-  VDBMARCH_DEFAULT_OCIO_CONFIG="${CMAKE_BINARY_DIR}/share/vdbmarch/ocio/config.ocio")
+  VDBMARCH_DEFAULT_OCIO_CONFIG="${CMAKE_BINARY_DIR}/share/vdbmarch/ocio/config.ocio"
+  VDBMARCH_BINARY_SANITIZED=$<BOOL:${VDBMARCH_SANITIZE}>)
 
 # A hang fails in minutes: every test has a timeout (seconds; the Slurm cluster test and
 # the corpus take the longest).
@@ -50,6 +51,13 @@ set(VDBMARCH_TEST_TIMEOUT 300 CACHE STRING "ctest TIMEOUT of each test, in secon
 # The tests' own code is checks, not the hot path (the library keeps its build type's
 # flags): -O1 compiles them in 60 % of -O3's time (VdbLayout_test: 71 s -> 45 s).
 set(VDBMARCH_TEST_OPT_FLAGS -O1 CACHE STRING "optimisation flags of the test sources")
+if(VDBMARCH_SANITIZE)
+  # The sanitizer build checks the product's code with ASan and UBSan (every file of src/
+  # and tools/, the kernels included, which the in-process tests run); the tests' own
+  # code with ASan alone: UBSan's checks were 40 % of its compile (RealPyroQuadrature_test
+  # 24.4 -> 14.9 s) and the tests' arithmetic is not what they are there to check.
+  list(APPEND VDBMARCH_TEST_OPT_FLAGS -fno-sanitize=undefined)
+endif()
 # The tests of files and scenes (tests/pipeline) spend their time in the library and in
 # I/O, not in their own code: -O0 compiles them in about half the time (VolumeLoader_test
 # 17.5 -> 10 s in the release build, 31 -> 15 s under the sanitizers) and leaves their run

@@ -81,8 +81,9 @@ inline CliRun runGuarded(const std::string& args, int timeoutSeconds, std::uint6
                          const std::string& env = "", const std::string& wrapper = "") {
     static int counter = 0;
     const std::string base = tempDir() + "/guarded" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
-#if defined(__SANITIZE_ADDRESS__)
-    // AddressSanitizer reserves terabytes of virtual shadow memory: no address-space cap.
+#if VDBMARCH_BINARY_SANITIZED
+    // The binary's AddressSanitizer reserves terabytes of virtual shadow memory: no
+    // address-space cap. (The build says so: the drivers' own code is not instrumented.)
     (void)memoryKiB;
     const std::string memoryCap;
 #else

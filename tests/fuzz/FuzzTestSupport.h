@@ -40,7 +40,7 @@ inline HostileRun runHostile(const std::vector<std::string>& args, double timeou
         ::dup2(devnull, 0);
         ::dup2(devnull, 1);
         ::dup2(err, 2);
-#if !defined(__SANITIZE_ADDRESS__)
+#if !VDBMARCH_BINARY_SANITIZED
         const rlimit as{rlim_t(6) << 30, rlim_t(6) << 30};
         ::setrlimit(RLIMIT_AS, &as);
 #endif

@@ -42,7 +42,7 @@ struct CorpusFile {
 };
 void PrintTo(const CorpusFile& f, std::ostream* os) { *os << f.name << (f.nvdb ? " as .nvdb" : ""); }
 
-#if defined(__SANITIZE_ADDRESS__)
+#if VDBMARCH_BINARY_SANITIZED
 constexpr int kVariantsPerFile = 12;
 constexpr int kNvdbVariantsPerFile = 11;
 #else

@@ -175,10 +175,10 @@ struct Frame {
     std::vector<std::uint32_t> counts;
     std::vector<DeepSample> samples;
     double peak = 0;
-    bool operator==(const Frame& o) const {
-        return film.size() == o.film.size() && !std::memcmp(film.data(), o.film.data(), film.size() * sizeof(float)) &&
-               counts == o.counts && samples.size() == o.samples.size() &&
-               !std::memcmp(samples.data(), o.samples.data(), samples.size() * sizeof(DeepSample));
+    bool operator==(const Frame& o) const { return sameBytes(film, o.film) && counts == o.counts && sameBytes(samples, o.samples); }
+    template <class T>
+    static bool sameBytes(const std::vector<T>& a, const std::vector<T>& b) {
+        return a.size() == b.size() && (a.empty() || !std::memcmp(a.data(), b.data(), a.size() * sizeof(T)));
     }
 };
 
