@@ -8,10 +8,10 @@
 /// sanitizer build runs every one of these code paths too (issue #24 item 4).
 #include <gtest/gtest.h>
 
-#include <cstring>
 #include <string>
 #include <vector>
 
+#include "support/FeatureFrames.h"
 #include "support/TestVolumes.h"
 #include "vdbmarch/engine/frame/Renderer.h"
 #include "vdbmarch/pipeline/io/openvdb/VolumeLoader.h"
@@ -60,64 +60,14 @@ const LoadedVolume& pyro() {
     return v;
 }
 
-RenderSettings pyroScene(bool pointInside) {
-    RenderSettings s;
-    s.camera.eye = Vec3(0.5, 0.4, 3.4);
-    s.camera.lookat = Vec3(0, -0.2, 0);
-    s.camera.width = 36;
-    s.camera.height = 28;
-    s.medium.sigma_s = Rgb(3.0, 3.5, 4.0);
-    s.medium.sigma_a = Rgb(0.6, 0.5, 0.4);
-    s.medium.g = 0.3;
-    s.medium.emission_scale = 2.0;
-    s.medium.temperature_scale = 1000;
-    s.lights = {DirectionalLightSpec{normalize(Vec3(0.3, 0.8, 0.52)), Rgb(2.0)}};
-    PointLightSpec point;
-    point.position = pointInside ? Vec3(0.1, 0.05, -0.1) : Vec3(-1.6, 0.9, 0.8);
-    point.intensity = Rgb(3.0, 2.0, 1.0);
-    s.lights.push_back(point);
-    s.background = Rgb(0.02, 0.03, 0.05);
-    s.render.spp = 2;
-    return s;
-}
+using test::Frame;
+using test::sameBits;
 
-/// Everything a render hands back that a pixel is made of: the film (beauty and layers)
-/// and every deep band's counts and samples, as bytes.
-struct Frame {
-    std::vector<float> film;
-    std::vector<std::uint32_t> counts;
-    std::vector<DeepSample> samples;
-    double peak = 0;
-};
-
+/// The pyro's frame with every layer and deep samples (test::Sink::LayersDeep).
 Frame renderFrame(RenderSettings s, Traversal t, int threads, ShadowEstimator est) {
     s.render.traversal = t;
     s.render.shadow_estimator = est;
-    RenderOptions o;
-    o.threads = threads;
-    o.layers.scatter = o.layers.emission = o.layers.background = o.layers.transmittance = o.layers.z = true;
-    o.layers.lights = {0, 1};
-    Frame f;
-    o.deep = [&](const DeepBand& band) {
-        f.counts.insert(f.counts.end(), band.counts.begin(), band.counts.end());
-        f.samples.insert(f.samples.end(), band.samples.begin(), band.samples.end());
-    };
-    o.deepOpacity = 0.05;
-    const RenderOutput out = renderImage(s, pyro().fields(), o);
-    f.film = out.image.values;
-    for (int j = 0; j < out.image.height; ++j)
-        for (int i = 0; i < out.image.width; ++i) f.peak = std::max(f.peak, double(out.image.pixel(i, j)[0]));
-    return f;
-}
-
-::testing::AssertionResult sameBits(const Frame& a, const Frame& b) {
-    if (a.film.size() != b.film.size() || std::memcmp(a.film.data(), b.film.data(), a.film.size() * sizeof(float)))
-        return ::testing::AssertionFailure() << "the film (beauty or a layer) differs";
-    if (a.counts != b.counts) return ::testing::AssertionFailure() << "deep sample counts differ";
-    if (a.samples.size() != b.samples.size() ||
-        std::memcmp(a.samples.data(), b.samples.data(), a.samples.size() * sizeof(DeepSample)))
-        return ::testing::AssertionFailure() << "deep samples differ";
-    return ::testing::AssertionSuccess();
+    return test::renderFrame(pyro().fields(), s, test::Sink::LayersDeep, threads);
 }
 
 TEST(FeatureConsistency, TheLoadedPyroHasEveryTerm) {
@@ -132,7 +82,7 @@ TEST(FeatureConsistency, HddaAndDenseDdaGiveTheSameBitsWithEveryFeature) {
     for (const bool inside : {true, false})
         for (const ShadowEstimator est : {ShadowEstimator::Exact, ShadowEstimator::Lattice}) {
             SCOPED_TRACE(std::string(inside ? "point light inside" : "point light outside") + ", " + toString(est));
-            const RenderSettings s = pyroScene(inside);
+            const RenderSettings s = test::featureScene(inside);
             const Frame hdda = renderFrame(s, Traversal::Hdda, 2, est), dda = renderFrame(s, Traversal::Dda, 2, est);
             EXPECT_GT(hdda.peak, 0.05);  // the image is not black
             EXPECT_GT(hdda.samples.size(), hdda.counts.size());  // deep pixels hold several samples
@@ -141,7 +91,7 @@ TEST(FeatureConsistency, HddaAndDenseDdaGiveTheSameBitsWithEveryFeature) {
 }
 
 TEST(FeatureConsistency, OneTwoThreeAndSevenThreadsGiveTheSameBits) {
-    const RenderSettings s = pyroScene(true);
+    const RenderSettings s = test::featureScene(true);
     for (const Traversal t : {Traversal::Hdda, Traversal::Dda}) {
         const Frame one = renderFrame(s, t, 1, ShadowEstimator::Exact);
         for (const int threads : {2, 3, 7})

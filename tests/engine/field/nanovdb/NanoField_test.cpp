@@ -9,11 +9,11 @@
 
 #include <openvdb/tools/Interpolation.h>
 
-#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "support/FeatureFrames.h"
 #include "support/LoadedFields.h"
 #include "support/TestVolumes.h"
 #include "vdbmarch/engine/frame/Renderer.h"
@@ -148,62 +148,11 @@ TEST(NanoField, BricksAndSpansAreTheSparseFields) {
     EXPECT_GT(hits, 1000);  // most rays cross some density
 }
 
-RenderSettings pyroScene() {
-    RenderSettings s;
-    s.camera.eye = Vec3(0.5, 0.4, 3.4);
-    s.camera.lookat = Vec3(0, -0.2, 0);
-    s.camera.width = 32;
-    s.camera.height = 24;
-    s.medium.sigma_s = Rgb(3.0, 3.5, 4.0);
-    s.medium.sigma_a = Rgb(0.6, 0.5, 0.4);
-    s.medium.g = 0.3;
-    s.medium.emission_scale = 2.0;
-    s.medium.temperature_scale = 1000;
-    s.lights = {DirectionalLightSpec{normalize(Vec3(0.3, 0.8, 0.52)), Rgb(2.0)}};
-    PointLightSpec point;
-    point.position = Vec3(0.1, 0.05, -0.1);  // inside the smoke
-    point.intensity = Rgb(3.0, 2.0, 1.0);
-    s.lights.push_back(point);
-    s.background = Rgb(0.02, 0.03, 0.05);
-    s.render.spp = 2;
-    return s;
-}
+using test::Frame;
+using test::Sink;
 
-/// The film (beauty and layers) and every deep band, as bytes.
-struct Frame {
-    std::vector<float> film;
-    std::vector<std::uint32_t> counts;
-    std::vector<DeepSample> samples;
-    double peak = 0;
-    bool operator==(const Frame& o) const { return sameBytes(film, o.film) && counts == o.counts && sameBytes(samples, o.samples); }
-    template <class T>
-    static bool sameBytes(const std::vector<T>& a, const std::vector<T>& b) {
-        return a.size() == b.size() && (a.empty() || !std::memcmp(a.data(), b.data(), a.size() * sizeof(T)));
-    }
-};
-
-enum class Sink { Beauty, Layers, Deep, LayersDeep };
-
-Frame render(const LoadedVolume& v, RenderSettings s, Sink sink, int threads) {
-    RenderOptions o;
-    o.threads = threads;
-    Frame f;
-    if (sink == Sink::Layers || sink == Sink::LayersDeep) {
-        o.layers.scatter = o.layers.emission = o.layers.background = o.layers.transmittance = o.layers.z = true;
-        o.layers.lights = {0, 1};
-    }
-    if (sink == Sink::Deep || sink == Sink::LayersDeep) {
-        o.deep = [&](const DeepBand& band) {
-            f.counts.insert(f.counts.end(), band.counts.begin(), band.counts.end());
-            f.samples.insert(f.samples.end(), band.samples.begin(), band.samples.end());
-        };
-        o.deepOpacity = 0.05;
-    }
-    const RenderOutput out = renderImage(s, v.fields(), o);
-    f.film = out.image.values;
-    for (int j = 0; j < out.image.height; ++j)
-        for (int i = 0; i < out.image.width; ++i) f.peak = std::max(f.peak, double(out.image.pixel(i, j)[0]));
-    return f;
+Frame render(const LoadedVolume& v, const RenderSettings& s, Sink sink, int threads) {
+    return test::renderFrame(v.fields(), s, sink, threads);
 }
 
 TEST(NanoField, RendersTheSparseFieldsBitsForEverySinkTraversalAndEstimator) {
@@ -212,34 +161,34 @@ TEST(NanoField, RendersTheSparseFieldsBitsForEverySinkTraversalAndEstimator) {
         for (const Traversal t : {Traversal::Hdda, Traversal::Dda})
             for (const ShadowEstimator est : {ShadowEstimator::Exact, ShadowEstimator::Lattice}) {
                 SCOPED_TRACE(std::to_string(int(sink)) + " " + toString(t) + " " + toString(est));
-                RenderSettings s = pyroScene();
+                RenderSettings s = test::featureScene(true);
                 s.render.traversal = t;
                 s.render.shadow_estimator = est;
                 s.render.light_cache = LightCacheMode::Off;
                 const Frame nano = render(p.nvdb, s, sink, 2);
                 EXPECT_GT(nano.peak, 0.05);
-                EXPECT_TRUE(nano == render(p.vdb, s, sink, 2));
+                EXPECT_TRUE(test::sameBits(nano, render(p.vdb, s, sink, 2)));
             }
 }
 
 TEST(NanoField, TheLightCacheAndGreyExtinctionGiveTheSparseFieldsBits) {
     const Pair& p = pyro();
     for (const bool grey : {false, true}) {
-        RenderSettings s = pyroScene();
+        RenderSettings s = test::featureScene(true);
         s.render.traversal = Traversal::Hdda;
         s.render.light_cache = LightCacheMode::On;
         if (grey) s.medium.sigma_s = s.medium.sigma_a = Rgb(2.0);
         SCOPED_TRACE(grey ? "grey" : "rgb");
-        EXPECT_TRUE(render(p.nvdb, s, Sink::Beauty, 2) == render(p.vdb, s, Sink::Beauty, 2));
+        EXPECT_TRUE(test::sameBits(render(p.nvdb, s, Sink::Beauty, 2), render(p.vdb, s, Sink::Beauty, 2)));
     }
 }
 
 TEST(NanoField, OneTwoThreeAndSevenThreadsGiveTheSameBits) {
     const Pair& p = pyro();
-    RenderSettings s = pyroScene();
+    RenderSettings s = test::featureScene(true);
     s.render.traversal = Traversal::Hdda;
     const Frame one = render(p.nvdb, s, Sink::LayersDeep, 1);
-    for (const int threads : {2, 3, 7}) EXPECT_TRUE(one == render(p.nvdb, s, Sink::LayersDeep, threads)) << threads;
+    for (const int threads : {2, 3, 7}) EXPECT_TRUE(test::sameBits(one, render(p.nvdb, s, Sink::LayersDeep, threads))) << threads;
 }
 
 }  // namespace
