@@ -11,9 +11,25 @@
 #include <cstring>
 #include <vector>
 
+#include "support/TestVolumes.h"
 #include "vdbmarch/engine/frame/Renderer.h"
 
 namespace vdbmarch::test {
+
+/// @brief The feature scene's fire beside its smoke: a flame in the lower half of a ±1.1
+/// blob (voxel 0.04, reaching below it) and its temperature, each over that transform.
+inline openvdb::GridPtrVec featureFire() {
+    const openvdb::Vec3d lo(-0.8, -1.3, -0.8), hi(0.8, 0.1, 0.8);
+    auto flame = sampleFunction(openvdb::math::Transform::createLinearTransform(0.04), lo, hi, [](const openvdb::Vec3d& p) {
+        const double r2 = p.x() * p.x() + (p.y() + 0.6) * (p.y() + 0.6) + p.z() * p.z();
+        return float(r2 < 0.49 ? 2.0 * (0.49 - r2) : 0.0);
+    });
+    flame->setName("flame");
+    auto temperature = sampleFunction(openvdb::math::Transform::createLinearTransform(0.04), lo, hi,
+                                      [](const openvdb::Vec3d& p) { return float(1.2 - 0.8 * p.y()); });
+    temperature->setName("temperature");
+    return {flame, temperature};
+}
 
 /// @brief The feature scene, for a medium around the origin about 2 units across.
 inline RenderSettings featureScene(bool pointInside) {

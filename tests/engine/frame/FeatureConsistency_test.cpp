@@ -30,16 +30,7 @@ const LoadedVolume& pyro() {
         auto density = test::sampleFunction(Transform::createLinearTransform(0.05), Vec3d(-1.1), Vec3d(1.1),
                                             test::blobDensity);
         density->setName("density");
-        auto flame = test::sampleFunction(Transform::createLinearTransform(0.04), Vec3d(-0.8, -1.3, -0.8),
-                                          Vec3d(0.8, 0.1, 0.8), [](const Vec3d& p) {
-                                              const double r2 = p.x() * p.x() + (p.y() + 0.6) * (p.y() + 0.6) + p.z() * p.z();
-                                              return float(r2 < 0.49 ? 2.0 * (0.49 - r2) : 0.0);
-                                          });
-        flame->setName("flame");
-        auto temperature = test::sampleFunction(Transform::createLinearTransform(0.04), Vec3d(-0.8, -1.3, -0.8),
-                                                Vec3d(0.8, 0.1, 0.8),
-                                                [](const Vec3d& p) { return float(1.2 + 0.8 * (-p.y())); });
-        temperature->setName("temperature");
+        const openvdb::GridPtrVec fire = test::featureFire();
         auto colourXf = Transform::createLinearTransform(0.07);
         colourXf->postTranslate(Vec3d(0.013, -0.02, 0.031));
         openvdb::Vec3SGrid::Ptr colour = openvdb::Vec3SGrid::create(openvdb::Vec3s(0));
@@ -53,7 +44,7 @@ const LoadedVolume& pyro() {
             const Vec3d p = colourXf->indexToWorld(*it);
             acc.setValue(*it, p.x() < 0 ? openvdb::Vec3s(1.0f, 0.3f, 0.2f) : openvdb::Vec3s(0.2f, 0.4f, 1.0f));
         }
-        const std::string path = test::writeVdb("feature-pyro.vdb", {density, flame, temperature, colour});
+        const std::string path = test::writeVdb("feature-pyro.vdb", {density, fire[0], fire[1], colour});
         return loadVolume(path, "density", Interpolation::Trilinear, LevelSetMode::Refuse,
                           ExtraGridNames{"flame", "temperature", "Cd"});
     }();

@@ -38,16 +38,8 @@ openvdb::GridPtrVec pyroGrids() {
     density->setName("density");
     density->tree().addTile(1, openvdb::Coord(120, 56, 56), 0.8f, true);  // 8³ voxels beside the blob
     density->tree().addTile(2, openvdb::Coord(-256, -128, -128), 0.02f, true);  // 128³ voxels
-    auto flame = test::sampleFunction(Transform::createLinearTransform(0.04), Vec3d(-0.8, -1.3, -0.8),
-                                      Vec3d(0.8, 0.1, 0.8), [](const Vec3d& p) {
-                                          const double r2 = p.x() * p.x() + (p.y() + 0.6) * (p.y() + 0.6) + p.z() * p.z();
-                                          return float(r2 < 0.49 ? 2.0 * (0.49 - r2) : 0.0);
-                                      });
-    flame->setName("flame");
-    auto temperature = test::sampleFunction(Transform::createLinearTransform(0.04), Vec3d(-0.8, -1.3, -0.8),
-                                            Vec3d(0.8, 0.1, 0.8), [](const Vec3d& p) { return float(1.2 - 0.8 * p.y()); });
-    temperature->setName("temperature");
-    return {density, flame, temperature};
+    const openvdb::GridPtrVec fire = test::featureFire();
+    return {density, fire[0], fire[1]};
 }
 
 struct Pair {
