@@ -72,7 +72,6 @@ struct GridSource {
     std::function<bool(std::size_t)> readByParent = nullptr;
 };
 
-
 int chooseDefault(const std::string& path, const GridSource& source, LevelSetMode levelSets,
                   openvdb::GridBase::Ptr& read) {
     const std::vector<GridEntry>& grids = source.grids;
