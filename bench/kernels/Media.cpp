@@ -70,7 +70,9 @@ BenchMedium fromFile(const std::string& name, const std::string& path, const std
     BenchMedium m;
     m.name = name;
     m.source = source;
-    m.sparse = loadVolume(path, "", Interpolation::Trilinear).medium;
+    // A .vdb's density is always a SparseField (a NanoField comes only from a .nvdb).
+    m.sparse = std::dynamic_pointer_cast<const SparseField>(loadVolume(path, "", Interpolation::Trilinear).medium);
+    if (!m.sparse) throw std::runtime_error(path + ": its density is not a SparseField");
     m.dense = densify(*m.sparse);
     return m;
 }

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <limits>
 
+#include "support/ScopedBudget.h"
 #include "vdbmarch/core/Error.h"
 #include "vdbmarch/core/MemoryBudget.h"
 #include "vdbmarch/core/Saturating.h"
@@ -29,11 +30,8 @@ MediumGeometry box(std::array<int, 3> lo, std::array<int, 3> hi, std::uint64_t a
 /// Runs `f` with VDBMARCH_MEMORY_BUDGET set to `value`, restoring the previous state.
 template <class F>
 void withBudget(const char* value, F&& f) {
-    const char* old = std::getenv(kMemoryBudgetEnv);
-    const std::string saved = old ? old : "";
-    ::setenv(kMemoryBudgetEnv, value, 1);
+    const test::ScopedBudget budget(value);
     f();
-    if (old) ::setenv(kMemoryBudgetEnv, saved.c_str(), 1); else ::unsetenv(kMemoryBudgetEnv);
 }
 
 TEST(LatticeSize, SaturatingArithmetic) {

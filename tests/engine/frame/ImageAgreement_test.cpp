@@ -8,6 +8,7 @@
 #include <cstring>
 #include <string>
 
+#include "support/ScopedBudget.h"
 #include "support/ImageCompare.h"
 #include "support/TestVolumes.h"
 #include "vdbmarch/core/MemoryBudget.h"
@@ -89,15 +90,8 @@ TEST(ImageAgreement, TheTreesHddaGivesTheBrickMapsPixels) {
                                      test::blobDensity);
     const LoadedVolume mapped = test::loadThroughFile(grid, "blob-mapped.vdb");
     ASSERT_TRUE(test::sparseOf(mapped).usesBrickMap());
-    // The budget is restored however the load ends.
-    struct Budget {
-        const char* before = std::getenv(kMemoryBudgetEnv);
-        std::string saved = before ? before : "";
-        Budget() { ::setenv(kMemoryBudgetEnv, "4K", 1); }
-        ~Budget() { before ? ::setenv(kMemoryBudgetEnv, saved.c_str(), 1) : ::unsetenv(kMemoryBudgetEnv); }
-    };
     const LoadedVolume tree = [&] {
-        const Budget small;
+        const test::ScopedBudget small("4K");
         return test::loadThroughFile(grid, "blob-tree.vdb");
     }();
     ASSERT_FALSE(test::sparseOf(tree).usesBrickMap());

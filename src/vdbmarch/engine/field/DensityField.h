@@ -23,6 +23,8 @@
 
 namespace vdbmarch {
 
+class BrickPool;
+
 class DensityField {
 public:
     virtual ~DensityField() = default;
@@ -32,6 +34,9 @@ public:
     const MediumGeometry& geometry() const { return mGeometry; }
     /// @brief An upper bound of bricks().size(), without building the list.
     virtual std::uint64_t brickBound() const = 0;
+    /// @brief The pool of padded bricks the sampler reads (BrickPool.h), or null where it
+    /// reads the tree.
+    virtual const BrickPool* brickPool() const = 0;
 
 protected:
     explicit DensityField(const MediumGeometry& geometry) : mGeometry(geometry) {}

@@ -35,6 +35,7 @@ BrickMap::BrickMap(const std::vector<Occupied>& bricks, std::uint64_t maxBytes) 
         mBlockDims[a] = (mDims[a] + kBlock - 1) / kBlock;
         count = saturatingMul(count, std::uint64_t(mDims[a]));
         mOrigin[a] = lo[a];
+        mLo[a] = lo[a];
     }
     if (count > kMaxBoxBricks) return;
     const std::uint64_t blocks = std::uint64_t(mBlockDims[0]) * mBlockDims[1] * mBlockDims[2];

@@ -58,6 +58,17 @@ public:
     void fineSpans(const Ray& ray, double t0, double t1, SpanList& out) const { walk<true>(ray, t0, t1, out); }
 
     std::size_t count() const { return mBoxes.size(); }
+    /// @brief The occupied brick with this origin (a multiple of kBrickSize per axis): its
+    /// index in origins(), or −1 where the brick is not occupied.
+    std::int64_t slot(const Brick& origin) const {
+        std::uint64_t c[3];
+        for (int a = 0; a < 3; ++a) {
+            c[a] = std::uint64_t(std::int64_t(origin[a]) - mLo[a]) >> kBrickShift;  // wraps below the box
+            if (c[a] >= std::uint64_t(mDims[a])) return -1;
+        }
+        const std::uint64_t n = bitIndex(int(c[0]), int(c[1]), int(c[2]));
+        return bit(n) ? std::int64_t(rank(n)) : -1;
+    }
     /// @brief The occupied bricks' origins, sorted (x, then y, then z), each once.
     std::vector<Brick> origins() const;
 
@@ -82,6 +93,7 @@ private:
     void walk(const Ray& ray, double t0, double t1, SpanList& out) const;
 
     Vec3 mOrigin;                // index-space corner of brick (0, 0, 0)
+    std::array<std::int64_t, 3> mLo{};  // the same, as integers
     std::array<int, 3> mDims{};  // in bricks
     std::array<int, 3> mBlockDims{};
     std::vector<std::uint64_t> mBits;  // a bit per brick, x slowest

@@ -131,6 +131,9 @@ LoadedVolume loadChecked(Scene& scene, const RenderLog& log) {
                                 report.gridLabel, report.grid.describe(), report.seconds, geom.activeVoxels,
                                 mib(double(report.memoryBytes)), geom.voxelSize));
         if (report.negative > 0) log.verbose(fmt::format("{} negative values read as 0", report.negative));
+        if (const BrickPool* pool = volume.medium ? volume.medium->brickPool() : nullptr)
+            log.verbose(fmt::format("brick pool: {} of {} bricks stored ({}), the rest of one value each",
+                                    pool->storedBricks(), pool->slots(), mib(double(pool->bytes()))));
     }
     checkMediumLimits(scene, geom);
     // model.md §8: with an emission grid of its own the step is the finer voxel's and

@@ -2,7 +2,7 @@
 /// @file NanoField.h
 /// The medium as a NanoVDB float grid (model.md §11), read in place from its checked and
 /// sanitised buffer (inactive = 0, NaN/Inf/negative = 0): the second tree-shaped field
-/// beside SparseField, sharing its sampler (BrickSampler.h) and its brick map
+/// beside SparseField, sharing its samplers (BrickPool.h, BrickSampler.h) and its brick map
 /// (BrickMap.h). It has no tree walk of its own, so it exists only where its bricks fit a
 /// brick map (NanoField::over); a grid past that is read as a SparseField.
 /// Includes NanoVDB: keep it out of widely included headers.
@@ -10,6 +10,7 @@
 #include <memory>
 #include <vector>
 
+#include "vdbmarch/engine/field/BrickPool.h"
 #include "vdbmarch/engine/field/BrickSampler.h"
 #include "vdbmarch/engine/field/DensityField.h"
 #include "vdbmarch/engine/field/nanovdb/NanoTree.h"
@@ -45,10 +46,15 @@ public:
         static_assert(NanoLeaf::DIM == kBrickSize, "a leaf is the brick");
         nanovdb::DefaultReadAccessor<float> mAcc;
     };
-    /// @brief Per-thread density lookup in index space (not thread-safe; one per thread).
-    using Sampler = BrickSampler<Leaves>;
+    /// @brief Per-thread density lookup in index space (not thread-safe; one per thread):
+    /// the brick pool's where the field has one, else the tree's.
+    using Sampler = PooledSampler<Leaves>;
 
-    Sampler sampler() const { return Sampler(Leaves(grid()), mGeometry.interpolation); }
+    Sampler sampler() const { return Sampler(mBrickMap, mPool, Leaves(grid()), mGeometry.interpolation); }
+
+    /// @brief The brick pool (empty past the memory budget).
+    const BrickPool& pool() const { return mPool; }
+    const BrickPool* brickPool() const override { return mPool.empty() ? nullptr : &mPool; }
 
     /// @brief Spans of the ray within [t0, t1] that may hold density: each brick's box of cells.
     void spans(const Ray& ray, double t0, double t1, SpanList& out) const {
@@ -67,6 +73,7 @@ private:
 
     std::shared_ptr<const std::uint8_t> mBuffer;
     BrickMap mBrickMap;  // empty only when no brick may hold density
+    BrickPool mPool;
     std::uint64_t mBrickBound = 0;
 };
 

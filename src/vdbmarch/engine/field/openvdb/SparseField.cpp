@@ -16,7 +16,14 @@ SparseField::SparseField(openvdb::FloatGrid::ConstPtr grid, const MediumGeometry
     const std::uint64_t budget = memoryBudgetBytes();
     if (mGeometry.indexRangeProblem().empty() && bound <= kMaxMapBricks && listBytes <= budget)
         mBrickMap = BrickMap(coveredBricks(mGrid->tree()), budget - listBytes);
-    if (mBrickMap.empty()) mHdda.emplace(mGrid->tree());
+    if (mBrickMap.empty()) {
+        mHdda.emplace(mGrid->tree());
+        return;
+    }
+    if (mBrickMap.bytes() < budget)
+        mPool = BrickPool::build(
+            mBrickMap.origins(), [&] { return BrickSampler<Leaves>(Leaves(mGrid->tree()), mGeometry.interpolation); },
+            budget - mBrickMap.bytes());
 }
 
 }  // namespace vdbmarch

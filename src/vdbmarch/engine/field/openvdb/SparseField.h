@@ -1,8 +1,9 @@
 #pragma once
 /// @file SparseField.h
 /// The medium as the sanitised OpenVDB tree (inactive = 0, NaN/Inf/negative = 0), looked
-/// up through a per-thread accessor, traversed hierarchically: a two-level brick map
-/// (BrickMap.h) or, for media too large for one, the tree's own HDDA (Hdda.h).
+/// up in a pool of padded bricks (BrickPool.h) or, where there is none, through a
+/// per-thread accessor; traversed hierarchically: a two-level brick map (BrickMap.h) or,
+/// for media too large for one, the tree's own HDDA (Hdda.h).
 /// Includes OpenVDB: keep it out of widely included headers.
 #include <memory>
 #include <optional>
@@ -12,6 +13,7 @@
 
 #include "vdbmarch/core/Brick.h"
 #include "vdbmarch/engine/field/BrickCoverage.h"
+#include "vdbmarch/engine/field/BrickPool.h"
 #include "vdbmarch/engine/field/BrickSampler.h"
 #include "vdbmarch/engine/field/DensityField.h"
 #include "vdbmarch/engine/field/MediumGeometry.h"
@@ -63,10 +65,15 @@ public:
         static_assert(LeafT::DIM == kBrickSize, "a leaf is the brick");
         openvdb::FloatGrid::ConstAccessor mAcc;
     };
-    /// @brief Per-thread density lookup in index space (not thread-safe; one per thread).
-    using Sampler = BrickSampler<Leaves>;
+    /// @brief Per-thread density lookup in index space (not thread-safe; one per thread):
+    /// the brick pool's where the field has one, else the tree's.
+    using Sampler = PooledSampler<Leaves>;
 
-    Sampler sampler() const { return Sampler(Leaves(mGrid->tree()), mGeometry.interpolation); }
+    Sampler sampler() const { return Sampler(mBrickMap, mPool, Leaves(mGrid->tree()), mGeometry.interpolation); }
+
+    /// @brief The brick pool (empty without a brick map, or past the memory budget).
+    const BrickPool& pool() const { return mPool; }
+    const BrickPool* brickPool() const override { return mPool.empty() ? nullptr : &mPool; }
 
     /// @brief Spans of the ray within [t0, t1] that may hold density: each brick's box of
     /// cells from the brick map, else the tree's hierarchical DDA.
@@ -85,6 +92,7 @@ private:
     openvdb::FloatGrid::ConstPtr mGrid;
     std::optional<Hdda> mHdda;
     BrickMap mBrickMap;
+    BrickPool mPool;
 };
 
 }  // namespace vdbmarch
