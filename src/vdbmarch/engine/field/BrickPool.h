@@ -80,13 +80,7 @@ public:
     PoolSampler(const BrickMap& map, const BrickPool& pool, Interpolation interp)
         : mMap(&map), mPool(&pool), mNearest(interp == Interpolation::Nearest) {}
 
-    double density(const Vec3& p) {
-        if (mNearest) return voxel(floorInt(p.x + 0.5), floorInt(p.y + 0.5), floorInt(p.z + 0.5));
-        const int bx = floorInt(p.x), by = floorInt(p.y), bz = floorInt(p.z);
-        float v[8];
-        corners(bx, by, bz, v);
-        return trilinear(v, p.x - bx, p.y - by, p.z - bz);
-    }
+    double density(const Vec3& p) { return densityAt(*this, p, mNearest); }
 
     float voxel(int i, int j, int k) { return brickAt(i, j, k)[offset(i, j, k)]; }
 

@@ -35,12 +35,7 @@ public:
     public:
         explicit Sampler(const DenseField& m) : mM(m) {}
         double density(const Vec3& p) const {
-            if (mM.mGeometry.interpolation == Interpolation::Nearest)
-                return mM.value(floorInt(p.x + 0.5), floorInt(p.y + 0.5), floorInt(p.z + 0.5));
-            const int bx = floorInt(p.x), by = floorInt(p.y), bz = floorInt(p.z);
-            float v[8];
-            corners(bx, by, bz, v);
-            return trilinear(v, p.x - bx, p.y - by, p.z - bz);
+            return densityAt(*this, p, mM.mGeometry.interpolation == Interpolation::Nearest);
         }
 
         /// @brief The value of voxel (i, j, k), 0 outside.
