@@ -14,6 +14,9 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "vdbmarch/engine/field/Trilinear.h"
 #include "vdbmarch/engine/majorant/Ray.h"
@@ -30,9 +33,29 @@ inline bool uniform(const float v[8]) {
 /// @brief ∫ of the trilinear interpolant of cell `c`'s corners `v` along o + t·d over
 /// [ta, tb] by the 2-point Gauss–Legendre rule: exact (to rounding) for the cubic it is
 /// along a line. Nodes are clamped onto the cell against rounding at its faces.
+///
+/// The two nodes run in the two lanes of one SSE2 register (x86-64's baseline, so every
+/// x86-64 CPU runs this code): each lane does the scalar rule's operations in its order
+/// (IEEE double add, multiply, min and max: the same bits; min/max differ from std::min/max
+/// only on a signed zero, which adds to a corner value alike), the sum node 1 + node 2.
 inline double gaussChord(const float v[8], const int c[3], const Vec3& o, const Vec3& d, double ta, double tb) {
     constexpr double kGauss = 0.57735026918962576451;  // 1/√3: the 2-point Gauss–Legendre nodes
     const double mid = 0.5 * (ta + tb), half = 0.5 * (tb - ta);
+#if defined(__SSE2__)
+    const __m128d t = _mm_set_pd(mid + half * kGauss, mid - half * kGauss);  // lane 0: the first node
+    const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0);
+    auto frac = [&](int a) {
+        const __m128d p = _mm_add_pd(_mm_set1_pd(o[a]), _mm_mul_pd(_mm_set1_pd(d[a]), t));
+        return _mm_min_pd(_mm_max_pd(_mm_sub_pd(p, _mm_set1_pd(double(c[a]))), zero), one);
+    };
+    const __m128d fx = frac(0), fy = frac(1), fz = frac(2);
+    auto corner = [&](int n) { return _mm_set1_pd(double(v[n])); };
+    auto lerp = [](__m128d a, __m128d b, __m128d f) { return _mm_add_pd(a, _mm_mul_pd(_mm_sub_pd(b, a), f)); };
+    const __m128d z00 = lerp(corner(0), corner(1), fz), z01 = lerp(corner(2), corner(3), fz);
+    const __m128d z10 = lerp(corner(4), corner(5), fz), z11 = lerp(corner(6), corner(7), fz);
+    const __m128d r = lerp(lerp(z00, z01, fy), lerp(z10, z11, fy), fx);
+    return half * _mm_cvtsd_f64(_mm_add_sd(r, _mm_unpackhi_pd(r, r)));
+#else
     double sum = 0;
     for (const double t : {mid - half * kGauss, mid + half * kGauss}) {
         const Vec3 p = o + d * t;
@@ -40,6 +63,7 @@ inline double gaussChord(const float v[8], const int c[3], const Vec3& o, const 
         sum += trilinear(v, frac(0), frac(1), frac(2));
     }
     return half * sum;
+#endif
 }
 
 struct ExactDepthQuery {
