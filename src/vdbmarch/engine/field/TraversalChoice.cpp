@@ -66,11 +66,11 @@ TraversalChoice chooseTraversal(const MediumGeometry& geometry, Traversal reques
             break;
         case Traversal::Auto: {
             const bool small = fits && c.denseBytes <= c.autoLimitBytes;
-            c.dense = small && c.occupancy >= 0.25;
+            c.dense = small && c.occupancy >= kDenseOccupancy;
             if (c.dense) {
-                c.reason = "dda (auto: dense copy fits and occupancy >= 25%)";
+                c.reason = fmt::format("dda (auto: dense copy fits and occupancy >= {:g}%)", 100 * kDenseOccupancy);
             } else if (small) {
-                c.reason = "hdda (auto: occupancy < 25%)";
+                c.reason = fmt::format("hdda (auto: occupancy < {:g}%)", 100 * kDenseOccupancy);
             } else if (!fits) {
                 c.reason = "hdda (auto: dense copy over budget)";
             } else {

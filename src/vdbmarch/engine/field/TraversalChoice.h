@@ -25,8 +25,13 @@ struct TraversalChoice {
 /// per 8³-cell brick, saturating at UINT64_MAX (never wraps, so never "fits" by accident).
 std::uint64_t denseCopyBytes(const MediumGeometry& geometry);
 
+/// Occupancy from which `auto` takes the dense DDA: measured by bench/occupancy.py (the
+/// HDDA over the brick pool wins below ≈ 4 %, ties at 3.8 %, loses 10–50 % above; issue #25).
+inline constexpr double kDenseOccupancy = 0.04;
+
 /// @brief auto: dense when the copy fits min(2 GiB, 10 % of RAM), fits the memory budget
-/// next to `otherBytes` (the light cache, allocated beside it) and occupancy ≥ 25 %. A
+/// next to `otherBytes` (the light cache, allocated beside it) and occupancy ≥
+/// kDenseOccupancy. A
 /// forced `dda` whose copy does not fit the budget next to `otherBytes` is refused with a
 /// usage error (exit 2) naming both sizes.
 TraversalChoice chooseTraversal(const MediumGeometry& geometry, Traversal requested, std::uint64_t otherBytes = 0);

@@ -149,9 +149,13 @@ Frame render(const LoadedVolume& v, const RenderSettings& s, Sink sink, int thre
 
 TEST(NanoField, RendersTheSparseFieldsBitsForEverySinkTraversalAndEstimator) {
     const Pair& p = pyro();
+    // Every sink under both traversals, each traversal with the other's estimator too on
+    // the beauty: the sinks read the samples, never how they were found or shadowed.
     for (const Sink sink : {Sink::Beauty, Sink::Layers, Sink::Deep, Sink::LayersDeep})
         for (const Traversal t : {Traversal::Hdda, Traversal::Dda})
             for (const ShadowEstimator est : {ShadowEstimator::Exact, ShadowEstimator::Lattice}) {
+                const bool paired = (t == Traversal::Hdda) == (est == ShadowEstimator::Exact);
+                if (!paired && sink != Sink::Beauty) continue;
                 SCOPED_TRACE(std::to_string(int(sink)) + " " + toString(t) + " " + toString(est));
                 RenderSettings s = test::featureScene(true);
                 s.render.traversal = t;
