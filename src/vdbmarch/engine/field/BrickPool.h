@@ -122,14 +122,20 @@ public:
     PooledSampler(const BrickMap& map, const BrickPool& pool, Leaves leaves, Interpolation interp)
         : mPooled(!pool.empty()), mPool(map, pool, interp), mTree(std::move(leaves), interp) {}
 
-    double density(const Vec3& p) { return mPooled ? mPool.density(p) : mTree.density(p); }
-    float voxel(int i, int j, int k) { return mPooled ? mPool.voxel(i, j, k) : mTree.voxel(i, j, k); }
+    double density(const Vec3& p) { return mPooled ? mPool.density(p) : treeDensity(p); }
+    float voxel(int i, int j, int k) { return mPooled ? mPool.voxel(i, j, k) : treeVoxel(i, j, k); }
     void corners(int i, int j, int k, float v[8]) {
         if (mPooled) mPool.corners(i, j, k, v);
-        else mTree.corners(i, j, k, v);
+        else treeCorners(i, j, k, v);
     }
 
 private:
+    // The tree's path, taken only without a pool, stays a call: inlined beside the pool's
+    // it crowded the cell walks' hot loops.
+    [[gnu::noinline]] double treeDensity(const Vec3& p) { return mTree.density(p); }
+    [[gnu::noinline]] float treeVoxel(int i, int j, int k) { return mTree.voxel(i, j, k); }
+    [[gnu::noinline]] void treeCorners(int i, int j, int k, float v[8]) { mTree.corners(i, j, k, v); }
+
     bool mPooled;
     PoolSampler mPool;
     BrickSampler<Leaves> mTree;

@@ -26,8 +26,8 @@ struct TraversalChoice {
 std::uint64_t denseCopyBytes(const MediumGeometry& geometry);
 
 /// Occupancy from which `auto` takes the dense DDA: measured by bench/occupancy.py (the
-/// HDDA over the brick pool wins below ≈ 4 %, ties at 3.8 %, loses 10–50 % above; issue #25).
-inline constexpr double kDenseOccupancy = 0.04;
+/// HDDA over the brick pool wins up to ≈ 4 %, loses 8–19 % from 7.9 % up; issue #25).
+inline constexpr double kDenseOccupancy = 0.05;
 
 /// @brief auto: dense when the copy fits min(2 GiB, 10 % of RAM), fits the memory budget
 /// next to `otherBytes` (the light cache, allocated beside it) and occupancy ≥
