@@ -28,12 +28,11 @@ public:
 
     BrickPool() = default;
 
-    /// @brief Over the bricks `origins` (the map's, in slot order), their values read
-    /// through a sampler of `makeSampler()` (one per task; it provides corners(i, j, k, v)),
-    /// in parallel in the calling task arena. Empty (no pool) when it would take more
-    /// than `maxBytes`.
+    /// @brief Over the occupied bricks of `map`, their values read through a sampler of
+    /// `makeSampler()` (one per task; it provides corners(i, j, k, v)), in parallel in the
+    /// calling task arena. Empty (no pool) when it would not fit `budgetBytes` beside the map.
     template <class MakeSampler>
-    static BrickPool build(const std::vector<BrickOrigin>& origins, MakeSampler&& makeSampler, std::uint64_t maxBytes);
+    static BrickPool over(const BrickMap& map, MakeSampler&& makeSampler, std::uint64_t budgetBytes);
 
     bool empty() const { return mStored.empty(); }
     /// Bytes held: the stored bricks and a slot index per occupied brick.
@@ -49,16 +48,15 @@ public:
         return slot < 0 ? zeros() : &mValues[std::size_t(mStored[std::size_t(slot)]) * kValues];
     }
 
-    /// @brief Brick `o`'s 9³ lattice values into `out`, read as the eight corners of each
-    /// of its cells (so a tree sampler finds each neighbour leaf once).
+private:
+    /// Brick `o`'s 9³ lattice values into `out`, read as the eight corners of each of its
+    /// cells (so a tree sampler finds each neighbour leaf once).
     template <class SamplerT>
     static void readBrick(SamplerT& sampler, const BrickOrigin& o, float* out);
-    /// @brief Whether every lattice value of brick `o` is `value` (the first one read),
-    /// stopping at the first cell that differs.
+    /// Whether every lattice value of brick `o` is `value` (the first one read), stopping
+    /// at the first cell that differs.
     template <class SamplerT>
     static bool uniformBrick(SamplerT& sampler, const BrickOrigin& o, float& value);
-
-private:
     static const float* zeros() {
         alignas(64) static const float kZeros[kValues] = {};
         return kZeros;
@@ -169,8 +167,11 @@ bool BrickPool::uniformBrick(SamplerT& sampler, const BrickOrigin& o, float& val
 }
 
 template <class MakeSampler>
-BrickPool BrickPool::build(const std::vector<BrickOrigin>& origins, MakeSampler&& makeSampler, std::uint64_t maxBytes) {
+BrickPool BrickPool::over(const BrickMap& map, MakeSampler&& makeSampler, std::uint64_t budgetBytes) {
     BrickPool pool;
+    if (map.empty() || map.bytes() >= budgetBytes) return pool;
+    const std::uint64_t maxBytes = budgetBytes - map.bytes();
+    const std::vector<BrickOrigin> origins = map.origins();
     std::vector<std::pair<bool, float>> uniform(origins.size());
     parallelRanges(origins.size(), [&](std::size_t begin, std::size_t end) {
         auto sampler = makeSampler();

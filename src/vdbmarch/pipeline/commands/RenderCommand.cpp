@@ -132,7 +132,7 @@ LoadedVolume loadChecked(Scene& scene, const RenderLog& log) {
                                 mib(double(report.memoryBytes)), geom.voxelSize));
         if (report.negative > 0) log.verbose(fmt::format("{} negative values read as 0", report.negative));
         if (const BrickPool* pool = volume.medium ? volume.medium->brickPool() : nullptr)
-            log.verbose(fmt::format("brick pool: {} of {} bricks stored ({}), the rest of one value each",
+            log.verbose(fmt::format("brick pool: {} bricks stored for {} ({}): bricks of one value share one",
                                     pool->storedBricks(), pool->slots(), mib(double(pool->bytes()))));
     }
     checkMediumLimits(scene, geom);

@@ -56,11 +56,8 @@ std::unique_ptr<NanoField> NanoField::over(std::shared_ptr<const std::uint8_t> b
     if (covered.empty()) return field;
     field->mBrickMap = BrickMap(covered, budget - listBytes);
     if (field->mBrickMap.empty()) return nullptr;
-    const std::uint64_t mapBytes = field->mBrickMap.bytes();
-    if (mapBytes < budget)
-        field->mPool = BrickPool::build(
-            field->mBrickMap.origins(),
-            [&] { return BrickSampler<Leaves>(Leaves(field->grid()), geometry.interpolation); }, budget - mapBytes);
+    field->mPool = BrickPool::over(
+        field->mBrickMap, [&] { return BrickSampler<Leaves>(Leaves(field->grid()), geometry.interpolation); }, budget);
     return field;
 }
 

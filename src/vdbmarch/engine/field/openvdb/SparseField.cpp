@@ -20,10 +20,8 @@ SparseField::SparseField(openvdb::FloatGrid::ConstPtr grid, const MediumGeometry
         mHdda.emplace(mGrid->tree());
         return;
     }
-    if (mBrickMap.bytes() < budget)
-        mPool = BrickPool::build(
-            mBrickMap.origins(), [&] { return BrickSampler<Leaves>(Leaves(mGrid->tree()), mGeometry.interpolation); },
-            budget - mBrickMap.bytes());
+    mPool = BrickPool::over(
+        mBrickMap, [&] { return BrickSampler<Leaves>(Leaves(mGrid->tree()), mGeometry.interpolation); }, budget);
 }
 
 }  // namespace vdbmarch
