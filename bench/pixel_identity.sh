@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Renders one set of cases with two vdbmarch binaries and requires bit-identical pixels
 # (idiff -fail 0 -warn 0): the check behind "pixels are kept bit for bit" in refactors.
-#   bench/pixel_identity.sh BASELINE_BIN NEW_BIN [OUT_DIR]
+#   bench/pixel_identity.sh BASELINE_BIN NEW_BIN [OUT_DIR [MAX_RMS]]
+# With MAX_RMS (e.g. 1e-5), a case whose pixels (or deep samples) differ passes when their
+# relative RMS difference (bench/relative_rms.py) is at most that: the check for a kernel
+# that only rounds differently.
 # The cases: the project's sample and the shared real files, at defaults, with the light
 # cache off, each traversal, the lattice estimator, nearest interpolation, several lights
 # and a background, half output, 2 threads against all cores; emission, temperature,
@@ -12,7 +15,7 @@
 # PATH with the baseline and, with the new binary, the .nvdb nanovdb_convert makes of it
 # (model.md §11: a float .nvdb renders as its .vdb; its density is a NanoField).
 set -euo pipefail
-base=$1 new=$2 out=${3:-bench/out/identity}
+base=$1 new=$2 out=${3:-bench/out/identity} max_rms=${4:-}
 here=$(cd "$(dirname "$0")/.." && pwd)
 shared=$here/../shared/data/vdb
 pyro=$here/tests/data/pyro
@@ -23,6 +26,9 @@ plume=$out/plume.vdb
 [ -f "$plume" ] || "$(dirname "$new")/vdbmarch_make_sample" "$plume" --fire >/dev/null
 flame=$out/flame-alone.vdb
 [ -f "$flame" ] || "$(dirname "$new")/vdbmarch_make_sample" "$flame" --fire --no-smoke >/dev/null
+# OpenVDB's own fog sphere (a level set made fog): its flat interior is uniform bricks.
+fog=$out/fog-sphere-120.vdb
+[ -f "$fog" ] || vdb_tool -sphere dim=120 -ls2fog -write "$fog" >/dev/null
 res="--res 320x180"
 cases=(
   "sample-defaults|$sample|$res"
@@ -69,6 +75,10 @@ cases=(
   "smoke1-nvdb-lattice-dda|nvdb:$shared/openvdb_sample_smoke1_houdini_lib1.1.vdb|$res --shadow-estimator lattice --traversal dda"
   "blender-nvdb-cache-on|nvdb:$shared/blender_mantaflow_smoke_lib8_24grids_0001.vdb|$res --light-cache on --traversal hdda"
   "plume-nvdb-fire-layers|nvdb:$plume|$res --emission-grid flame --emission-scale 6 --temperature-grid temperature --layers all --traversal hdda"
+  "fog-sphere|$fog|$res --sigma-s 0.9 --sigma-a 0.1"
+  "fog-sphere-cache-off-hdda|$fog|$res --sigma-s 0.9 --sigma-a 0.1 --light-cache off --traversal hdda"
+  "fog-sphere-dda-deep|$fog|$res --sigma-s 0.9 --sigma-a 0.1 --light-cache off --traversal dda --deep DEEP"
+  "fog-sphere-layers-lights|$fog|$res --light 0,1,0,1,0.5,0.25 --light -1,0.2,0.3,2 --layers all --light-cache on"
   "embergen-deep-fine|$pyro/embergen_fire_a_30.vdb|$res --grid flames --sigma-s 6 --sigma-a 2 --emission-grid flames --emission-scale 3 --temperature-grid temperature --deep DEEP --deep-opacity 0.005"
 )
 # Two deep files hold the same samples: byte for byte but for the header's capDate (the
@@ -92,8 +102,15 @@ same_deep_samples() {
   cmp -s <(oiiotool --dumpdata "$1" | tail -n +2) <(oiiotool --dumpdata "$2" | tail -n +2)
 }
 
+# Whether NEW is within max_rms of REFERENCE; sets rms to the figure.
+within() {
+  rms=$(python3 "$here/bench/relative_rms.py" "$1" "$2") || return 1
+  python3 -c "import sys; sys.exit(0 if float('$rms') <= float('$max_rms') else 1)"
+}
+
 fail=0
 for c in "${cases[@]}"; do
+  rms=""
   IFS='|' read -r name vdb flags <<<"$c"
   input=$vdb
   if [[ $vdb == nvdb:* ]]; then
@@ -116,14 +133,20 @@ print("--eye %r,%r,%r --lookat %r,%r,%r" % (*c["eye"], *c["lookat"]))')
   deep_check=same_deep
   [ "$input" = "$vdb" ] || deep_check=same_deep_samples
   if [[ $flags == *DEEP* ]] && ! $deep_check "$out/$name.base.deep.exr" "$out/$name.new.deep.exr"; then
-    echo "DIFFERENT   $name (deep)"; fail=1; continue
+    if [ -n "$max_rms" ] && within "$out/$name.new.deep.exr" "$out/$name.base.deep.exr"; then
+      echo "within      $name (deep, relative RMS $rms)"
+    else
+      echo "DIFFERENT   $name (deep${rms:+, relative RMS $rms})"; fail=1; continue
+    fi
   fi
   if [ ! -f "$out/$name.base.exr" ] && [ ! -f "$out/$name.new.exr" ]; then
     if cmp -s "$out/$name.base.log" "$out/$name.new.log"; then echo "same error  $name"; else echo "DIFFERENT ERROR $name"; fail=1; fi
   elif idiff -fail 0 -warn 0 "$out/$name.base.exr" "$out/$name.new.exr" >/dev/null 2>&1; then
     echo "identical   $name"
+  elif [ -n "$max_rms" ] && within "$out/$name.new.exr" "$out/$name.base.exr"; then
+    echo "within      $name (relative RMS $rms)"
   else
-    echo "DIFFERENT   $name"; fail=1
+    echo "DIFFERENT   $name${rms:+ (relative RMS $rms)}"; fail=1
   fi
 done
 exit $fail

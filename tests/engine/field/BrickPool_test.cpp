@@ -84,7 +84,7 @@ TEST(BrickPool, StoresBricksOfOneValueOnce) {
     ASSERT_EQ(field.bricks().size(), 17u * 17u * 17u);
     EXPECT_EQ(field.pool().storedBricks(), 17u * 17u * 17u - 15u * 15u * 15u + 1u);
     EXPECT_EQ(field.pool().bytes(), field.pool().storedBricks() * BrickPool::kValues * sizeof(float) +
-                                        17u * 17u * 17u * sizeof(std::uint32_t));
+                                        17u * 17u * 17u * (sizeof(std::uint32_t) + sizeof(float)));
     auto sampler = field.sampler();
     expectTreeValues(field, sampler);
 }
@@ -98,7 +98,9 @@ TEST(BrickPool, PastTheBudgetTheFieldSamplesItsTree) {
     const SparseField& field = test::sparseOf(v);
     ASSERT_TRUE(field.usesBrickMap());
     EXPECT_TRUE(field.pool().empty());
-    EXPECT_EQ(field.pool().bytes(), 0u);
+    // Only the uniform densities, a float per occupied brick (UniformBrick_test.cpp).
+    EXPECT_TRUE(field.pool().hasUniformDensities());
+    EXPECT_EQ(field.pool().bytes(), field.bricks().size() * sizeof(float));
     auto sampler = field.sampler();
     expectTreeValues(field, sampler);
 }

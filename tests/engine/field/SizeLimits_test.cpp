@@ -62,16 +62,18 @@ TEST(LatticeSize, LatticeSpanningTheWholeIntRange) {
     EXPECT_EQ(g.latticeDims()[0], (std::int64_t(1) << 32) + 2);
     EXPECT_EQ(g.latticeLo()[0], std::int64_t(kIntMin) - 1);
     EXPECT_EQ(g.densePointCount(), ((std::uint64_t(1) << 32) + 2) * 9);
-    // 4 bytes a point, 1 a cell (occupancy), 1 a brick of 8³ cells.
+    // 4 bytes a point, 1 a cell (occupancy), 1 a brick of 8³ cells, and 4 a brick of the
+    // index-space bricks' table (ceil(points / 8) + 1 per axis, a bound).
     const std::uint64_t points = ((std::uint64_t(1) << 32) + 2) * 9, cells = ((std::uint64_t(1) << 32) + 1) * 4;
     const std::uint64_t bricks = (((std::uint64_t(1) << 32) + 1 + 7) / 8) * 1 * 1;
-    EXPECT_EQ(denseCopyBytes(g), points * 4 + cells + bricks);
+    const std::uint64_t uniform = 4 * (((std::uint64_t(1) << 29) + 1) + 1) * 2 * 2;
+    EXPECT_EQ(denseCopyBytes(g), points * 4 + cells + bricks + uniform);
 }
 
 TEST(LatticeSize, DenseCopyBytesOfASmallBox) {
     const MediumGeometry g = box({0, 0, 0}, {9, 6, 4});  // lattice 12 x 9 x 7, cells 11 x 8 x 6
     EXPECT_EQ(g.densePointCount(), 12u * 9 * 7);
-    EXPECT_EQ(denseCopyBytes(g), 12u * 9 * 7 * 4 + 11 * 8 * 6 + 2 * 1 * 1);
+    EXPECT_EQ(denseCopyBytes(g), 12u * 9 * 7 * 4 + 11 * 8 * 6 + 2 * 1 * 1 + 4 * 3 * 3 * 2);
 }
 
 TEST(LatticeSize, IndexBoxesNearTheIntLimitsAreRefused) {

@@ -160,6 +160,120 @@ TEST(ExactOpticalDepth, ZeroWhereTheRayMissesAndStopsPastTheThreshold) {
     EXPECT_EQ(exactOpticalDepth(sampler, ray, spans, q, cells), 0.0);
 }
 
+/// [0, 31]³ of 0.5 voxel by voxel: 26 of its bricks uniform (UniformBrick.h), those at
+/// its upper faces not (their lattice reaches the zero plane 32).
+struct Block {
+    LoadedVolume sparse;
+    std::unique_ptr<DenseField> dense;
+};
+const Block& block() {
+    static const Block b = [] {
+        Block out;
+        out.sparse = test::loadThroughFile(test::makeBox(openvdb::Coord(0), openvdb::Coord(31), 0.5f), "exact-block.vdb");
+        out.dense = densify(test::sparseOf(out.sparse));
+        return out;
+    }();
+    return b;
+}
+
+/// A sampler that names no brick uniform: the cell-by-cell walk, for comparison.
+template <class SamplerT>
+struct CellByCell {
+    SamplerT s;
+    void corners(int i, int j, int k, float v[8]) { s.corners(i, j, k, v); }
+    float voxel(int i, int j, int k) { return s.voxel(i, j, k); }
+    float uniformDensity(int, int, int) const { return 0.0f; }
+};
+
+template <class SamplerT>
+double exactWith(SamplerT& sampler, const Ray& ray, const SpanList& spans, double s0, double s1, std::uint64_t& cells,
+                 double stop = std::numeric_limits<double>::infinity()) {
+    ExactDepthQuery q;
+    q.s0 = s0;
+    q.s1 = s1;
+    q.pad = 1e-9;
+    q.stop = stop;
+    return exactOpticalDepth(sampler, ray, spans, q, cells);
+}
+
+TEST(ExactOpticalDepth, CrossesAUniformBrickAsOneChord) {
+    // Along x through the block's inside: 0.5 over [0, 31] and the two ramps to 0 over
+    // one voxel each, ∫ = 15.5 + 2·0.25 = 16 in closed form.
+    const Block& b = block();
+    const SparseField& sparse = test::sparseOf(b.sparse);
+    const Ray ray{Vec3(-5, 12.5, 12.5), Vec3(1, 0, 0)};
+    double s0 = 0, s1 = std::numeric_limits<double>::infinity();
+    ASSERT_TRUE(clipToBox(ray, sparse.geometry().boxLo, sparse.geometry().boxHi, s0, s1));
+    SpanList spans, denseSpans;
+    sparse.coarseSpans(ray, s0, s1, spans);
+    b.dense->coarseSpans(ray, s0, s1, denseSpans);
+    auto sampler = sparse.sampler();
+    auto denseSampler = b.dense->sampler();
+    CellByCell<SparseField::Sampler> cellwise{sparse.sampler()};
+    std::uint64_t cells = 0, denseCells = 0, cellwiseCells = 0;
+    const double depth = exactWith(sampler, ray, spans, s0, s1, cells);
+    EXPECT_NEAR(depth, 16.0, 1e-12);
+    EXPECT_EQ(depth, exactWith(denseSampler, ray, denseSpans, s0, s1, denseCells)) << "HDDA and dense DDA";
+    EXPECT_NEAR(exactWith(cellwise, ray, spans, s0, s1, cellwiseCells), depth, 1e-12);
+    // Cell −1, the bricks at 0, 8 and 16 whole, then the eight cells 24 … 31.
+    EXPECT_EQ(cells, 12u);
+    EXPECT_EQ(denseCells, 12u);
+    EXPECT_EQ(cellwiseCells, 33u);
+    // A stop inside a uniform brick: walked cell by cell there, so it stops where it always
+    // did, at the first cell past the threshold (0.25 + 6 · 0.5).
+    std::uint64_t n = 0;
+    EXPECT_NEAR(exactWith(sampler, ray, spans, s0, s1, n, 3.0), 3.25, 1e-12);
+    EXPECT_NEAR(exactWith(denseSampler, ray, denseSpans, s0, s1, n, 3.0), 3.25, 1e-12);
+}
+
+TEST(ExactOpticalDepth, UniformBricksKeepTheIntegralOnAnyRay) {
+    // Rays in every direction, from outside and from inside the block (shadow rays start
+    // at camera samples), through edges and corners: the integral against the midpoint
+    // rule of the same interpolant, the same bits from both traversals, and within
+    // rounding of the cell-by-cell walk, which reads more cells.
+    const Block& b = block();
+    const SparseField& sparse = test::sparseOf(b.sparse);
+    const MediumGeometry& g = sparse.geometry();
+    auto ref = b.dense->sampler();
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> pos(-3.0, 35.0), dir(-1.0, 1.0);
+    std::vector<Ray> rays = {{Vec3(0, 0, 0), normalize(Vec3(1, 1, 1))},   // along the brick corners' diagonal
+                             {Vec3(8, 8, -2), Vec3(0, 0, 1)},              // along a brick edge
+                             {Vec3(16, 3.5, 4.5), normalize(Vec3(1, 1, 0))}};  // through brick edges
+    for (int i = 0; i < 200; ++i) {
+        Vec3 d(dir(rng), dir(rng), dir(rng));
+        if (i % 10 == 0) d[i % 3] = 0;
+        rays.push_back({Vec3(pos(rng), pos(rng), pos(rng)), normalize(d)});
+    }
+    std::uint64_t cells = 0, cellwiseCells = 0;
+    double worst = 0;
+    int checked = 0;
+    for (const Ray& ray : rays) {
+        double s0 = 0, s1 = std::numeric_limits<double>::infinity();
+        if (!clipToBox(ray, g.boxLo, g.boxHi, s0, s1)) continue;
+        SpanList spans, denseSpans;
+        sparse.coarseSpans(ray, s0, s1, spans);
+        b.dense->coarseSpans(ray, s0, s1, denseSpans);
+        auto sampler = sparse.sampler();
+        auto denseSampler = b.dense->sampler();
+        CellByCell<SparseField::Sampler> cellwise{sparse.sampler()};
+        std::uint64_t denseCells = 0;
+        const double depth = exactWith(sampler, ray, spans, s0, s1, cells);
+        EXPECT_EQ(depth, exactWith(denseSampler, ray, denseSpans, s0, s1, denseCells));
+        const double byCell = exactWith(cellwise, ray, spans, s0, s1, cellwiseCells);
+        EXPECT_NEAR(depth, byCell, 1e-12 * std::max(1.0, byCell));
+        const double brute = bruteForce(ref, ray, s0, s1, 400000);
+        EXPECT_NEAR(depth, brute, 1e-7 * std::max(brute, 1e-3));
+        if (brute > 1e-3) worst = std::max(worst, std::abs(depth - brute) / brute);
+        ++checked;
+    }
+    std::printf("uniform bricks: %d rays, %llu cells read (%llu cell by cell), worst relative error %.2e\n", checked,
+                static_cast<unsigned long long>(cells), static_cast<unsigned long long>(cellwiseCells), worst);
+    // Measured: 144 rays, 2399 cells against 3638 (26 of the block's 64 bricks are uniform).
+    EXPECT_GT(checked, 120);
+    EXPECT_LT(cells * 4, cellwiseCells * 3);
+}
+
 /// A Gaussian blob about 6 voxels across (σ = 1.3 voxels, cut at 3σ), peak 0.8.
 const LoadedVolume& smallBlob() {
     static const LoadedVolume v = [] {

@@ -7,7 +7,9 @@
 /// rank, never through the tree. A brick whose 9³ values are all one value (inside a
 /// tile, a fog's flat interior) shares one stored brick per value: the pool grows with
 /// the bricks that hold detail. Its values are read through the tree's own sampler
-/// (BrickSampler.h), so every density is the same bits as the tree's.
+/// (BrickSampler.h), so every density is the same bits as the tree's. Beside the values
+/// it keeps each slot's uniform density (UniformBrick.h), also where the values do not
+/// fit the budget: a float per occupied brick.
 #include <cstdint>
 #include <functional>
 #include <utility>
@@ -17,6 +19,7 @@
 #include "vdbmarch/engine/Options.h"
 #include "vdbmarch/engine/field/BrickSampler.h"
 #include "vdbmarch/engine/field/Trilinear.h"
+#include "vdbmarch/engine/field/UniformBrick.h"
 #include "vdbmarch/engine/majorant/BrickMap.h"
 
 namespace vdbmarch {
@@ -30,13 +33,21 @@ public:
 
     /// @brief Over the occupied bricks of `map`, their values read through a sampler of
     /// `makeSampler()` (one per task; it provides corners(i, j, k, v)), in parallel in the
-    /// calling task arena. Empty (no pool) when it would not fit `budgetBytes` beside the map.
+    /// calling task arena. Empty (no values) when they would not fit `budgetBytes` beside
+    /// the map; the uniform densities are kept where they alone fit.
     template <class MakeSampler>
     static BrickPool over(const BrickMap& map, MakeSampler&& makeSampler, std::uint64_t budgetBytes);
 
     bool empty() const { return mStored.empty(); }
-    /// Bytes held: the stored bricks and a slot index per occupied brick.
-    std::uint64_t bytes() const { return mValues.size() * sizeof(float) + mStored.size() * sizeof(std::uint32_t); }
+    /// Bytes held: the stored bricks, a slot index and a uniform density per occupied brick.
+    std::uint64_t bytes() const {
+        return (mValues.size() + mUniform.size()) * sizeof(float) + mStored.size() * sizeof(std::uint32_t);
+    }
+    /// Whether uniformDensity() answers (false only when not even a float per brick fit).
+    bool hasUniformDensities() const { return !mUniform.empty(); }
+    /// @brief The one value of every lattice point of the brick in map slot `slot` where
+    /// they are all one positive value, else 0 (also for −1: no occupied brick).
+    float uniformDensity(std::int64_t slot) const { return slot < 0 ? 0.0f : mUniform[std::size_t(slot)]; }
     /// Occupied bricks (the map's slots) the pool answers for.
     std::uint64_t slots() const { return mStored.size(); }
     /// Bricks stored (one per distinct constant value, one per brick with detail).
@@ -53,10 +64,6 @@ private:
     /// cells (so a tree sampler finds each neighbour leaf once).
     template <class SamplerT>
     static void readBrick(SamplerT& sampler, const BrickOrigin& o, float* out);
-    /// Whether every lattice value of brick `o` is `value` (the first one read), stopping
-    /// at the first cell that differs.
-    template <class SamplerT>
-    static bool uniformBrick(SamplerT& sampler, const BrickOrigin& o, float& value);
     static const float* zeros() {
         alignas(64) static const float kZeros[kValues] = {};
         return kZeros;
@@ -69,6 +76,7 @@ private:
 
     std::vector<std::uint32_t> mStored;  // per map slot: its brick in mValues
     std::vector<float> mValues;          // the stored bricks, kValues each
+    std::vector<float> mUniform;         // per map slot: uniformDensity()
 };
 
 /// Per-thread lookup over a pool (not thread-safe; one per thread): the DensityField
@@ -81,6 +89,10 @@ public:
     double density(const Vec3& p) { return densityAt(*this, p, mNearest); }
 
     float voxel(int i, int j, int k) { return brickAt(i, j, k)[offset(i, j, k)]; }
+
+    /// The uniform density of the brick holding cell (i, j, k) (UniformBrick.h); needs
+    /// the pool's table, not its values.
+    float uniformDensity(int i, int j, int k) const { return mPool->uniformDensity(mMap->slot(brickOf(i, j, k))); }
 
     void corners(int i, int j, int k, float v[8]) {
         constexpr int sy = BrickPool::kSide, sx = sy * sy;
@@ -118,7 +130,8 @@ template <class Leaves>
 class PooledSampler {
 public:
     PooledSampler(const BrickMap& map, const BrickPool& pool, Leaves leaves, Interpolation interp)
-        : mPooled(!pool.empty()), mPool(map, pool, interp), mTree(std::move(leaves), interp) {}
+        : mPooled(!pool.empty()), mTable(pool.hasUniformDensities()), mPool(map, pool, interp),
+          mTree(std::move(leaves), interp) {}
 
     double density(const Vec3& p) { return mPooled ? mPool.density(p) : treeDensity(p); }
     float voxel(int i, int j, int k) { return mPooled ? mPool.voxel(i, j, k) : treeVoxel(i, j, k); }
@@ -126,6 +139,9 @@ public:
         if (mPooled) mPool.corners(i, j, k, v);
         else treeCorners(i, j, k, v);
     }
+    /// The uniform density of the brick holding cell (i, j, k): the pool's table, or
+    /// without one the brick read from the tree (the same answer, more slowly).
+    float uniformDensity(int i, int j, int k) { return mTable ? mPool.uniformDensity(i, j, k) : treeUniform(i, j, k); }
 
 private:
     // The tree's path, taken only without a pool, stays a call: inlined beside the pool's
@@ -133,8 +149,12 @@ private:
     [[gnu::noinline]] double treeDensity(const Vec3& p) { return mTree.density(p); }
     [[gnu::noinline]] float treeVoxel(int i, int j, int k) { return mTree.voxel(i, j, k); }
     [[gnu::noinline]] void treeCorners(int i, int j, int k, float v[8]) { mTree.corners(i, j, k, v); }
+    [[gnu::noinline]] float treeUniform(int i, int j, int k) {
+        float value;
+        return latticeUniform(mTree, brickOf(i, j, k), value) && value > 0.0f ? value : 0.0f;
+    }
 
-    bool mPooled;
+    bool mPooled, mTable;
     PoolSampler mPool;
     BrickSampler<Leaves> mTree;
 };
@@ -151,21 +171,6 @@ void BrickPool::readBrick(SamplerT& sampler, const BrickOrigin& o, float* out) {
             }
 }
 
-template <class SamplerT>
-bool BrickPool::uniformBrick(SamplerT& sampler, const BrickOrigin& o, float& value) {
-    float v[8];
-    sampler.corners(o[0], o[1], o[2], v);
-    value = v[0];
-    for (int i = 0; i < kBrickSize; ++i)
-        for (int j = 0; j < kBrickSize; ++j)
-            for (int k = 0; k < kBrickSize; ++k) {
-                sampler.corners(o[0] + i, o[1] + j, o[2] + k, v);
-                for (int c = 0; c < 8; ++c)
-                    if (v[c] != value) return false;
-            }
-    return true;
-}
-
 template <class MakeSampler>
 BrickPool BrickPool::over(const BrickMap& map, MakeSampler&& makeSampler, std::uint64_t budgetBytes) {
     BrickPool pool;
@@ -176,9 +181,14 @@ BrickPool BrickPool::over(const BrickMap& map, MakeSampler&& makeSampler, std::u
     parallelRanges(origins.size(), [&](std::size_t begin, std::size_t end) {
         auto sampler = makeSampler();
         for (std::size_t s = begin; s != end; ++s)
-            uniform[s].first = uniformBrick(sampler, origins[s], uniform[s].second);
+            uniform[s].first = latticeUniform(sampler, origins[s], uniform[s].second);
     });
-    if (!pool.assign(uniform, maxBytes)) return BrickPool();
+    const std::uint64_t tableBytes = std::uint64_t(origins.size()) * sizeof(float);
+    if (tableBytes > maxBytes) return pool;
+    pool.mUniform.resize(origins.size());
+    for (std::size_t s = 0; s < origins.size(); ++s)
+        pool.mUniform[s] = uniform[s].first && uniform[s].second > 0.0f ? uniform[s].second : 0.0f;
+    if (!pool.assign(uniform, maxBytes - tableBytes)) return pool;  // the table alone
     parallelRanges(origins.size(), [&](std::size_t begin, std::size_t end) {
         auto sampler = makeSampler();
         for (std::size_t s = begin; s != end; ++s)

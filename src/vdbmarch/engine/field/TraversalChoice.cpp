@@ -34,7 +34,11 @@ std::uint64_t denseCopyBytes(const MediumGeometry& geometry) {
         cells = saturatingMul(cells, c);
         bricks = saturatingMul(bricks, ceilDiv(c, std::uint64_t(kBrickSize)));
     }
-    return saturatingAdd(saturatingAdd(saturatingMul(points, sizeof(float)), cells), bricks);
+    // A float per index-space brick too (DenseField's uniform densities): at most one
+    // brick more per axis than the copy's own brick grid.
+    std::uint64_t uniform = sizeof(float);
+    for (const std::int64_t d : dims) uniform = saturatingMul(uniform, ceilDiv(d > 0 ? std::uint64_t(d) : 0, std::uint64_t(kBrickSize)) + 1);
+    return saturatingAdd(saturatingAdd(saturatingAdd(saturatingMul(points, sizeof(float)), cells), bricks), uniform);
 }
 
 TraversalChoice chooseTraversal(const MediumGeometry& geometry, Traversal requested, std::uint64_t otherBytes) {

@@ -10,6 +10,13 @@
 /// began; cells are summed in ray order; a cell with a non-zero corner lies inside every
 /// traversal's spans (they cover every non-zero voxel dilated by a voxel), and an all-zero
 /// cell adds nothing. So every traversal sums the same non-zero terms in the same order.
+///
+/// A uniform brick (UniformBrick.h) is one term: its constant times the chord from the
+/// first cell of it the walk enters to the brick's exit plane — the plane the cell walk
+/// would have left it by, the same expression — after which the walk goes on from the
+/// cell beyond. Whether a brick is uniform is the same for every sampler of a medium, so
+/// the terms are still the same for every traversal. A brick whose term would cross the
+/// early stop is walked cell by cell, so a ray stops where it always did.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -18,6 +25,7 @@
 #include <emmintrin.h>
 #endif
 
+#include "vdbmarch/core/Brick.h"
 #include "vdbmarch/engine/field/Trilinear.h"
 #include "vdbmarch/engine/majorant/Ray.h"
 #include "vdbmarch/engine/majorant/Span.h"
@@ -75,8 +83,8 @@ struct ExactDepthQuery {
 };
 
 /// @brief ∫ scale·d(ray(t)) dt over [s0, s1] ∩ (⋃ spans), cells walked with Amanatides–Woo;
-/// `cells` counts the cells whose corners were read. `SamplerT` provides
-/// corners(i, j, k, float[8]) and voxel(i, j, k).
+/// `cells` counts the cells whose corners were read and the uniform bricks crossed whole.
+/// `SamplerT` provides corners(i, j, k, float[8]), voxel(i, j, k) and uniformDensity(i, j, k).
 template <class SamplerT>
 double exactOpticalDepth(SamplerT& sampler, const Ray& ray, const SpanList& spans, const ExactDepthQuery& q,
                          std::uint64_t& cells) {
@@ -92,6 +100,7 @@ double exactOpticalDepth(SamplerT& sampler, const Ray& ray, const SpanList& span
     }
     double depth = 0;
     double done = -kInf;  // exit time of the last cell integrated: walks only move forward
+    BrickOrigin asked{{1, 1, 1}};  // the last brick whose uniformity was asked (none yet)
     for (const Span& span : spans) {
         const double ta = std::max(q.s0, span.t0 - q.pad), tb = std::min(q.s1, span.t1 + q.pad);
         if (!(ta <= tb) || tb <= done) continue;
@@ -113,6 +122,40 @@ double exactOpticalDepth(SamplerT& sampler, const Ray& ray, const SpanList& span
             const int axis = exit[0] < exit[1] ? (exit[0] < exit[2] ? 0 : 2) : (exit[1] < exit[2] ? 1 : 2);
             const double tExit = std::min(q.s1, exit[axis]);
             if (tExit > done) {
+                if (tExit > tEnter && !q.nearest) {
+                    const BrickOrigin b = brickOf(cell[0], cell[1], cell[2]);
+                    if (b != asked) {
+                        asked = b;
+                        const float c = sampler.uniformDensity(cell[0], cell[1], cell[2]);
+                        if (c > 0.0f) {
+                            // The brick's exit: the exit plane of its last cell on each axis.
+                            double out[3];
+                            for (int a = 0; a < 3; ++a)
+                                out[a] = step[a] == 0 ? kInf : plane(a, step[a] > 0 ? b[a] + kBrickSize : b[a]);
+                            const int ax = out[0] < out[1] ? (out[0] < out[2] ? 0 : 2) : (out[1] < out[2] ? 1 : 2);
+                            const double tOut = std::min(q.s1, out[ax]);
+                            const double part = (tOut - tEnter) * double(c) * q.scale;
+                            if (!(depth + part > q.stop)) {
+                                ++cells;
+                                depth += part;
+                                done = tOut;
+                                if (tOut >= tb) break;
+                                // The cell beyond the exit: the next brick's along `ax`; on the
+                                // other axes the cell whose exit plane lies past tOut (at a tie
+                                // the walk would step it too, through a zero-length cell).
+                                cell[ax] = step[ax] > 0 ? b[ax] + kBrickSize : b[ax] - 1;
+                                for (int a = 0; a < 3; ++a) {
+                                    if (step[a] == 0) continue;
+                                    if (a != ax)
+                                        while (plane(a, step[a] > 0 ? cell[a] + 1 : cell[a]) <= tOut) cell[a] += step[a];
+                                    enter[a] = plane(a, step[a] > 0 ? cell[a] : cell[a] + 1);
+                                    exit[a] = plane(a, step[a] > 0 ? cell[a] + 1 : cell[a]);
+                                }
+                                continue;
+                            }
+                        }
+                    }
+                }
                 if (tExit > tEnter) {
                     ++cells;
                     double part;

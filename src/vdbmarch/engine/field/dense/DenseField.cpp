@@ -4,7 +4,10 @@
 #include <limits>
 #include <stdexcept>
 
+#include <tbb/parallel_for.h>
+
 #include "vdbmarch/core/Saturating.h"
+#include "vdbmarch/engine/field/UniformBrick.h"
 
 namespace vdbmarch {
 
@@ -43,6 +46,45 @@ DenseField::DenseField(const MediumGeometry& geometry, std::vector<float> values
                 mOccupied[(std::size_t(i) * mCellDims[1] + j) * mCellDims[2] + k] = any;
             }
     buildBricks();
+    if (!nearest) buildUniform();  // nearest walks voxel cells, never bricks of lattice cells
+}
+
+void DenseField::buildUniform() {
+    for (int a = 0; a < 3; ++a) {
+        mUniformLo[a] = brickFloor(mLo[a]);
+        mUniformDims[a] = mCellDims[a] > 0 ? ((mLo[a] + mCellDims[a] - 1 - mUniformLo[a]) >> kBrickShift) + 1 : 0;
+    }
+    mUniform.assign(std::size_t(mUniformDims[0]) * mUniformDims[1] * mUniformDims[2], 0.0f);
+    // A brick inside the copy is read as rows of the array; one at its edge through the
+    // sampler, which reads 0 outside (the same values).
+    auto uniformInside = [&](const BrickOrigin& o, float& value) {
+        int l[3];
+        for (int a = 0; a < 3; ++a) {
+            l[a] = o[a] - mLo[a];
+            if (l[a] < 0 || l[a] + kBrick >= mDim[a]) {
+                Sampler s(*this);
+                return latticeUniform(s, o, value);
+            }
+        }
+        const float* first = &mValues[(std::size_t(l[0]) * mDim[1] + l[1]) * mDim[2] + l[2]];
+        value = *first;
+        for (int i = 0; i <= kBrick; ++i)
+            for (int j = 0; j <= kBrick; ++j) {
+                const float* row = first + (std::size_t(i) * mDim[1] + j) * mDim[2];
+                for (int k = 0; k <= kBrick; ++k)
+                    if (row[k] != value) return false;
+            }
+        return true;
+    };
+    tbb::parallel_for(0, mUniformDims[0], [&](int bi) {
+        for (int bj = 0; bj < mUniformDims[1]; ++bj)
+            for (int bk = 0; bk < mUniformDims[2]; ++bk) {
+                const BrickOrigin o{{mUniformLo[0] + bi * kBrick, mUniformLo[1] + bj * kBrick, mUniformLo[2] + bk * kBrick}};
+                float value;
+                if (uniformInside(o, value) && value > 0.0f)
+                    mUniform[(std::size_t(bi) * mUniformDims[1] + bj) * mUniformDims[2] + bk] = value;
+            }
+    });
 }
 
 void DenseField::buildBricks() {

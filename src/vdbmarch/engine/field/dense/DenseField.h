@@ -1,7 +1,8 @@
 #pragma once
 /// @file DenseField.h
 /// The medium copied into a flat array over the lattice points of M (∏(bᵢ − aᵢ + 3)
-/// points), with a per-cell occupancy mask walked by the dense Amanatides–Woo DDA.
+/// points), with a per-cell occupancy mask walked by the dense Amanatides–Woo DDA and a
+/// uniform density per index-space brick (UniformBrick.h).
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -41,6 +42,9 @@ public:
         /// @brief The value of voxel (i, j, k), 0 outside.
         float voxel(int i, int j, int k) const { return mM.value(i, j, k); }
 
+        /// @brief The uniform density of the brick holding cell (i, j, k) (UniformBrick.h).
+        float uniformDensity(int i, int j, int k) const { return mM.uniformDensity(i, j, k); }
+
         /// @brief The eight lattice values of cell [i, i+1]×[j, j+1]×[k, k+1] (absolute
         /// index coordinates), in the corner order of trilinear().
         void corners(int ci, int cj, int ck, float v[8]) const {
@@ -78,6 +82,18 @@ public:
     template <class Visit>
     void walk(const Ray& ray, double t0, double t1, Visit&& visit) const;
 
+    /// @brief The uniform density of the brick holding cell (i, j, k): 0 outside the copy.
+    float uniformDensity(int i, int j, int k) const {
+        const int c[3] = {i, j, k};
+        std::size_t n = 0;
+        for (int a = 0; a < 3; ++a) {
+            const unsigned b = unsigned(brickFloor(c[a]) - mUniformLo[a]) >> kBrickShift;
+            if (b >= unsigned(mUniformDims[a])) return 0.0f;
+            n = n * std::size_t(mUniformDims[a]) + b;
+        }
+        return mUniform[n];
+    }
+
     Vec3 cellOrigin() const { return mCellOrigin; }
     const std::array<int, 3>& cellDims() const { return mCellDims; }
     bool occupied(int i, int j, int k) const {
@@ -97,6 +113,11 @@ private:
     std::array<int, 3> mBrickDims{};
     std::vector<std::uint8_t> mBricks;
     void buildBricks();
+    // Index-space bricks (origins multiples of kBrickSize, unlike mBricks' grid from the
+    // copy's corner) over the lattice cells, brick mUniformLo first.
+    std::array<int, 3> mUniformLo{}, mUniformDims{};
+    std::vector<float> mUniform;
+    void buildUniform();
     void spans(const Ray& ray, double t0, double t1, SpanList& out, bool cellLevel) const;
 };
 
