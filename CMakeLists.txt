@@ -31,6 +31,10 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
 
+# Pixels are the same bits on every x86-64 CPU and under any -march: no a·b + c fused
+# into one rounding where the target has FMA (core/ExpNeg.h, docs/testing.md).
+add_compile_options(-ffp-contract=off)
+
 set(VDBMARCH_WARNINGS -Wall -Wextra)
 if(VDBMARCH_WERROR)
   list(APPEND VDBMARCH_WARNINGS -Werror)

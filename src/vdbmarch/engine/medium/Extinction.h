@@ -1,11 +1,11 @@
 #pragma once
 /// @file Extinction.h
 /// What σt does over one camera step and along a shadow ray, as a type chosen once per
-/// frame: `GreyExtinction` takes one exp() for all three channels where σt is grey,
+/// frame: `GreyExtinction` takes one exponential for all three channels where σt is grey,
 /// `RgbExtinction` one per channel. Both give the same bits for a grey σt; the grey one
-/// is only faster.
-#include <cmath>
-
+/// is only faster. The exponentials are the project's own (core/ExpNeg.h): the same
+/// bits on every x86-64 CPU.
+#include "vdbmarch/core/ExpNeg.h"
 #include "vdbmarch/engine/medium/Medium.h"
 
 namespace vdbmarch {
@@ -19,10 +19,11 @@ struct StepOptics {
 struct GreyExtinction {
     static StepOptics step(const Medium& m, double d, double h) {
         const double s = m.sigmaT.x * d, tau = s * h;
-        return {Rgb(s), Rgb(-std::expm1(-tau)), Rgb(std::exp(-tau))};
+        const KeptAbsorbed e = keptAndAbsorbed(tau);
+        return {Rgb(s), Rgb(e.absorbed), Rgb(e.kept)};
     }
     /// T_l = e^−σt·τ_l of an optical depth per unit σt.
-    static Rgb transmittance(const Medium& m, double depth) { return Rgb(std::exp(-m.sigmaT.x * depth)); }
+    static Rgb transmittance(const Medium& m, double depth) { return Rgb(expNeg(m.sigmaT.x * depth)); }
 };
 
 struct RgbExtinction {
@@ -30,14 +31,15 @@ struct RgbExtinction {
         StepOptics o;
         for (int c = 0; c < 3; ++c) {
             const double s = m.sigmaT[c] * d, tau = s * h;
+            const KeptAbsorbed e = keptAndAbsorbed(tau);
             o.sigma[c] = s;
-            o.absorbed[c] = -std::expm1(-tau);
-            o.kept[c] = std::exp(-tau);
+            o.absorbed[c] = e.absorbed;
+            o.kept[c] = e.kept;
         }
         return o;
     }
     static Rgb transmittance(const Medium& m, double depth) {
-        return Rgb(std::exp(-m.sigmaT.x * depth), std::exp(-m.sigmaT.y * depth), std::exp(-m.sigmaT.z * depth));
+        return Rgb(expNeg(m.sigmaT.x * depth), expNeg(m.sigmaT.y * depth), expNeg(m.sigmaT.z * depth));
     }
 };
 

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <iterator>
 
+#include "vdbmarch/core/ExpNeg.h"
+
 namespace vdbmarch {
 
 namespace {
@@ -43,7 +45,7 @@ void SparseLightCache::LightRefinement::forEachParallel(std::size_t count, F&& e
 }
 
 bool SparseLightCache::LightRefinement::accepted(double interp, double exact) const {
-    auto transmittance = [&](double tau) { return std::exp(-mSettings.sigmaTMax * tau); };
+    auto transmittance = [&](double tau) { return expNeg(mSettings.sigmaTMax * tau); };
     const double te = transmittance(exact);
     return std::abs(transmittance(interp) - te) <= mSettings.tolerance * std::max(te, mSettings.floorT);
 }
