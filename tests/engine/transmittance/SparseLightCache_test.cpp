@@ -211,6 +211,35 @@ TEST(SparseLightCache, UnderAutoAPilotSkipsLevelsThatDoNotPay) {
     EXPECT_NEAR(farDepth(smooth.cache, 0, Vec3(100.5, 70.25, 3.5), c), linear(Vec3(100.5, 70.25, 3.5), 0), 2e-6);
 }
 
+TEST(SparseLightCache, UnderAutoABrickWithoutCameraSamplesIsNeverRefined) {
+    // Per-brick E (the camera pre-pass, frame/BrickFootprint.h): the bricks of one half
+    // of a slab see no camera samples (hidden, out of view), the other half many. A linear
+    // field passes everywhere at S = 8, so the seen half stores S = 8 and the hidden half
+    // ends exact without a ray traced for it: the rays are those of the seen bricks' points.
+    const Field linear = [](const Vec3& p, std::size_t) { return 0.5 + 0.01 * p.x - 0.02 * p.y + 0.03 * p.z; };
+    const std::vector<SparseLightCache::Brick> bricks = slab(20, 20, 1);  // sorted: x slowest
+    SparseLightCache::Settings s;
+    s.exactRaysOf.assign(bricks.size(), 0.0);
+    std::size_t seen = 0;
+    for (std::size_t a = 0; a < bricks.size(); ++a)
+        if (bricks[a][0] < 72) s.exactRaysOf[a] = 5000, ++seen;  // the first 10 columns of bricks
+    ASSERT_EQ(seen, 200u);
+    Built gated, all;
+    build(gated, linear, 1, bricks, 2, s);
+    build(all, linear, 1, bricks, 2, SparseLightCache::Settings{});
+    EXPECT_EQ(gated.cache.stats().perLevel[0], 200u);
+    EXPECT_EQ(gated.cache.stats().perLevel[4], 200u);
+    EXPECT_EQ(all.cache.stats().perLevel[0], 400u);
+    // The S = 4 lattice (S = 8's points and its tests) over 10 × 20 bricks against 20 × 20:
+    // 21 × 41 × 3 points against 41 × 41 × 3.
+    EXPECT_EQ(gated.calls, 21u * 41u * 3u);
+    EXPECT_EQ(all.calls, 41u * 41u * 3u);
+    EXPECT_LT(double(gated.calls), 0.6 * double(all.calls));
+    SparseLightCache::Cursor c;
+    EXPECT_NEAR(farDepth(gated.cache, 0, Vec3(20.5, 70.25, 3.5), c), linear(Vec3(20.5, 70.25, 3.5), 0), 2e-6);
+    EXPECT_LT(farDepth(gated.cache, 0, Vec3(100.5, 70.25, 3.5), c), 0.0);  // hidden: exact rays
+}
+
 TEST(SparseLightCache, OverItsMemoryBudgetEveryBrickTracesExactRays) {
     const Field f = [](const Vec3& p, std::size_t) { return 0.01 * p.x; };
     SparseLightCache::Settings s;

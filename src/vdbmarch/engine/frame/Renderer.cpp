@@ -7,6 +7,8 @@
 #include <mutex>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 #include "vdbmarch/engine/EngineError.h"
 #include "vdbmarch/engine/field/dense/DenseField.h"
 #include "vdbmarch/engine/field/nanovdb/NanoDensify.h"
@@ -16,6 +18,7 @@
 #include "vdbmarch/engine/film/Camera.h"
 #include "vdbmarch/engine/film/LayerPixel.h"
 #include "vdbmarch/engine/film/StepSinks.h"
+#include "vdbmarch/engine/frame/BrickFootprint.h"
 #include "vdbmarch/engine/frame/FramePlan.h"
 #include "vdbmarch/engine/frame/KernelChoice.h"
 #include "vdbmarch/engine/frame/Tiles.h"
@@ -70,15 +73,31 @@ template <class FieldT>
 void renderFrame(const FieldT& field, const MarchParams& params, const Camera& camera, int spp, const FramePlan& plan,
                  const RenderOptions& options, std::vector<BrickOrigin>& bricks, RenderOutput& out) {
     SparseLightCache cache;
-    if (plan.lightCache) {
+    bool cached = plan.lightCache;
+    if (cached) {
         const auto start = std::chrono::steady_clock::now();
-        workerArena(options.threads).execute(
-            [&] { buildCache(field, params, options, std::move(bricks), plan.cacheSettings, cache); });
+        SparseLightCache::Settings settings = plan.cacheSettings;
+        workerArena(options.threads).execute([&] {
+            // `auto`: each brick's own camera samples (BrickFootprint.h); none worth even
+            // the coarsest level, no cache.
+            if (settings.gated()) {
+                settings.exactRaysOf = cameraSamplesPerBrick(field, params, camera, spp, bricks);
+                double most = 0;
+                for (const double e : settings.exactRaysOf) most = std::max(most, e);
+                cached = !(most < 2 * SparseLightCache::levelCost(3));
+            }
+            if (cached) buildCache(field, params, options, std::move(bricks), settings, cache);
+        });
         out.stats.lightCacheSeconds = secondsSince(start);
-        out.stats.lightCache = cache.stats();
+        if (cached) out.stats.lightCache = cache.stats();
+        else
+            out.stats.lightCacheNote = fmt::format(
+                "light cache not built (auto): no brick has the camera samples to pay for its coarsest level "
+                "(pre-pass over every {}th pixel, {:.3f} s)",
+                footprintStride(camera.width(), camera.height()), out.stats.lightCacheSeconds);
     }
     const auto start = std::chrono::steady_clock::now();
-    const TileFrame frame{params, camera, spp, options, plan.lightCache ? &cache : nullptr};
+    const TileFrame frame{params, camera, spp, options, cached ? &cache : nullptr};
     renderTilesOf(field, frame, out.image, out.stats);
     out.stats.renderSeconds = secondsSince(start);
 }

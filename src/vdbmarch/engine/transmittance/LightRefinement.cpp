@@ -208,34 +208,52 @@ void SparseLightCache::LightRefinement::run() {
     // shadow rays than it traces. Pass rates differ by medium and level (a smoke's bricks
     // rarely pass at S = 2 or 1, a cloud's often pass at 1 after failing at 4), so a pilot
     // of evenly spread bricks measures both before the rest commit; a skipped level's
-    // points are traced by the next level if it goes ahead.
-    const bool gated = std::isfinite(mSettings.exactRaysPerBrick);
+    // points are traced by the next level if it goes ahead. A brick that would not save a
+    // level's rays even if it passed (few camera samples: hidden, out of view) is not
+    // tried, at this level or the finer ones, which cost more.
+    const bool gated = mSettings.gated();
     for (int shift = 3; shift >= 0 && !active.empty(); --shift) {
-        std::vector<std::uint32_t> failing, rest, pilot;
-        if (!gated || active.size() <= 2 * kPilotBricks) {
-            if (gated && 2 * levelCost(shift) > mSettings.exactRaysPerBrick) break;  // finer costs more
-            if (!level(shift, active, failing)) break;
-            active = std::move(failing);
-            continue;
-        }
-        const std::size_t stride = active.size() / kPilotBricks;
-        for (std::size_t a = 0; a < active.size(); ++a) (a % stride == 0 ? pilot : rest).push_back(active[a]);
-        const std::uint64_t before = mDone.load();
-        const std::size_t passedBefore = mCache.mStats.perLevel[3 - shift];
-        if (!level(shift, pilot, failing)) break;
-        const double cost = double(mDone.load() - before) / double(pilot.size());
-        const double passRate = double(mCache.mStats.perLevel[3 - shift] - passedBefore) / double(pilot.size());
-        std::vector<std::uint32_t> restFailing;
-        if (passRate * mSettings.exactRaysPerBrick >= cost) {
-            if (!level(shift, rest, restFailing)) {
-                restFailing = rest;  // over budget: the rest go on failing
-                shift = -1;          // and no finer level is tried
+        std::vector<std::uint32_t> tried, never;
+        for (const std::uint32_t a : active)
+            (!gated || mSettings.exactRays(a) >= levelCost(shift) ? tried : never).push_back(a);
+        std::vector<std::uint32_t> failing, rest, pilot, restFailing, skipped;
+        if (!gated || tried.size() <= 2 * kPilotBricks) {
+            // Too few for a pilot: a brick goes ahead where it would pay at a pass rate of ½.
+            std::vector<std::uint32_t> go;
+            for (const std::uint32_t a : tried)
+                (!gated || mSettings.exactRays(a) >= 2 * levelCost(shift) ? go : never).push_back(a);
+            if (!go.empty() && !level(shift, go, failing)) {
+                restFailing = std::move(go);
+                shift = -1;  // over budget: no finer level is tried
             }
         } else {
-            restFailing = std::move(rest);
+            const std::size_t stride = tried.size() / kPilotBricks;
+            for (std::size_t a = 0; a < tried.size(); ++a) (a % stride == 0 ? pilot : rest).push_back(tried[a]);
+            const std::uint64_t before = mDone.load();
+            const std::size_t passedBefore = mCache.mStats.perLevel[3 - shift];
+            if (!level(shift, pilot, failing)) {
+                failing = std::move(pilot);
+                rest.swap(restFailing);
+                shift = -1;
+            } else {
+                const double cost = double(mDone.load() - before) / double(pilot.size());
+                const double passRate =
+                    double(mCache.mStats.perLevel[3 - shift] - passedBefore) / double(pilot.size());
+                // Where the level does not pay, its bricks skip it and stay for the next.
+                std::vector<std::uint32_t> go;
+                for (const std::uint32_t a : rest) (passRate * mSettings.exactRays(a) >= cost ? go : skipped).push_back(a);
+                if (!go.empty() && !level(shift, go, restFailing)) {
+                    restFailing = std::move(go);  // over budget: these go on failing
+                    shift = -1;                   // and no finer level is tried
+                }
+            }
         }
+        // Bricks not tried here are not tried finer either; they end with exact rays.
+        mCache.mStats.perLevel[4] += never.size();
+        std::vector<std::uint32_t> merged;
+        std::merge(failing.begin(), failing.end(), restFailing.begin(), restFailing.end(), std::back_inserter(merged));
         active.clear();
-        std::merge(failing.begin(), failing.end(), restFailing.begin(), restFailing.end(), std::back_inserter(active));
+        std::merge(merged.begin(), merged.end(), skipped.begin(), skipped.end(), std::back_inserter(active));
     }
     mCache.mStats.perLevel[4] += active.size();  // exact shadow rays there
 }

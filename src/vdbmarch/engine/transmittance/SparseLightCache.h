@@ -19,6 +19,7 @@
 /// any thread count and traversal. docs/model.md gives its measured error.
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -47,6 +48,12 @@ public:
         /// pilot of bricks and goes on only if pass rate × E ≥ its rays per brick (with
         /// few bricks: while it costs at most E/2). docs/model.md §light cache.
         double exactRaysPerBrick = std::numeric_limits<double>::infinity();
+        /// Per brick (in the build's brick order), E of that brick, overriding the one
+        /// figure above where not empty (`auto`: the camera pre-pass, frame/BrickFootprint.h):
+        /// a brick is tried at a level only if it would save at least that level's rays.
+        std::vector<double> exactRaysOf;
+        bool gated() const { return !exactRaysOf.empty() || std::isfinite(exactRaysPerBrick); }
+        double exactRays(std::size_t brick) const { return exactRaysOf.empty() ? exactRaysPerBrick : exactRaysOf[brick]; }
     };
 
     /// @brief New shadow rays per brick a level costs, in an infinite field of bricks: at

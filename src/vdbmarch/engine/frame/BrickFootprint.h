@@ -1,0 +1,87 @@
+#pragma once
+/// @file BrickFootprint.h
+/// How many exact shadow rays per light each brick of a light cache would save, for
+/// `--light-cache auto`: the camera samples that fall in it. A pre-pass marches every
+/// stride-th pixel of the whole frame (not the tile window: every tile of a frame builds
+/// the same cache) through the density alone, with the frame's camera step, the steps'
+/// transmittance on σt,min and early termination, and counts the samples with d > 0 per
+/// brick, each standing for stride² pixels × spp. A brick behind the smoke or outside the
+/// view gets few or none, where the frame-wide estimate (FramePlan.cpp) gave every brick
+/// the same footprint. Integer counts summed, so the same for any thread count.
+#include <tbb/blocked_range.h>
+#include <tbb/combinable.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "vdbmarch/core/Brick.h"
+#include "vdbmarch/core/ExpNeg.h"
+#include "vdbmarch/engine/MarchParams.h"
+#include "vdbmarch/engine/field/Trilinear.h"
+#include "vdbmarch/engine/film/Camera.h"
+#include "vdbmarch/engine/majorant/Ray.h"
+#include "vdbmarch/engine/majorant/Span.h"
+#include "vdbmarch/engine/majorant/StepLoop.h"
+
+namespace vdbmarch {
+
+/// Pre-pass rays at most (the stride grows with the frame past it): about 1/16 of a
+/// 1920×1080 frame's pixels.
+inline constexpr double kFootprintRays = 250000;
+
+/// @brief The pixel stride of the pre-pass over a width × height frame: 4, or more to
+/// stay near kFootprintRays.
+inline int footprintStride(int width, int height) {
+    return std::max(4, int(std::ceil(std::sqrt(double(width) * height / kFootprintRays))));
+}
+
+/// @brief Expected camera samples with d > 0 in each of `bricks` (sorted), in the calling
+/// task arena.
+template <class FieldT>
+std::vector<double> cameraSamplesPerBrick(const FieldT& field, const MarchParams& p, const Camera& camera, int spp,
+                                          const std::vector<BrickOrigin>& bricks) {
+    const int stride = footprintStride(camera.width(), camera.height());
+    const int columns = (camera.width() + stride - 1) / stride, rows = (camera.height() + stride - 1) / stride;
+    const MediumGeometry& g = p.geometry;
+    tbb::combinable<std::vector<std::uint64_t>> counts([&] { return std::vector<std::uint64_t>(bricks.size(), 0); });
+    tbb::parallel_for(tbb::blocked_range<int>(0, rows), [&](const tbb::blocked_range<int>& r) {
+        std::vector<std::uint64_t>& mine = counts.local();
+        auto sampler = field.sampler();
+        SpanList spans;
+        for (int row = r.begin(); row != r.end(); ++row)
+            for (int column = 0; column < columns; ++column) {
+                // The centre of the pixel block this ray stands for.
+                const double px = std::min(camera.width() - 0.5, (column + 0.5) * stride);
+                const double py = std::min(camera.height() - 0.5, (row + 0.5) * stride);
+                const Vec3 dir = camera.direction(px, py);
+                const Ray ray{g.worldToIndex.apply(camera.eye()), g.worldToIndex.applyLinear(dir)};
+                double t0 = 0, t1 = std::numeric_limits<double>::infinity();
+                if (!clipToBox(ray, g.boxLo, g.boxHi, t0, t1)) continue;
+                field.spans(ray, t0, t1, spans);
+                double T = 1;
+                forEachStep(spans, t0, t1, p.h, 0.5, [&](double t, std::int64_t) {
+                    const Vec3 x = ray.at(t);
+                    const double d = sampler.density(x) * p.medium.densityScale;
+                    if (!(d > 0)) return true;
+                    const BrickOrigin b = brickOf(floorInt(x.x), floorInt(x.y), floorInt(x.z));
+                    const auto it = std::lower_bound(bricks.begin(), bricks.end(), b);
+                    if (it != bricks.end() && *it == b) ++mine[std::size_t(it - bricks.begin())];
+                    T *= expNeg(p.medium.sigmaTMin * d * p.h);
+                    return !(T < p.minT);
+                });
+            }
+    });
+    std::vector<double> out(bricks.size(), 0.0);
+    const double weight = double(stride) * stride * spp;
+    counts.combine_each([&](const std::vector<std::uint64_t>& c) {
+        for (std::size_t i = 0; i < c.size(); ++i) out[i] += double(c[i]);
+    });
+    for (double& e : out) e *= weight;
+    return out;
+}
+
+}  // namespace vdbmarch
