@@ -63,13 +63,19 @@ std::vector<double> cameraSamplesPerBrick(const FieldT& field, const MarchParams
                 if (!clipToBox(ray, g.boxLo, g.boxHi, t0, t1)) continue;
                 field.spans(ray, t0, t1, spans);
                 double T = 1;
+                BrickOrigin last{{1, 1, 1}};  // not a brick origin: none yet
+                std::size_t index = bricks.size();
                 forEachStep(spans, t0, t1, p.h, 0.5, [&](double t, std::int64_t) {
                     const Vec3 x = ray.at(t);
                     const double d = sampler.density(x) * p.medium.densityScale;
                     if (!(d > 0)) return true;
                     const BrickOrigin b = brickOf(floorInt(x.x), floorInt(x.y), floorInt(x.z));
-                    const auto it = std::lower_bound(bricks.begin(), bricks.end(), b);
-                    if (it != bricks.end() && *it == b) ++mine[std::size_t(it - bricks.begin())];
+                    if (b != last) {  // about 2·8/h samples share a brick
+                        last = b;
+                        const auto it = std::lower_bound(bricks.begin(), bricks.end(), b);
+                        index = it != bricks.end() && *it == b ? std::size_t(it - bricks.begin()) : bricks.size();
+                    }
+                    if (index < bricks.size()) ++mine[index];
                     T *= expNeg(p.medium.sigmaTMin * d * p.h);
                     return !(T < p.minT);
                 });

@@ -81,7 +81,9 @@ void renderFrame(const FieldT& field, const MarchParams& params, const Camera& c
             // `auto`: each brick's own camera samples (BrickFootprint.h); none worth even
             // the coarsest level, no cache.
             if (settings.gated()) {
+                const auto footprint = std::chrono::steady_clock::now();
                 settings.exactRaysOf = cameraSamplesPerBrick(field, params, camera, spp, bricks);
+                out.stats.footprintSeconds = secondsSince(footprint);
                 double most = 0;
                 for (const double e : settings.exactRaysOf) most = std::max(most, e);
                 cached = !(most < 2 * SparseLightCache::levelCost(3));

@@ -42,7 +42,8 @@ struct RenderStats {
     TraversalChoice traversal;
     double setupSeconds = 0;   ///< dense copy, if any
     double renderSeconds = 0;  ///< the tile loop
-    double lightCacheSeconds = 0;          ///< building --light-cache, if on
+    double lightCacheSeconds = 0;          ///< building --light-cache, if on (its pre-pass included)
+    double footprintSeconds = 0;           ///< of those, `auto`'s camera pre-pass (BrickFootprint.h)
     SparseLightCache::Stats lightCache;    ///< its size, levels and shadow rays
     std::string lightCacheNote;            ///< why a cache asked for was not used
     std::uint64_t cameraRays = 0;

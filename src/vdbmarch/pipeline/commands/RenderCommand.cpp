@@ -202,10 +202,12 @@ void logStats(const RenderLog& log, const RenderOutput& out, const Scene& scene,
     if (!st.lightCacheNote.empty()) log.verbose(st.lightCacheNote);
     if (st.lightCache.bricks > 0) {
         const auto& c = st.lightCache;
-        log.verbose(fmt::format("light cache ({}) built in {:.3f} s: {} bricks x lights at 8/4/2/1 voxels "
+        log.verbose(fmt::format("light cache ({}) built in {:.3f} s{}: {} bricks x lights at 8/4/2/1 voxels "
                                 "{}/{}/{}/{} ({} with the near field), {} left to exact shadow rays; {} shadow rays",
-                                mib(double(c.bytes)), st.lightCacheSeconds, c.bricks, c.perLevel[0],
-                                c.perLevel[1], c.perLevel[2], c.perLevel[3], c.nearField, c.perLevel[4], c.shadowRays));
+                                mib(double(c.bytes)), st.lightCacheSeconds,
+                                st.footprintSeconds > 0 ? fmt::format(" ({:.3f} s of it the camera pre-pass)", st.footprintSeconds) : "",
+                                c.bricks, c.perLevel[0], c.perLevel[1], c.perLevel[2], c.perLevel[3], c.nearField,
+                                c.perLevel[4], c.shadowRays));
     }
     const double s = std::max(st.renderSeconds, 1e-9);
     log.verbose(fmt::format("rendered {}x{} spp {} in {:.3f} s: {:.3g} rays/s, {:.3g} samples/s "
