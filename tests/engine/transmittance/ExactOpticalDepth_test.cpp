@@ -196,34 +196,51 @@ double exactWith(SamplerT& sampler, const Ray& ray, const SpanList& spans, doubl
     return exactOpticalDepth(sampler, ray, spans, q, cells);
 }
 
-TEST(ExactOpticalDepth, CrossesAUniformBrickAsOneChord) {
-    // Along x through the block's inside: 0.5 over [0, 31] and the two ramps to 0 over
-    // one voxel each, ∫ = 15.5 + 2·0.25 = 16 in closed form.
+/// One ray through the block, clipped to its box: the depth through the pool's sampler
+/// (HDDA spans), the dense copy (DDA spans) and cell by cell, and the cells each read.
+struct BlockDepths {
+    bool hit = false;
+    double s0 = 0, s1 = 0, sparse = 0, dense = 0, cellwise = 0;
+    std::uint64_t cells = 0, denseCells = 0, cellwiseCells = 0;
+};
+BlockDepths blockDepths(const Ray& ray, double stop = std::numeric_limits<double>::infinity()) {
     const Block& b = block();
     const SparseField& sparse = test::sparseOf(b.sparse);
-    const Ray ray{Vec3(-5, 12.5, 12.5), Vec3(1, 0, 0)};
-    double s0 = 0, s1 = std::numeric_limits<double>::infinity();
-    ASSERT_TRUE(clipToBox(ray, sparse.geometry().boxLo, sparse.geometry().boxHi, s0, s1));
+    BlockDepths out;
+    out.s1 = std::numeric_limits<double>::infinity();
+    out.hit = clipToBox(ray, sparse.geometry().boxLo, sparse.geometry().boxHi, out.s0, out.s1);
+    if (!out.hit) return out;
     SpanList spans, denseSpans;
-    sparse.coarseSpans(ray, s0, s1, spans);
-    b.dense->coarseSpans(ray, s0, s1, denseSpans);
+    sparse.coarseSpans(ray, out.s0, out.s1, spans);
+    b.dense->coarseSpans(ray, out.s0, out.s1, denseSpans);
     auto sampler = sparse.sampler();
     auto denseSampler = b.dense->sampler();
     CellByCell<SparseField::Sampler> cellwise{sparse.sampler()};
-    std::uint64_t cells = 0, denseCells = 0, cellwiseCells = 0;
-    const double depth = exactWith(sampler, ray, spans, s0, s1, cells);
-    EXPECT_NEAR(depth, 16.0, 1e-12);
-    EXPECT_EQ(depth, exactWith(denseSampler, ray, denseSpans, s0, s1, denseCells)) << "HDDA and dense DDA";
-    EXPECT_NEAR(exactWith(cellwise, ray, spans, s0, s1, cellwiseCells), depth, 1e-12);
+    out.sparse = exactWith(sampler, ray, spans, out.s0, out.s1, out.cells, stop);
+    out.dense = exactWith(denseSampler, ray, denseSpans, out.s0, out.s1, out.denseCells, stop);
+    out.cellwise = exactWith(cellwise, ray, spans, out.s0, out.s1, out.cellwiseCells, stop);
+    return out;
+}
+
+TEST(ExactOpticalDepth, CrossesAUniformBrickAsOneChord) {
+    // Along x through the block's inside: 0.5 over [0, 31] and the two ramps to 0 over
+    // one voxel each, ∫ = 15.5 + 2·0.25 = 16 in closed form.
+    const Ray ray{Vec3(-5, 12.5, 12.5), Vec3(1, 0, 0)};
+    const BlockDepths d = blockDepths(ray);
+    ASSERT_TRUE(d.hit);
+    EXPECT_NEAR(d.sparse, 16.0, 1e-12);
+    EXPECT_EQ(d.sparse, d.dense) << "HDDA and dense DDA";
+    EXPECT_NEAR(d.cellwise, d.sparse, 1e-12);
     // Cell −1, the bricks at 0, 8 and 16 whole, then the eight cells 24 … 31.
-    EXPECT_EQ(cells, 12u);
-    EXPECT_EQ(denseCells, 12u);
-    EXPECT_EQ(cellwiseCells, 33u);
+    EXPECT_EQ(d.cells, 12u);
+    EXPECT_EQ(d.denseCells, 12u);
+    EXPECT_EQ(d.cellwiseCells, 33u);
     // A stop inside a uniform brick: walked cell by cell there, so it stops where it always
     // did, at the first cell past the threshold (0.25 + 6 · 0.5).
-    std::uint64_t n = 0;
-    EXPECT_NEAR(exactWith(sampler, ray, spans, s0, s1, n, 3.0), 3.25, 1e-12);
-    EXPECT_NEAR(exactWith(denseSampler, ray, denseSpans, s0, s1, n, 3.0), 3.25, 1e-12);
+    const BlockDepths stopped = blockDepths(ray, 3.0);
+    EXPECT_NEAR(stopped.sparse, 3.25, 1e-12);
+    EXPECT_NEAR(stopped.dense, 3.25, 1e-12);
+    EXPECT_EQ(stopped.cellwise, stopped.sparse);
 }
 
 TEST(ExactOpticalDepth, UniformBricksKeepTheIntegralOnAnyRay) {
@@ -231,10 +248,7 @@ TEST(ExactOpticalDepth, UniformBricksKeepTheIntegralOnAnyRay) {
     // at camera samples), through edges and corners: the integral against the midpoint
     // rule of the same interpolant, the same bits from both traversals, and within
     // rounding of the cell-by-cell walk, which reads more cells.
-    const Block& b = block();
-    const SparseField& sparse = test::sparseOf(b.sparse);
-    const MediumGeometry& g = sparse.geometry();
-    auto ref = b.dense->sampler();
+    auto ref = block().dense->sampler();
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> pos(-3.0, 35.0), dir(-1.0, 1.0);
     std::vector<Ray> rays = {{Vec3(0, 0, 0), normalize(Vec3(1, 1, 1))},   // along the brick corners' diagonal
@@ -249,22 +263,15 @@ TEST(ExactOpticalDepth, UniformBricksKeepTheIntegralOnAnyRay) {
     double worst = 0;
     int checked = 0;
     for (const Ray& ray : rays) {
-        double s0 = 0, s1 = std::numeric_limits<double>::infinity();
-        if (!clipToBox(ray, g.boxLo, g.boxHi, s0, s1)) continue;
-        SpanList spans, denseSpans;
-        sparse.coarseSpans(ray, s0, s1, spans);
-        b.dense->coarseSpans(ray, s0, s1, denseSpans);
-        auto sampler = sparse.sampler();
-        auto denseSampler = b.dense->sampler();
-        CellByCell<SparseField::Sampler> cellwise{sparse.sampler()};
-        std::uint64_t denseCells = 0;
-        const double depth = exactWith(sampler, ray, spans, s0, s1, cells);
-        EXPECT_EQ(depth, exactWith(denseSampler, ray, denseSpans, s0, s1, denseCells));
-        const double byCell = exactWith(cellwise, ray, spans, s0, s1, cellwiseCells);
-        EXPECT_NEAR(depth, byCell, 1e-12 * std::max(1.0, byCell));
-        const double brute = bruteForce(ref, ray, s0, s1, 400000);
-        EXPECT_NEAR(depth, brute, 1e-7 * std::max(brute, 1e-3));
-        if (brute > 1e-3) worst = std::max(worst, std::abs(depth - brute) / brute);
+        const BlockDepths d = blockDepths(ray);
+        if (!d.hit) continue;
+        cells += d.cells;
+        cellwiseCells += d.cellwiseCells;
+        EXPECT_EQ(d.sparse, d.dense);
+        EXPECT_NEAR(d.sparse, d.cellwise, 1e-12 * std::max(1.0, d.cellwise));
+        const double brute = bruteForce(ref, ray, d.s0, d.s1, 400000);
+        EXPECT_NEAR(d.sparse, brute, 1e-7 * std::max(brute, 1e-3));
+        if (brute > 1e-3) worst = std::max(worst, std::abs(d.sparse - brute) / brute);
         ++checked;
     }
     std::printf("uniform bricks: %d rays, %llu cells read (%llu cell by cell), worst relative error %.2e\n", checked,

@@ -1,13 +1,14 @@
 #pragma once
 /// @file BrickFootprint.h
-/// How many exact shadow rays per light each brick of a light cache would save, for
-/// `--light-cache auto`: the camera samples that fall in it. A pre-pass marches every
+/// Which bricks of a light cache the camera sees, for `--light-cache auto` (a brick it
+/// never reaches saves no exact shadow rays): the camera samples that fall in each. A
+/// pre-pass marches every
 /// stride-th pixel of the whole frame (not the tile window: every tile of a frame builds
 /// the same cache) through the density alone, with the frame's camera step, the steps'
 /// transmittance on σt,min and early termination, and counts the samples with d > 0 per
 /// brick, each standing for stride² pixels × spp. A brick behind the smoke or outside the
-/// view gets few or none, where the frame-wide estimate (FramePlan.cpp) gave every brick
-/// the same footprint. Integer counts summed, so the same for any thread count.
+/// view gets none, where the frame-wide estimate (FramePlan.cpp) gave every brick the same
+/// footprint. Integer counts summed, so the same for any thread count.
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>

@@ -78,12 +78,16 @@ void renderFrame(const FieldT& field, const MarchParams& params, const Camera& c
         const auto start = std::chrono::steady_clock::now();
         SparseLightCache::Settings settings = plan.cacheSettings;
         workerArena(options.threads).execute([&] {
-            // `auto`: each brick's own camera samples (BrickFootprint.h); none worth even
-            // the coarsest level, no cache.
+            // `auto`: the bricks the camera sees (BrickFootprint.h) keep the frame-wide
+            // estimate of what a brick saves, the others save nothing; none worth even the
+            // coarsest level, no cache. (Each seen brick's own count as its E was measured
+            // and dropped: it refined too few of the 995³ sphere's shell bricks, 1.13×
+            // slower at 1080p, the count not weighing what their exact rays cost.)
             if (settings.gated()) {
                 const auto footprint = std::chrono::steady_clock::now();
                 settings.exactRaysOf = cameraSamplesPerBrick(field, params, camera, spp, bricks);
                 out.stats.footprintSeconds = secondsSince(footprint);
+                for (double& e : settings.exactRaysOf) e = e > 0 ? settings.exactRaysPerBrick : 0.0;
                 double most = 0;
                 for (const double e : settings.exactRaysOf) most = std::max(most, e);
                 cached = !(most < 2 * SparseLightCache::levelCost(3));
