@@ -149,10 +149,7 @@ private:
     [[gnu::noinline]] double treeDensity(const Vec3& p) { return mTree.density(p); }
     [[gnu::noinline]] float treeVoxel(int i, int j, int k) { return mTree.voxel(i, j, k); }
     [[gnu::noinline]] void treeCorners(int i, int j, int k, float v[8]) { mTree.corners(i, j, k, v); }
-    [[gnu::noinline]] float treeUniform(int i, int j, int k) {
-        float value;
-        return latticeUniform(mTree, brickOf(i, j, k), value) && value > 0.0f ? value : 0.0f;
-    }
+    [[gnu::noinline]] float treeUniform(int i, int j, int k) { return readUniformDensity(mTree, brickOf(i, j, k)); }
 
     bool mPooled, mTable;
     PoolSampler mPool;
@@ -187,7 +184,7 @@ BrickPool BrickPool::over(const BrickMap& map, MakeSampler&& makeSampler, std::u
     if (tableBytes > maxBytes) return pool;
     pool.mUniform.resize(origins.size());
     for (std::size_t s = 0; s < origins.size(); ++s)
-        pool.mUniform[s] = uniform[s].first && uniform[s].second > 0.0f ? uniform[s].second : 0.0f;
+        pool.mUniform[s] = uniformDensityOf(uniform[s].first, uniform[s].second);
     if (!pool.assign(uniform, maxBytes - tableBytes)) return pool;  // the table alone
     parallelRanges(origins.size(), [&](std::size_t begin, std::size_t end) {
         auto sampler = makeSampler();

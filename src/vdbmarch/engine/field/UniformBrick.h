@@ -30,4 +30,16 @@ bool latticeUniform(SamplerT& sampler, const BrickOrigin& o, float& value) {
     return true;
 }
 
+/// @brief What uniformDensity() answers for a brick latticeUniform() read: its value if
+/// uniform and positive, else 0 — the one rule every sampler's table is filled by.
+inline float uniformDensityOf(bool uniform, float value) { return uniform && value > 0.0f ? value : 0.0f; }
+
+/// @brief uniformDensity() of brick `o`, read through `sampler.corners()`.
+template <class SamplerT>
+float readUniformDensity(SamplerT& sampler, const BrickOrigin& o) {
+    float value;
+    const bool uniform = latticeUniform(sampler, o, value);
+    return uniformDensityOf(uniform, value);
+}
+
 }  // namespace vdbmarch

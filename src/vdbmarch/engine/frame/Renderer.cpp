@@ -79,18 +79,19 @@ void renderFrame(const FieldT& field, const MarchParams& params, const Camera& c
         SparseLightCache::Settings settings = plan.cacheSettings;
         workerArena(options.threads).execute([&] {
             // `auto`: the bricks the camera sees (BrickFootprint.h) keep the frame-wide
-            // estimate of what a brick saves, the others save nothing; none worth even the
-            // coarsest level, no cache. (Each seen brick's own count as its E was measured
-            // and dropped: it refined too few of the 995³ sphere's shell bricks, 1.13×
-            // slower at 1080p, the count not weighing what their exact rays cost.)
+            // estimate of what a brick saves (planFrame built the cache only where that pays
+            // for the coarsest level), the others save nothing; none seen, no cache. (Each
+            // seen brick's own count as its E was measured and dropped: it refined too few
+            // of the 995³ sphere's shell bricks, 1.13× slower at 1080p.)
             if (settings.gated()) {
                 const auto footprint = std::chrono::steady_clock::now();
                 settings.exactRaysOf = cameraSamplesPerBrick(field, params, camera, spp, bricks);
                 out.stats.footprintSeconds = secondsSince(footprint);
-                for (double& e : settings.exactRaysOf) e = e > 0 ? settings.exactRaysPerBrick : 0.0;
-                double most = 0;
-                for (const double e : settings.exactRaysOf) most = std::max(most, e);
-                cached = !(most < 2 * SparseLightCache::levelCost(3));
+                cached = false;
+                for (double& e : settings.exactRaysOf) {
+                    e = e > 0 ? settings.exactRaysPerBrick : 0.0;
+                    cached = cached || e > 0;
+                }
             }
             if (cached) buildCache(field, params, options, std::move(bricks), settings, cache);
         });
@@ -98,8 +99,8 @@ void renderFrame(const FieldT& field, const MarchParams& params, const Camera& c
         if (cached) out.stats.lightCache = cache.stats();
         else
             out.stats.lightCacheNote = fmt::format(
-                "light cache not built (auto): no brick has the camera samples to pay for its coarsest level "
-                "(pre-pass over every {}th pixel, {:.3f} s)",
+                "light cache not built (auto): the camera pre-pass (every {}th pixel, {:.3f} s) reached none of "
+                "the medium's bricks",
                 footprintStride(camera.width(), camera.height()), out.stats.lightCacheSeconds);
     }
     const auto start = std::chrono::steady_clock::now();

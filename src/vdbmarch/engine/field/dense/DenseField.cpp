@@ -57,7 +57,7 @@ void DenseField::buildUniform() {
     mUniform.assign(std::size_t(mUniformDims[0]) * mUniformDims[1] * mUniformDims[2], 0.0f);
     // A brick inside the copy is read as rows of the array; one at its edge through the
     // sampler, which reads 0 outside (the same values).
-    auto uniformInside = [&](const BrickOrigin& o, float& value) {
+    auto uniformAt = [&](const BrickOrigin& o, float& value) {
         int l[3];
         for (int a = 0; a < 3; ++a) {
             l[a] = o[a] - mLo[a];
@@ -81,8 +81,8 @@ void DenseField::buildUniform() {
             for (int bk = 0; bk < mUniformDims[2]; ++bk) {
                 const BrickOrigin o{{mUniformLo[0] + bi * kBrick, mUniformLo[1] + bj * kBrick, mUniformLo[2] + bk * kBrick}};
                 float value;
-                if (uniformInside(o, value) && value > 0.0f)
-                    mUniform[(std::size_t(bi) * mUniformDims[1] + bj) * mUniformDims[2] + bk] = value;
+                const bool uniform = uniformAt(o, value);
+                mUniform[(std::size_t(bi) * mUniformDims[1] + bj) * mUniformDims[2] + bk] = uniformDensityOf(uniform, value);
             }
     });
 }
