@@ -2,7 +2,7 @@
 /// The camera pre-pass of `--light-cache auto` (engine/frame/BrickFootprint.h): its
 /// per-brick samples add up to the closed-form count of camera samples with d > 0 over
 /// every pixel of a thin slab, and a brick behind an opaque layer or outside the view
-/// gets none.
+/// gets none; seenBricks() adds exactly the 26 neighbours of the bricks it saw.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -81,6 +81,73 @@ TEST(BrickFootprint, NothingBehindAnOpaqueLayerOrOutOfView) {
     EXPECT_GT(top, 1e4);
     EXPECT_EQ(under, 0.0);
     EXPECT_EQ(aside, 0.0);
+}
+
+TEST(BrickFootprint, ABrickBesideASeenOneIsSeen) {
+    // Brick (8, 8, 8) has samples; its face, edge and corner neighbours are seen, a brick
+    // two bricks away is not, and neither is one whose only seen neighbour has none.
+    const std::vector<BrickOrigin> bricks = {
+        {{0, 0, 0}}, {{0, 8, 8}}, {{8, 8, 8}}, {{8, 8, 16}}, {{8, 16, 16}}, {{16, 16, 16}}, {{24, 8, 8}}, {{32, 32, 32}}};
+    std::vector<double> samples(bricks.size(), 0.0);
+    samples[2] = 40;
+    const std::vector<std::uint8_t> seen = seenBricks(bricks, samples);
+    const std::vector<std::uint8_t> want = {1, 1, 1, 1, 1, 1, 0, 0};
+    EXPECT_EQ(seen, want);
+}
+
+TEST(BrickFootprint, UnderAutoTheShellBetweenThePrePassRaysIsCached) {
+    // A thin spherical shell seen at 96×54: its bricks project to about 1.5 pixels, so
+    // the pre-pass (every 4th pixel) misses many that the camera's rays reach.
+    auto grid = openvdb::FloatGrid::create(0.0f);
+    auto acc = grid->getAccessor();
+    for (int x = -60; x <= 60; ++x)
+        for (int y = -60; y <= 60; ++y)
+            for (int z = -60; z <= 60; ++z) {
+                const double r = std::sqrt(double(x) * x + double(y) * y + double(z) * z);
+                if (r > 56 && r < 58) acc.setValueOn(Coord(x, y, z), 0.5f);
+            }
+    const LoadedVolume v = test::loadThroughFile(grid, "fp-shell.vdb");
+    const SparseField& field = test::sparseOf(v);
+    RenderSettings scene;
+    const MarchParams p = MarchParams::fromSettings(scene, field.geometry());
+    const Camera camera(Vec3(0, 0, 400), Vec3(0, 0, 0), Vec3(0, 1, 0), 40, 96, 54);
+    const std::vector<BrickOrigin> bricks = field.bricks();
+    const std::vector<double> e = cameraSamplesPerBrick(field, p, camera, 1, bricks);
+    const std::vector<std::uint8_t> seen = seenBricks(bricks, e);
+    // Every camera sample with d > 0 of every pixel, and the bricks they fall in.
+    std::vector<double> reached(bricks.size(), 0.0);
+    auto sampler = field.sampler();
+    for (int py = 0; py < 54; ++py)
+        for (int px = 0; px < 96; ++px) {
+            const Vec3 dir = camera.direction(px + 0.5, py + 0.5);
+            const Ray ray{p.geometry.worldToIndex.apply(camera.eye()), p.geometry.worldToIndex.applyLinear(dir)};
+            for (double t = 0.5 * p.h; t < 1000; t += p.h) {
+                const Vec3 x = ray.at(t);
+                if (!(sampler.density(x) > 0)) continue;
+                const BrickOrigin b = brickOf(floorInt(x.x), floorInt(x.y), floorInt(x.z));
+                const auto it = std::lower_bound(bricks.begin(), bricks.end(), b);
+                if (it != bricks.end() && *it == b) reached[std::size_t(it - bricks.begin())] += 1;
+            }
+        }
+    double total = 0, missedByPrePass = 0, missed = 0;
+    int bricksMissedByPrePass = 0, bricksMissed = 0;
+    for (std::size_t b = 0; b < bricks.size(); ++b) {
+        total += reached[b];
+        if (!(reached[b] > 0)) continue;
+        if (!(e[b] > 0)) {
+            missedByPrePass += reached[b];
+            ++bricksMissedByPrePass;
+        }
+        if (!seen[b]) {
+            missed += reached[b];
+            ++bricksMissed;
+        }
+    }
+    std::printf("camera samples in bricks the pre-pass missed: %.2f %% (%d bricks); not seen: %.2f %% (%d bricks)\n",
+                100 * missedByPrePass / total, bricksMissedByPrePass, 100 * missed / total, bricksMissed);
+    ASSERT_GT(missedByPrePass, 0.2 * total);  // the case this guards against
+    // What is left are bricks the shell's silhouette grazes, reached by few samples.
+    EXPECT_LT(missed, 0.01 * total);
 }
 
 }  // namespace

@@ -8,7 +8,10 @@
 /// transmittance on σt,min and early termination, and counts the samples with d > 0 per
 /// brick, each standing for stride² pixels × spp. A brick behind the smoke or outside the
 /// view gets none, where the frame-wide estimate (FramePlan.cpp) gave every brick the same
-/// footprint. Integer counts summed, so the same for any thread count.
+/// footprint. Integer counts summed, so the same for any thread count. The pre-pass's
+/// rays lie `stride` pixels apart, so a brick that projects to fewer pixels (far, or a
+/// shell seen edge-on) can fall between them while the camera's own rays reach it:
+/// seenBricks() counts every neighbour of a brick the pre-pass saw as seen too.
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
@@ -89,6 +92,29 @@ std::vector<double> cameraSamplesPerBrick(const FieldT& field, const MarchParams
     });
     for (double& e : out) e *= weight;
     return out;
+}
+
+/// @brief Which of `bricks` (sorted) the camera sees: those with samples in `perBrick`
+/// (cameraSamplesPerBrick()) and their 26 neighbours. (On the 995³ fog sphere at
+/// 960×540 the pre-pass's bricks alone left the shell bricks between its rays to exact
+/// shadow rays: 5.25 G shadow cells and a 172 s render, against 0.35 G and 15 s with
+/// every pixel in the pre-pass.)
+inline std::vector<std::uint8_t> seenBricks(const std::vector<BrickOrigin>& bricks,
+                                            const std::vector<double>& perBrick) {
+    std::vector<std::uint8_t> seen(bricks.size(), 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, bricks.size()), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t b = r.begin(); b != r.end(); ++b) {
+            bool any = perBrick[b] > 0;
+            for (int n = 0; n < 27 && !any; ++n) {
+                const BrickOrigin o{{bricks[b][0] + (n / 9 - 1) * kBrickSize, bricks[b][1] + (n / 3 % 3 - 1) * kBrickSize,
+                                     bricks[b][2] + (n % 3 - 1) * kBrickSize}};
+                const auto it = std::lower_bound(bricks.begin(), bricks.end(), o);
+                any = it != bricks.end() && *it == o && perBrick[std::size_t(it - bricks.begin())] > 0;
+            }
+            seen[b] = any;
+        }
+    });
+    return seen;
 }
 
 }  // namespace vdbmarch

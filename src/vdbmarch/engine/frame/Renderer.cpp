@@ -78,20 +78,23 @@ void renderFrame(const FieldT& field, const MarchParams& params, const Camera& c
         const auto start = std::chrono::steady_clock::now();
         SparseLightCache::Settings settings = plan.cacheSettings;
         workerArena(options.threads).execute([&] {
-            // `auto`: the bricks the camera sees (BrickFootprint.h) keep the frame-wide
+            // `auto`: the bricks the camera sees and their neighbours (BrickFootprint.h) keep the frame-wide
             // estimate of what a brick saves (planFrame built the cache only where that pays
             // for the coarsest level), the others save nothing; none seen, no cache. (Each
             // seen brick's own count as its E was measured and dropped: it refined too few
             // of the 995³ sphere's shell bricks, 1.13× slower at 1080p.)
             if (settings.gated()) {
                 const auto footprint = std::chrono::steady_clock::now();
-                settings.exactRaysOf = cameraSamplesPerBrick(field, params, camera, spp, bricks);
+                const std::vector<std::uint8_t> seen =
+                    seenBricks(bricks, cameraSamplesPerBrick(field, params, camera, spp, bricks));
                 out.stats.footprintSeconds = secondsSince(footprint);
                 cached = false;
-                for (double& e : settings.exactRaysOf) {
-                    e = e > 0 ? settings.exactRaysPerBrick : 0.0;
-                    cached = cached || e > 0;
-                }
+                settings.exactRaysOf.assign(bricks.size(), 0.0);
+                for (std::size_t b = 0; b < bricks.size(); ++b)
+                    if (seen[b]) {
+                        settings.exactRaysOf[b] = settings.exactRaysPerBrick;
+                        cached = true;
+                    }
             }
             if (cached) buildCache(field, params, options, std::move(bricks), settings, cache);
         });
