@@ -1,7 +1,7 @@
 /// @file ExpNeg_test.cpp
 /// The project's own exponentials (core/ExpNeg.h) against long double libm (64-bit
 /// mantissa: an independent, more precise computation): e^−x within 2 ulp over the whole
-/// range a renderer meets, 1 − e^−x within 2 ulp relative to itself down to tiny x, and
+/// range (and at every end of the table's intervals) a renderer meets, 1 − e^−x within 2 ulp relative to itself down to tiny x, and
 /// the exact values at 0 and past the range.
 #include <gtest/gtest.h>
 
@@ -30,10 +30,10 @@ TEST(ExpNeg, WithinTwoUlpOfExpOverItsRange) {
         const double x = i % 2 ? wide(rng) : narrow(rng);
         worst = std::max(worst, ulps(expNeg(x), std::exp(-(long double)x)));
     }
-    // The ends of the reduction's intervals, where r reaches ±ln2/2.
-    for (int k = 0; k < 1021; ++k)
+    // The ends of the reduction's intervals, where r reaches ±ln2/128.
+    for (int n = 0; n < 65400; ++n)
         for (const double d : {-1e-12, 0.0, 1e-12}) {
-            const double x = (k + 0.5) * 0.69314718055994530942 + d;
+            const double x = (n + 0.5) * (0.69314718055994530942 / 64) + d;
             if (x >= 0 && x < 708) worst = std::max(worst, ulps(expNeg(x), std::exp(-(long double)x)));
         }
     std::printf("expNeg: worst %.2f ulp\n", worst);
@@ -49,6 +49,17 @@ TEST(ExpNeg, AbsorbedAndKeptEachAccurateRelativeToThemselves) {
         const KeptAbsorbed e = keptAndAbsorbed(x);
         worstAbsorbed = std::max(worstAbsorbed, ulps(e.absorbed, -std::expm1(-(long double)x)));
         worstKept = std::max(worstKept, ulps(e.kept, std::exp(-(long double)x)));
+    }
+    // The interval ends below and around ln2/2, where 1 − e^−x switches its form.
+    for (int n = 0; n < 64; ++n)
+        for (const double d : {-1e-12, 0.0, 1e-12}) {
+            const double x = (n + 0.5) * (0.69314718055994530942 / 64) + d;
+            const KeptAbsorbed e = keptAndAbsorbed(x);
+            worstAbsorbed = std::max(worstAbsorbed, ulps(e.absorbed, -std::expm1(-(long double)x)));
+            worstKept = std::max(worstKept, ulps(e.kept, std::exp(-(long double)x)));
+        }
+    for (const double x : {std::nextafter(kSeriesEnd, 0.0), kSeriesEnd}) {
+        worstAbsorbed = std::max(worstAbsorbed, ulps(keptAndAbsorbed(x).absorbed, -std::expm1(-(long double)x)));
     }
     std::printf("keptAndAbsorbed: worst %.2f ulp (absorbed), %.2f ulp (kept)\n", worstAbsorbed, worstKept);
     EXPECT_LE(worstAbsorbed, 2.0);

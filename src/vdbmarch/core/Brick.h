@@ -22,4 +22,11 @@ constexpr int brickFloor(int i) { return i & ~(kBrickSize - 1); }
 /// @brief The brick holding voxel or cell (i, j, k).
 constexpr BrickOrigin brickOf(int i, int j, int k) { return {{brickFloor(i), brickFloor(j), brickFloor(k)}}; }
 
+/// @brief Whether two origins name the same brick, coordinate by coordinate. (std::array's
+/// == compiles to one 8-byte and one 4-byte load of three ints just stored one by one: a
+/// store-forwarding stall on every lookup, 16 % of the exact walk's time where measured.)
+constexpr bool sameBrick(const BrickOrigin& a, const BrickOrigin& b) {
+    return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
+}
+
 }  // namespace vdbmarch

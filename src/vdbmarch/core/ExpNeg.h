@@ -8,78 +8,67 @@
 /// at the seams; these give the same bits on every x86-64 CPU. They are also inline, so a
 /// step takes one evaluation instead of two calls. Accuracy: within 2 ulp of e^−x
 /// (ExpNeg_test against long double), and 1 − e^−x relative to itself, also for tiny x.
+///
+/// The method: x = (64k + j)·ln2/64 + r with |r| ≤ ln2/128, so e^−x = 2^−k · 2^(−j/64) ·
+/// e^−r, the middle factor from a table (ExpNegTable.h, hi + lo) and e^−r = 1 + q(r) from a
+/// degree-6 polynomial (truncation below 5e-18 relative to q). (The first version reduced
+/// only by ln2, |r| ≤ ln2/2, and took the Taylor series to r¹³ by Horner's rule, with 1 − e^−x
+/// a second series to x¹⁵: two chains of 13–15 dependent multiply-adds, the largest cost
+/// of a camera step on the sphere.)
 #include <cstdint>
 #include <cstring>
+
+#include "vdbmarch/core/ExpNegTable.h"
 
 namespace vdbmarch {
 
 namespace expneg_detail {
 
-/// e^−r for |r| ≤ ln2/2 + 1e-9 by its Taylor series to r¹³ (the truncation is below
-/// 4e-18 relative), evaluated by Horner's rule.
-inline double expSmall(double r) {
-    constexpr double c[14] = {1.0,
-                              -1.0,
-                              1.0 / 2,
-                              -1.0 / 6,
-                              1.0 / 24,
-                              -1.0 / 120,
-                              1.0 / 720,
-                              -1.0 / 5040,
-                              1.0 / 40320,
-                              -1.0 / 362880,
-                              1.0 / 3628800,
-                              -1.0 / 39916800,
-                              1.0 / 479001600,
-                              -1.0 / 6227020800.0};
-    double p = c[13];
-    for (int n = 12; n >= 0; --n) p = p * r + c[n];
-    return p;
+/// e^−r − 1 for |r| ≤ ln2/128 + 1e-9: −r + r²·s(r), s the series' next five terms in
+/// Estrin's order (three short chains instead of one long one); −r is exact, so q is
+/// accurate relative to itself.
+inline double expm1Small(double r) {
+    constexpr double c2 = 1.0 / 2, c3 = -1.0 / 6, c4 = 1.0 / 24, c5 = -1.0 / 120, c6 = 1.0 / 720;
+    const double r2 = r * r;
+    const double s = (c2 + c3 * r) + r2 * ((c4 + c5 * r) + r2 * c6);
+    return r2 * s - r;
 }
 
-/// 1 − e^−x for 0 ≤ x ≤ kSeriesEnd by its series x − x²/2 + x³/6 − …, to x¹⁵ (the
-/// truncation is below 2e-19 relative), Horner's rule on the terms after x.
-inline double absorbedSmall(double x) {
-    constexpr double c[15] = {1.0,
-                              -1.0 / 2,
-                              1.0 / 6,
-                              -1.0 / 24,
-                              1.0 / 120,
-                              -1.0 / 720,
-                              1.0 / 5040,
-                              -1.0 / 40320,
-                              1.0 / 362880,
-                              -1.0 / 3628800,
-                              1.0 / 39916800,
-                              -1.0 / 479001600,
-                              1.0 / 6227020800.0,
-                              -1.0 / 87178291200.0,
-                              1.0 / 1307674368000.0};
-    double p = c[14];
-    for (int n = 13; n >= 0; --n) p = p * x + c[n];
-    return p * x;
+/// x = n·ln2/64 + r: n and r (Cody–Waite: ln2/64 in two parts, the high part with trailing
+/// zero bits so that n times it is exact for n < 2²¹; x < 708 keeps n < 65536).
+struct Reduced {
+    int n;
+    double r;
+};
+inline Reduced reduce(double x) {
+    constexpr double k64InvLn2 = 92.332482616893656474;  // 64 / ln2
+    constexpr double kHi = 6.93147180369123816490e-01 / 64, kLo = 1.90821492927058770002e-10 / 64;
+    const int n = int(x * k64InvLn2 + 0.5);
+    return {n, (x - n * kHi) - n * kLo};
+}
+
+/// 2^−k for 0 ≤ k ≤ 1022: a normal number, built from its bits.
+inline double pow2Neg(int k) {
+    const std::uint64_t bits = std::uint64_t(1023 - k) << 52;
+    double scale;
+    std::memcpy(&scale, &bits, sizeof scale);
+    return scale;
 }
 
 }  // namespace expneg_detail
 
-/// Below this, 1 − e^−x is its own series (no cancellation); above it, 1 − e^−x loses at
-/// most a bit to the subtraction (e^−x ≤ 0.71).
+/// Below this, 1 − e^−x is formed from the table without the subtraction 1 − e^−x (no
+/// cancellation); above it, 1 − e^−x loses at most a bit to the subtraction (e^−x ≤ 0.71).
 inline constexpr double kSeriesEnd = 0.34657359027997264;  // ln2 / 2
 
 /// @brief e^−x for x ≥ 0 (and +∞): 0 past x = 708 (e^−708 ≈ 3e-308, below every
 /// threshold the renderer uses), NaN for NaN.
 inline double expNeg(double x) {
     if (!(x < 708.0)) return x != x ? x : 0.0;
-    // x = k·ln2 + r, |r| ≤ ln2/2: k·ln2 in two parts (Cody and Waite), the high part with
-    // trailing zero bits so that k times it is exact for k < 2¹¹.
-    constexpr double kInvLn2 = 1.4426950408889634074, kLn2Hi = 6.93147180369123816490e-01,
-                     kLn2Lo = 1.90821492927058770002e-10;
-    const int k = int(x * kInvLn2 + 0.5);
-    const double r = (x - k * kLn2Hi) - k * kLn2Lo;
-    const std::uint64_t bits = std::uint64_t(1023 - k) << 52;  // 2^−k, k ≤ 1022: a normal number
-    double scale;
-    std::memcpy(&scale, &bits, sizeof scale);
-    return expneg_detail::expSmall(r) * scale;
+    const expneg_detail::Reduced red = expneg_detail::reduce(x);
+    const expneg_detail::Exp2Entry& t = expneg_detail::kExp2Table[red.n & 63];
+    const double q = expneg_detail::expm1Small(red.r);
+    return (t.hi + (t.lo + t.hi * q)) * expneg_detail::pow2Neg(red.n >> 6);
 }
 
 /// @brief e^−x and 1 − e^−x together (x ≥ 0), each accurate relative to itself: a camera
@@ -88,12 +77,16 @@ struct KeptAbsorbed {
     double kept, absorbed;
 };
 inline KeptAbsorbed keptAndAbsorbed(double x) {
-    if (x < kSeriesEnd) {
-        const double a = expneg_detail::absorbedSmall(x);
-        return {1.0 - a, a};
-    }
-    const double kept = expNeg(x);
-    return {kept, 1.0 - kept};
+    if (!(x < 708.0)) return x != x ? KeptAbsorbed{x, x} : KeptAbsorbed{0.0, 1.0};
+    const expneg_detail::Reduced red = expneg_detail::reduce(x);
+    const expneg_detail::Exp2Entry& t = expneg_detail::kExp2Table[red.n & 63];
+    const double q = expneg_detail::expm1Small(red.r);
+    const double tail = t.lo + t.hi * q;  // e^−x · 2^k − t.hi
+    const double kept = (t.hi + tail) * expneg_detail::pow2Neg(red.n >> 6);
+    // Below ln2/2 (k = 0): 1 − t.hi is exact (Sterbenz: t.hi ∈ [½, 1]), so the only
+    // rounding that matters is the last subtraction's; for j = 0 it is exactly −q.
+    const double absorbed = x < kSeriesEnd ? (1.0 - t.hi) - tail : 1.0 - kept;
+    return {kept, absorbed};
 }
 
 }  // namespace vdbmarch

@@ -1,6 +1,6 @@
 // BrickMap::spans against a brute-force walk along each ray: every stretch of a ray inside
 // an occupied brick lies in a span, every span lies in occupied bricks, spans come sorted
-// and disjoint; and a box too large for a bit per brick leaves the map empty.
+// and disjoint (also through blocks whose bricks are all occupied); and a box too large for a bit per brick leaves the map empty.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -25,14 +25,16 @@ bool inside(const SpanList& spans, double t, double tol) {
 
 TEST(BrickMap, SpansCoverTheOccupiedBricksAndNothingElse) {
     std::mt19937_64 rng(7);
-    for (int trial = 0; trial < 8; ++trial) {
-        // Sparse random bricks over 24³ brick slots straddling the origin (several blocks).
+    for (int trial = 0; trial < 10; ++trial) {
+        // Sparse random bricks over 24³ brick slots straddling the origin (several blocks);
+        // from trial 8 on, every brick of [−12, 4)³ too: eight blocks of 8³ bricks all
+        // occupied, which the map gives as one span each.
         std::set<Brick> occupied;
         std::bernoulli_distribution on(trial % 2 ? 0.02 : 0.3);
         for (int i = -12; i < 12; ++i)
             for (int j = -12; j < 12; ++j)
                 for (int k = -12; k < 12; ++k)
-                    if (on(rng)) occupied.insert({{8 * i, 8 * j, 8 * k}});
+                    if (on(rng) || (trial >= 8 && i < 4 && j < 4 && k < 4)) occupied.insert({{8 * i, 8 * j, 8 * k}});
         const BrickMap map(std::vector<Brick>(occupied.begin(), occupied.end()));
         ASSERT_FALSE(map.empty());
         std::normal_distribution<double> n(0, 1);

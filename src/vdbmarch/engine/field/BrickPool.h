@@ -110,7 +110,7 @@ private:
     }
     const float* brickAt(int i, int j, int k) {
         const BrickOrigin o = brickOf(i, j, k);
-        if (o != mOrigin) {
+        if (!sameBrick(o, mOrigin)) {
             mOrigin = o;
             mBrick = mPool->brick(mMap->slot(o));
         }
@@ -142,6 +142,8 @@ public:
     /// The uniform density of the brick holding cell (i, j, k): the pool's table, or
     /// without one the brick read from the tree (the same answer, more slowly).
     float uniformDensity(int i, int j, int k) { return mTable ? mPool.uniformDensity(i, j, k) : treeUniform(i, j, k); }
+    /// Whether uniformDensity() is a table lookup (else it reads the brick).
+    bool uniformTable() const { return mTable; }
 
 private:
     // The tree's path, taken only without a pool, stays a call: inlined beside the pool's

@@ -7,7 +7,9 @@
 ///   geometry()                 the map, its inverse, the box M, the voxel size, the support;
 ///   sampler()                  a per-thread lookup in index space: density(p) at a point,
 ///                              voxel(i, j, k), corners(i, j, k, v[8]) of a lattice cell
-///                              (trilinear() of Trilinear.h over them is density(p));
+///                              (trilinear() of Trilinear.h over them is density(p)),
+///                              uniformDensity(i, j, k) of a cell's brick (UniformBrick.h)
+///                              and uniformTable(), whether that is a table lookup;
 ///   spans(ray, t0, t1, out)    where along an index-space ray density may be > 0, sorted;
 ///   coarseSpans(...)           a cheaper superset (whole bricks), for shadow rays;
 ///   bricks(), brickBound()     the 8³ bricks that may hold density (core/Brick.h) and a

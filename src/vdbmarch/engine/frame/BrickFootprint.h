@@ -74,7 +74,7 @@ std::vector<double> cameraSamplesPerBrick(const FieldT& field, const MarchParams
                     const double d = sampler.density(x) * p.medium.densityScale;
                     if (!(d > 0)) return true;
                     const BrickOrigin b = brickOf(floorInt(x.x), floorInt(x.y), floorInt(x.z));
-                    if (b != last) {  // about 2·8/h samples share a brick
+                    if (!sameBrick(b, last)) {  // about 2·8/h samples share a brick
                         last = b;
                         const auto it = std::lower_bound(bricks.begin(), bricks.end(), b);
                         index = it != bricks.end() && *it == b ? std::size_t(it - bricks.begin()) : bricks.size();

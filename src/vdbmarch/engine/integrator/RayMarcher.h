@@ -12,7 +12,9 @@
 #include <optional>
 #include <vector>
 
+#include "vdbmarch/core/Brick.h"
 #include "vdbmarch/engine/MarchParams.h"
+#include "vdbmarch/engine/field/Trilinear.h"
 #include "vdbmarch/engine/integrator/FrameKind.h"
 #include "vdbmarch/engine/integrator/SampleHash.h"
 #include "vdbmarch/engine/majorant/Ray.h"
@@ -58,6 +60,7 @@ public:
           mShadow(field, params), mSink(makeSink(deepOpacity)), mPhaseE(params.lights.size()),
           mLightIn(params.lights.size()) {
         if constexpr (Kind::kTerms) mTerms.emplace(*params.medium.terms);
+        mUniformShortcut = mSampler.uniformTable() && params.geometry.interpolation != Interpolation::Nearest;
     }
 
     /// @brief Radiance and transmittance along the world ray eye + t·dir, |dir| = 1.
@@ -74,6 +77,20 @@ private:
         else return Sink();
     }
     bool findSpans(const Vec3& eye, const Vec3& dir, Ray& ray, double& t0, double& t1);
+    /// Whether x lies in a uniform brick (UniformBrick.h), its value then mUniformValue:
+    /// the trilinear interpolant of equal corners is that value bit for bit (a + (a − a)·f),
+    /// so the sample needs no lookup. Asked once per brick the ray enters, and only where
+    /// the sampler answers from a table and interpolation is trilinear.
+    bool inUniformBrick(const Vec3& x) {
+        if (!mUniformShortcut) return false;
+        const int i = floorInt(x.x), j = floorInt(x.y), k = floorInt(x.z);
+        const BrickOrigin b = brickOf(i, j, k);
+        if (!sameBrick(b, mUniformBrick)) {
+            mUniformBrick = b;
+            mUniformValue = mSampler.uniformDensity(i, j, k);
+        }
+        return mUniformValue > 0.0f;
+    }
     bool step(const Ray& ray, double t, std::int64_t k, const SampleKey& key, double L[3], double T[3]);
     Rgb inscatter(const Vec3& x, const SampleKey& key, std::int64_t k);
     Rgb pointLight(const Vec3& x, const PointLight& light, const SampleKey& key, std::int64_t k);
@@ -93,6 +110,11 @@ private:
     Vec3 mDir;                 // the current camera ray's world direction
     SparseLightCache::Cursor mCacheCursor;
     std::uint64_t mSamples = 0;
+    bool mUniformShortcut = false;
+    BrickOrigin mUniformBrick{{1, 1, 1}};  // not a brick origin: none asked yet
+    float mUniformValue = 0.0f;
+    double mFlatD = -1.0;  // the d of mFlatOptics (none yet)
+    StepOptics mFlatOptics;
 };
 
 template <class FieldT, ShadowEstimator Estimator, bool Cached, class Kind>
@@ -136,7 +158,8 @@ bool RayMarcher<FieldT, Estimator, Cached, Kind>::step(const Ray& ray, double t,
                                                        double L[3], double T[3]) {
     const MarchParams& p = mParams;
     const Vec3 x = ray.at(t);
-    const double raw = mSampler.density(x);
+    const bool flat = inUniformBrick(x);
+    const double raw = flat ? double(mUniformValue) : mSampler.density(x);
     const double d = raw * mMedium.densityScale;
     ++mSamples;
     Rgb j(0.0);
@@ -156,7 +179,13 @@ bool RayMarcher<FieldT, Estimator, Cached, Kind>::step(const Ray& ray, double t,
     const Rgb in = inscatter(x, key, k);
     Rgb albedo = mMedium.albedo;
     if constexpr (Kind::kTerms) albedo = mTerms->albedo(t, albedo);
-    const StepOptics o = Extinction::step(mMedium, d, p.h);
+    // A uniform brick's steps share one d, so its optics are computed once (the same
+    // function of the same value: the same bits).
+    if (flat && !(d == mFlatD)) {
+        mFlatOptics = Extinction::step(mMedium, d, p.h);
+        mFlatD = d;
+    }
+    const StepOptics o = flat ? mFlatOptics : Extinction::step(mMedium, d, p.h);
     if constexpr (Kind::kLayers) mSink.scattered(ScatterWeights{T, albedo, o.absorbed, mLightIn});
     if constexpr (Kind::kTerms) {
         Rgb scatter, emitted;

@@ -44,12 +44,22 @@ BrickMap::BrickMap(const std::vector<Occupied>& bricks, std::uint64_t maxBytes) 
     mBlocks.assign(blocks, 0);
     auto cell = [&](const Brick& o, int a) { return int((std::int64_t(o[a]) - lo[a]) / kBrick); };
     auto index = [&](const Brick& o) { return bitIndex(cell(o, 0), cell(o, 1), cell(o, 2)); };
+    std::vector<std::uint16_t> inBlock(blocks, 0);  // occupied bricks per block, each once
     for (const Occupied& b : bricks) {
         const std::uint64_t n = index(b.origin);
+        if (bit(n)) continue;
         mBits[n >> 6] |= std::uint64_t(1) << (n & 63);
         const int i = cell(b.origin, 0), j = cell(b.origin, 1), k = cell(b.origin, 2);
-        mBlocks[(std::size_t(i / kBlock) * mBlockDims[1] + j / kBlock) * mBlockDims[2] + k / kBlock] = 1;
+        ++inBlock[(std::size_t(i / kBlock) * mBlockDims[1] + j / kBlock) * mBlockDims[2] + k / kBlock];
     }
+    for (int bi = 0; bi < mBlockDims[0]; ++bi)
+        for (int bj = 0; bj < mBlockDims[1]; ++bj)
+            for (int bk = 0; bk < mBlockDims[2]; ++bk) {
+                const std::size_t b = (std::size_t(bi) * mBlockDims[1] + bj) * mBlockDims[2] + bk;
+                const int capacity = std::min(kBlock, mDims[0] - bi * kBlock) * std::min(kBlock, mDims[1] - bj * kBlock) *
+                                     std::min(kBlock, mDims[2] - bk * kBlock);
+                mBlocks[b] = inBlock[b] == 0 ? kNoBrick : (inBlock[b] == capacity ? kEveryBrick : kSomeBricks);
+            }
     mBefore.resize(mBits.size());
     std::uint32_t set = 0;
     for (std::size_t w = 0; w < mBits.size(); ++w) {
@@ -103,8 +113,19 @@ void BrickMap::walk(const Ray& ray, double t0, double t1, SpanList& out) const {
     };
     walkNested(
         ray, t0, t1, mOrigin, double(kBrick), kBlock, mDims,
-        [&](const std::array<int, 3>& block, double, double) {
-            return mBlocks[(std::size_t(block[0]) * mBlockDims[1] + block[1]) * mBlockDims[2] + block[2]] != 0;
+        [&](const std::array<int, 3>& block, double ta, double tb) {
+            const std::uint8_t state = mBlocks[(std::size_t(block[0]) * mBlockDims[1] + block[1]) * mBlockDims[2] + block[2]];
+            if (kFine || state != kEveryBrick) return state != kNoBrick;
+            // Whole bricks, every one of the block's: one span over its box (clipped to the
+            // map as walkNested clips it), the union its bricks' spans would merge into.
+            Vec3 lo, hi;
+            for (int a = 0; a < 3; ++a) {
+                lo[a] = mOrigin[a] + double(block[a]) * (kBlock * kBrick);
+                hi[a] = lo[a] + double(std::min(kBlock, mDims[a] - block[a] * kBlock)) * kBrick;
+            }
+            double ca = ta, cb = tb;
+            if (clipToBox(ray, lo, hi, ca, cb)) add(ca, cb);
+            return false;
         },
         [&](const std::array<int, 3>& c, double sa, double sb) {
             const std::uint64_t n = bitIndex(c[0], c[1], c[2]);

@@ -1,7 +1,8 @@
 #pragma once
 /// @file BrickMap.h
 /// A two-level occupancy bitmap over the medium's 8³-cell bricks (BrickCover.h), walked
-/// with Amanatides–Woo: blocks of 8³ bricks first, then the bricks of the occupied blocks.
+/// with Amanatides–Woo: blocks of 8³ bricks first, then the bricks of the occupied blocks
+/// (a block whose bricks are all occupied is one span for the whole-brick walk).
 /// It answers spans without touching the VDB tree (no child-mask or table lookups): whole
 /// bricks for walks that read every cell of a span anyway (the shadow rays), or each
 /// brick's own box of cells that can hold density (the camera rays), found by the rank
@@ -97,7 +98,8 @@ private:
     std::array<int, 3> mDims{};  // in bricks
     std::array<int, 3> mBlockDims{};
     std::vector<std::uint64_t> mBits;  // a bit per brick, x slowest
-    std::vector<std::uint8_t> mBlocks;  // whether a block holds an occupied brick
+    enum BlockState : std::uint8_t { kNoBrick = 0, kSomeBricks = 1, kEveryBrick = 2 };
+    std::vector<std::uint8_t> mBlocks;  // per block: none, some or every one of its bricks occupied
     std::vector<std::uint32_t> mBefore;  // set bits in the words of mBits before each
     std::vector<Box> mBoxes;             // each occupied brick's box, in bit order
 };

@@ -16,7 +16,11 @@
 /// would have left it by, the same expression — after which the walk goes on from the
 /// cell beyond. Whether a brick is uniform is the same for every sampler of a medium, so
 /// the terms are still the same for every traversal. A brick whose term would cross the
-/// early stop is walked cell by cell, so a ray stops where it always did.
+/// early stop is walked cell by cell, so a ray stops where it always did. Consecutive
+/// uniform bricks (a fog's interior) are crossed brick to brick without the cell walk in
+/// between: the same exit planes, the same next brick and the same terms as one brick at
+/// a time, so the same bits, at a fraction of the work (the 995³ fog sphere's cache
+/// build: 39.0 → 23.6 s at 960×540, with BrickMap's whole-block spans).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -123,36 +127,51 @@ double exactOpticalDepth(SamplerT& sampler, const Ray& ray, const SpanList& span
             const double tExit = std::min(q.s1, exit[axis]);
             if (tExit > done) {
                 if (tExit > tEnter && !q.nearest) {
-                    const BrickOrigin b = brickOf(cell[0], cell[1], cell[2]);
-                    if (b != asked) {
+                    BrickOrigin b = brickOf(cell[0], cell[1], cell[2]);
+                    if (!sameBrick(b, asked)) {
                         asked = b;
-                        const float c = sampler.uniformDensity(cell[0], cell[1], cell[2]);
-                        if (c > 0.0f) {
-                            // The brick's exit: the exit plane of its last cell on each axis.
+                        float c = sampler.uniformDensity(cell[0], cell[1], cell[2]);
+                        double t = tEnter;  // where the brick's term begins
+                        bool crossed = false, left = false;
+                        // A run of uniform bricks, one term each. Brick to brick, the walk is
+                        // the cell walk's own at brick scale: a brick's exit is the exit plane
+                        // of its last cell on each axis, the next brick is the one beyond
+                        // every plane at that time (ties step too), and its term begins there.
+                        while (c > 0.0f) {
                             double out[3];
                             for (int a = 0; a < 3; ++a)
                                 out[a] = step[a] == 0 ? kInf : plane(a, step[a] > 0 ? b[a] + kBrickSize : b[a]);
                             const int ax = out[0] < out[1] ? (out[0] < out[2] ? 0 : 2) : (out[1] < out[2] ? 1 : 2);
                             const double tOut = std::min(q.s1, out[ax]);
-                            const double part = (tOut - tEnter) * double(c) * q.scale;
-                            if (!(depth + part > q.stop)) {
-                                ++cells;
-                                depth += part;
-                                done = tOut;
-                                if (tOut >= tb) break;
-                                // The cell beyond the exit: the next brick's along `ax`; on the
-                                // other axes the cell whose exit plane lies past tOut (at a tie
-                                // the walk would step it too, through a zero-length cell).
-                                cell[ax] = step[ax] > 0 ? b[ax] + kBrickSize : b[ax] - 1;
-                                for (int a = 0; a < 3; ++a) {
-                                    if (step[a] == 0) continue;
-                                    if (a != ax)
-                                        while (plane(a, step[a] > 0 ? cell[a] + 1 : cell[a]) <= tOut) cell[a] += step[a];
-                                    enter[a] = plane(a, step[a] > 0 ? cell[a] : cell[a] + 1);
-                                    exit[a] = plane(a, step[a] > 0 ? cell[a] + 1 : cell[a]);
-                                }
-                                continue;
+                            const double part = (tOut - std::max(q.s0, t)) * double(c) * q.scale;
+                            if (depth + part > q.stop) break;  // this brick cell by cell
+                            ++cells;
+                            depth += part;
+                            done = t = tOut;
+                            crossed = true;
+                            if (tOut >= tb) {
+                                left = true;
+                                break;
                             }
+                            for (int a = 0; a < 3; ++a)
+                                if (step[a] != 0 && out[a] <= tOut) {
+                                    b[a] += step[a] * kBrickSize;
+                                    cell[a] = step[a] > 0 ? b[a] : b[a] + kBrickSize - 1;  // its first cell
+                                }
+                            asked = b;
+                            c = sampler.uniformDensity(b[0], b[1], b[2]);
+                        }
+                        if (left) break;
+                        if (crossed) {
+                            // The cell of brick `asked` the walk goes on from: on each axis the
+                            // first whose exit plane lies past t (from a cell not past it).
+                            for (int a = 0; a < 3; ++a) {
+                                if (step[a] == 0) continue;
+                                while (plane(a, step[a] > 0 ? cell[a] + 1 : cell[a]) <= t) cell[a] += step[a];
+                                enter[a] = plane(a, step[a] > 0 ? cell[a] : cell[a] + 1);
+                                exit[a] = plane(a, step[a] > 0 ? cell[a] + 1 : cell[a]);
+                            }
+                            continue;
                         }
                     }
                 }

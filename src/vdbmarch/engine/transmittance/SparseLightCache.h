@@ -105,7 +105,7 @@ public:
     template <class Near>
     double depth(std::size_t l, const Vec3& x, Cursor& cursor, Near&& near) const {
         const Brick b = brickOf(floorInt(x.x), floorInt(x.y), floorInt(x.z));
-        if (b != cursor.brick) {
+        if (!sameBrick(b, cursor.brick)) {
             cursor.brick = b;
             cursor.index = find(b);
         }

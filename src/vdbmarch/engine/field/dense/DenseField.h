@@ -44,6 +44,8 @@ public:
 
         /// @brief The uniform density of the brick holding cell (i, j, k) (UniformBrick.h).
         float uniformDensity(int i, int j, int k) const { return mM.uniformDensity(i, j, k); }
+        /// Whether uniformDensity() answers from the table (not with nearest interpolation).
+        bool uniformTable() const { return !mM.mUniform.empty(); }
 
         /// @brief The eight lattice values of cell [i, i+1]×[j, j+1]×[k, k+1] (absolute
         /// index coordinates), in the corner order of trilinear().
