@@ -2,11 +2,10 @@
 /// @file BrickFootprint.h
 /// Which bricks of a light cache the camera sees, for `--light-cache auto` (a brick it
 /// never reaches saves no exact shadow rays): the camera samples that fall in each. A
-/// pre-pass marches every
-/// stride-th pixel of the whole frame (not the tile window: every tile of a frame builds
-/// the same cache) through the density alone, with the frame's camera step, the steps'
-/// transmittance on σt,min and early termination, and counts the samples with d > 0 per
-/// brick, each standing for stride² pixels × spp. A brick behind the smoke or outside the
+/// pre-pass marches every stride-th pixel of the whole frame (not the tile window: every
+/// tile of a frame builds the same cache) through the density alone, with the frame's
+/// camera step, the steps' transmittance on σt,min and early termination, and counts the
+/// samples with d > 0 per brick, each standing for stride² pixels × spp. A brick behind the smoke or outside the
 /// view gets none, where the frame-wide estimate (FramePlan.cpp) gave every brick the same
 /// footprint. Integer counts summed, so the same for any thread count. The pre-pass's
 /// rays lie `stride` pixels apart, so a brick that projects to fewer pixels (far, or a
@@ -106,6 +105,7 @@ inline std::vector<std::uint8_t> seenBricks(const std::vector<BrickOrigin>& bric
         for (std::size_t b = r.begin(); b != r.end(); ++b) {
             bool any = perBrick[b] > 0;
             for (int n = 0; n < 27 && !any; ++n) {
+                if (n == 13) continue;  // the brick itself
                 const BrickOrigin o{{bricks[b][0] + (n / 9 - 1) * kBrickSize, bricks[b][1] + (n / 3 % 3 - 1) * kBrickSize,
                                      bricks[b][2] + (n % 3 - 1) * kBrickSize}};
                 const auto it = std::lower_bound(bricks.begin(), bricks.end(), o);

@@ -78,11 +78,12 @@ void renderFrame(const FieldT& field, const MarchParams& params, const Camera& c
         const auto start = std::chrono::steady_clock::now();
         SparseLightCache::Settings settings = plan.cacheSettings;
         workerArena(options.threads).execute([&] {
-            // `auto`: the bricks the camera sees and their neighbours (BrickFootprint.h) keep the frame-wide
-            // estimate of what a brick saves (planFrame built the cache only where that pays
-            // for the coarsest level), the others save nothing; none seen, no cache. (Each
-            // seen brick's own count as its E was measured and dropped: it refined too few
-            // of the 995³ sphere's shell bricks, 1.13× slower at 1080p.)
+            // `auto`: the bricks the camera sees and their neighbours (BrickFootprint.h)
+            // keep the frame-wide estimate of what a brick saves (planFrame built the cache
+            // only where that pays for the coarsest level), the others save nothing; none
+            // seen, no cache. (Each seen brick's own count as its E was measured and
+            // dropped: it refined too few of the 995³ sphere's shell bricks, 1.13× slower
+            // at 1080p.)
             if (settings.gated()) {
                 const auto footprint = std::chrono::steady_clock::now();
                 const std::vector<std::uint8_t> seen =
