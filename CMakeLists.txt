@@ -52,6 +52,10 @@ if(VDBMARCH_FUZZ)
 endif()
 
 file(GLOB_RECURSE VDBMARCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/vdbmarch/*.cpp)
+# The SIMD lanes of a camera ray's steps, one file per instruction set (core/Lanes.h): the
+# same IEEE operations in every one (-ffp-contract=off above), so the same bits.
+set_source_files_properties(src/vdbmarch/core/lanes/LanesAvx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+set_source_files_properties(src/vdbmarch/core/lanes/LanesAvx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512vl;-mavx512dq")
 # The volume side (the engine, OpenVDB reading, and the render and info commands on them)
 # is the volume module, opened by the commands that read voxels; the rest is the
 # executable, whose start-up then loads no OpenVDB (pipeline/modules/VolumeModule.h).

@@ -7,7 +7,8 @@
 /// is forced here through glibc's own tunable — x86-64-v4, v3, v2 and the baseline
 /// masked off in turn, checked with the dynamic loader's diagnostics — and the frame,
 /// with emission, blackbody, a chromatic σt, two lights and the light cache, must come
-/// out bit for bit as at full speed, as it must for 1, 2, 3 and 7 threads.
+/// out bit for bit as at full speed, as it must for 1, 2, 3 and 7 threads. The renderer's
+/// own SIMD steps (core/Lanes.h) are capped with each level: AVX-512, AVX2, the baseline.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -19,33 +20,37 @@
 namespace vdbmarch {
 namespace {
 
-/// glibc's hwcaps masks: each turns off the features of one more level.
+/// glibc's hwcaps masks: each turns off the features of one more level; and the level of
+/// the renderer's own SIMD steps (core/Lanes.h) capped to match.
 struct Level {
     const char* name;
     const char* tunable;    // GLIBC_TUNABLES value; empty: the CPU as it is
     unsigned inactiveLevels;  // bits of dl_hwcaps_subdirs_active that must be 0 (v4 = 1, v3 = 2, v2 = 4)
+    const char* simd;       // VDBMARCH_SIMD; empty: the widest the CPU runs
 };
 constexpr Level kLevels[] = {
-    {"full speed", "", 0},
-    {"no x86-64-v4", "glibc.cpu.hwcaps=-AVX512F,-AVX512DQ,-AVX512CD,-AVX512BW,-AVX512VL", 1},
-    {"no x86-64-v3", "glibc.cpu.hwcaps=-AVX512F,-AVX512DQ,-AVX512CD,-AVX512BW,-AVX512VL,-AVX2,-FMA,-BMI1,-BMI2,-LZCNT,-MOVBE", 3},
+    {"full speed", "", 0, ""},
+    {"no x86-64-v4", "glibc.cpu.hwcaps=-AVX512F,-AVX512DQ,-AVX512CD,-AVX512BW,-AVX512VL", 1, "avx2"},
+    {"no x86-64-v3", "glibc.cpu.hwcaps=-AVX512F,-AVX512DQ,-AVX512CD,-AVX512BW,-AVX512VL,-AVX2,-FMA,-BMI1,-BMI2,-LZCNT,-MOVBE", 3,
+     "x86-64"},
     {"x86-64 baseline",
      "glibc.cpu.hwcaps=-AVX512F,-AVX512DQ,-AVX512CD,-AVX512BW,-AVX512VL,-AVX2,-FMA,-BMI1,-BMI2,-LZCNT,-MOVBE,-AVX,"
      "-F16C,-XSAVE,-SSE4_2,-SSE4_1,-SSSE3,-POPCNT,-CX16",
-     7},
+     7, "x86-64"},
 };
 
-/// Sets GLIBC_TUNABLES for the children of this scope (empty: unset).
-class ScopedTunables {
+/// Sets an environment variable for the children of this scope (empty: unset).
+class ScopedEnv {
 public:
-    explicit ScopedTunables(const char* value) {
-        if (const char* old = std::getenv("GLIBC_TUNABLES")) mOld = old, mHad = true;
-        if (*value) ::setenv("GLIBC_TUNABLES", value, 1);
-        else ::unsetenv("GLIBC_TUNABLES");
+    ScopedEnv(const char* name, const char* value) : mName(name) {
+        if (const char* old = std::getenv(name)) mOld = old, mHad = true;
+        if (*value) ::setenv(name, value, 1);
+        else ::unsetenv(name);
     }
-    ~ScopedTunables() { mHad ? ::setenv("GLIBC_TUNABLES", mOld.c_str(), 1) : ::unsetenv("GLIBC_TUNABLES"); }
+    ~ScopedEnv() { mHad ? ::setenv(mName, mOld.c_str(), 1) : ::unsetenv(mName); }
 
 private:
+    const char* mName;
     std::string mOld;
     bool mHad = false;
 };
@@ -71,12 +76,23 @@ const std::string& plume() {
     return path;
 }
 
-std::vector<float> frame(int threads) {
-    return test::renderRgb(test::q(plume()) +
-                           " --res 96x54 --emission-grid flame --emission-scale 6 --temperature-grid temperature"
-                           " --blackbody-mode physical --sigma-a 0.2,0.4,0.8 --light 0,1,0,1 --light -1,0.2,0.3,2"
-                           " --light-cache on --threads " +
-                           std::to_string(threads));
+/// The frames: with grid terms (one step at a time), and without (batched SIMD steps,
+/// RayMarcher.h) with a chromatic and a grey σt, the light cache and exact shadow rays.
+constexpr const char* kFrames[] = {
+    " --emission-grid flame --emission-scale 6 --temperature-grid temperature --blackbody-mode physical"
+    " --sigma-a 0.2,0.4,0.8 --light 0,1,0,1 --light -1,0.2,0.3,2 --light-cache on",
+    " --sigma-a 0.2,0.4,0.8 --light 0,1,0,1 --light -1,0.2,0.3,2 --light-cache on",
+    " --sigma-s 3 --light 0.3,1,0.2,1.5 --light-cache off",
+};
+
+std::vector<float> frame(int threads, std::string* err = nullptr) {
+    std::vector<float> all;
+    for (const char* f : kFrames) {
+        const std::vector<float> one =
+            test::renderRgb(test::q(plume()) + " --res 96x54 -v" + f + " --threads " + std::to_string(threads), err);
+        all.insert(all.end(), one.begin(), one.end());
+    }
+    return all;
 }
 
 TEST(SamePixelsOnEveryCpu, EachInstructionSetLevelGivesTheSameBits) {
@@ -86,11 +102,15 @@ TEST(SamePixelsOnEveryCpu, EachInstructionSetLevelGivesTheSameBits) {
     ASSERT_GT(peak, 0.01) << "the frame is not black";
     for (const Level& level : kLevels) {
         SCOPED_TRACE(level.name);
-        const ScopedTunables tunables(level.tunable);
+        const ScopedEnv tunables("GLIBC_TUNABLES", level.tunable), simd("VDBMARCH_SIMD", level.simd);
         const unsigned active = activeLevels();
         ASSERT_NE(active, ~0u) << "the dynamic loader printed no diagnostics";
         EXPECT_EQ(active & level.inactiveLevels, 0u) << "the mask did not take: levels " << active << " active";
-        const std::vector<float> pixels = frame(2);
+        std::string err;
+        const std::vector<float> pixels = frame(2, &err);
+        if (*level.simd) {
+            EXPECT_NE(err.find(std::string("simd: ") + level.simd + " "), std::string::npos) << err;
+        }
         ASSERT_EQ(pixels.size(), reference.size());
         EXPECT_EQ(0, std::memcmp(pixels.data(), reference.data(), pixels.size() * sizeof(float)));
     }

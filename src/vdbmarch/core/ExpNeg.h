@@ -27,10 +27,12 @@ namespace expneg_detail {
 /// e^−r − 1 for |r| ≤ ln2/128 + 1e-9: −r + r²·s(r), s the series' next five terms in
 /// Estrin's order (three short chains instead of one long one); −r is exact, so q is
 /// accurate relative to itself.
-inline double expm1Small(double r) {
+/// A template so that core/lanes/LaneBodies.h evaluates the same expression on vectors.
+template <class T>
+[[gnu::always_inline]] inline T expm1Small(const T& r) {
     constexpr double c2 = 1.0 / 2, c3 = -1.0 / 6, c4 = 1.0 / 24, c5 = -1.0 / 120, c6 = 1.0 / 720;
-    const double r2 = r * r;
-    const double s = (c2 + c3 * r) + r2 * ((c4 + c5 * r) + r2 * c6);
+    const T r2 = r * r;
+    const T s = (c2 + c3 * r) + r2 * ((c4 + c5 * r) + r2 * c6);
     return r2 * s - r;
 }
 
@@ -40,7 +42,7 @@ struct Reduced {
     int n;
     double r;
 };
-inline Reduced reduce(double x) {
+[[gnu::always_inline]] inline Reduced reduce(double x) {
     constexpr double k64InvLn2 = 92.332482616893656474;  // 64 / ln2
     constexpr double kHi = 6.93147180369123816490e-01 / 64, kLo = 1.90821492927058770002e-10 / 64;
     const int n = int(x * k64InvLn2 + 0.5);
@@ -48,7 +50,7 @@ inline Reduced reduce(double x) {
 }
 
 /// 2^−k for 0 ≤ k ≤ 1022: a normal number, built from its bits.
-inline double pow2Neg(int k) {
+[[gnu::always_inline]] inline double pow2Neg(int k) {
     const std::uint64_t bits = std::uint64_t(1023 - k) << 52;
     double scale;
     std::memcpy(&scale, &bits, sizeof scale);
@@ -61,32 +63,50 @@ inline double pow2Neg(int k) {
 /// cancellation); above it, 1 − e^−x loses at most a bit to the subtraction (e^−x ≤ 0.71).
 inline constexpr double kSeriesEnd = 0.34657359027997264;  // ln2 / 2
 
-/// @brief e^−x for x ≥ 0 (and +∞): 0 past x = 708 (e^−708 ≈ 3e-308, below every
-/// threshold the renderer uses), NaN for NaN.
-inline double expNeg(double x) {
-    if (!(x < 708.0)) return x != x ? x : 0.0;
-    const expneg_detail::Reduced red = expneg_detail::reduce(x);
-    const expneg_detail::Exp2Entry& t = expneg_detail::kExp2Table[red.n & 63];
-    const double q = expneg_detail::expm1Small(red.r);
-    return (t.hi + (t.lo + t.hi * q)) * expneg_detail::pow2Neg(red.n >> 6);
-}
-
 /// @brief e^−x and 1 − e^−x together (x ≥ 0), each accurate relative to itself: a camera
 /// step's kept and absorbed fractions from one evaluation.
 struct KeptAbsorbed {
     double kept, absorbed;
 };
+
+namespace expneg_detail {
+
+// The two bodies below, for 0 ≤ x < 708, are what core/Lanes.h's kernels evaluate lane by
+// lane in SIMD, so the scalar and SIMD paths share them. Always inlined: a kernel file built
+// for AVX2 must not emit an out-of-line copy the linker could hand to baseline callers.
+[[gnu::always_inline]] inline double expNegFinite(double x) {
+    const Reduced red = reduce(x);
+    const Exp2Entry& t = kExp2Table[red.n & 63];
+    const double q = expm1Small(red.r);
+    return (t.hi + (t.lo + t.hi * q)) * pow2Neg(red.n >> 6);
+}
+
+[[gnu::always_inline]] inline KeptAbsorbed keptAbsorbedFinite(double x) {
+    const Reduced red = reduce(x);
+    const Exp2Entry& t = kExp2Table[red.n & 63];
+    const double q = expm1Small(red.r);
+    const double tail = t.lo + t.hi * q;  // e^−x · 2^k − t.hi
+    const double kept = (t.hi + tail) * pow2Neg(red.n >> 6);
+    // Below ln2/2 (k = 0): 1 − t.hi is exact (Sterbenz: t.hi ∈ [½, 1]), so the only
+    // rounding that matters is the last subtraction's; for j = 0 it is exactly −q. Both
+    // are formed, then one is picked: a select, which SIMD lanes can take.
+    const double small = (1.0 - t.hi) - tail, large = 1.0 - kept;
+    return {kept, x < kSeriesEnd ? small : large};
+}
+
+}  // namespace expneg_detail
+
+/// @brief e^−x for x ≥ 0 (and +∞): 0 past x = 708 (e^−708 ≈ 3e-308, below every
+/// threshold the renderer uses), NaN for NaN.
+inline double expNeg(double x) {
+    if (!(x < 708.0)) return x != x ? x : 0.0;
+    return expneg_detail::expNegFinite(x);
+}
+
+/// @brief e^−x and 1 − e^−x together (x ≥ 0); see KeptAbsorbed.
 inline KeptAbsorbed keptAndAbsorbed(double x) {
     if (!(x < 708.0)) return x != x ? KeptAbsorbed{x, x} : KeptAbsorbed{0.0, 1.0};
-    const expneg_detail::Reduced red = expneg_detail::reduce(x);
-    const expneg_detail::Exp2Entry& t = expneg_detail::kExp2Table[red.n & 63];
-    const double q = expneg_detail::expm1Small(red.r);
-    const double tail = t.lo + t.hi * q;  // e^−x · 2^k − t.hi
-    const double kept = (t.hi + tail) * expneg_detail::pow2Neg(red.n >> 6);
-    // Below ln2/2 (k = 0): 1 − t.hi is exact (Sterbenz: t.hi ∈ [½, 1]), so the only
-    // rounding that matters is the last subtraction's; for j = 0 it is exactly −q.
-    const double absorbed = x < kSeriesEnd ? (1.0 - t.hi) - tail : 1.0 - kept;
-    return {kept, absorbed};
+    return expneg_detail::keptAbsorbedFinite(x);
 }
 
 }  // namespace vdbmarch

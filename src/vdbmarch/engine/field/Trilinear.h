@@ -16,7 +16,7 @@ inline int floorInt(double x) {
 }
 
 /// @brief Trilinear blend of corners v[(dx<<2)|(dy<<1)|dz] at fractions (fx, fy, fz).
-inline double trilinear(const float v[8], double fx, double fy, double fz) {
+[[gnu::always_inline]] inline double trilinear(const float v[8], double fx, double fy, double fz) {
     const double z00 = v[0] + (v[1] - double(v[0])) * fz;
     const double z01 = v[2] + (v[3] - double(v[2])) * fz;
     const double z10 = v[4] + (v[5] - double(v[4])) * fz;

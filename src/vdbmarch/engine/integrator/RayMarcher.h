@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "vdbmarch/core/Brick.h"
+#include "vdbmarch/core/Lanes.h"
 #include "vdbmarch/engine/MarchParams.h"
 #include "vdbmarch/engine/field/Trilinear.h"
 #include "vdbmarch/engine/integrator/FrameKind.h"
@@ -52,14 +53,17 @@ class RayMarcher {
 
 public:
     static constexpr bool kLayers = Kind::kLayers, kDeep = Kind::kDeep;
+    /// A beauty frame without grid terms takes its steps kLanes at a time (BatchedSteps.h).
+    static constexpr bool kBatched = !Kind::kTerms && !kLayers && !kDeep;
 
     /// `cache` with Cached, `deepOpacity` (> 0) with a deep sink; both fixed for the frame.
     RayMarcher(const FieldT& field, const MarchParams& params, const SparseLightCache* cache = nullptr,
                double deepOpacity = 0)
         : mField(field), mParams(params), mMedium(params.medium), mCache(cache), mSampler(field.sampler()),
           mShadow(field, params), mSink(makeSink(deepOpacity)), mPhaseE(params.lights.size()),
-          mLightIn(params.lights.size()) {
+          mLightIn(params.lights.size()), mLanes(lanes::kernels()) {
         if constexpr (Kind::kTerms) mTerms.emplace(*params.medium.terms);
+        if constexpr (kBatched) mBatchLightIn.resize(lanes::kLanes * params.lights.size());
         mUniformShortcut = mSampler.uniformTable() && params.geometry.interpolation != Interpolation::Nearest;
     }
 
@@ -92,6 +96,12 @@ private:
         return mUniformValue > 0.0f;
     }
     bool step(const Ray& ray, double t, std::int64_t k, const SampleKey& key, double L[3], double T[3]);
+    /// The steps at mBatch's first n lattice points, as n calls of step() would take them.
+    bool stepBatch(const Ray& ray, int n, const SampleKey& key, double L[3], double T[3]);
+    /// mBatch's density at its first n points (BatchedSteps.h).
+    void batchDensities(const Ray& ray, int n);
+    /// Light arriving at mBatch's active points before `end`, into mBatchLightIn.
+    void batchLights(int end, const SampleKey& key);
     Rgb inscatter(const Vec3& x, const SampleKey& key, std::int64_t k);
     Rgb pointLight(const Vec3& x, const PointLight& light, const SampleKey& key, std::int64_t k);
 
@@ -115,6 +125,23 @@ private:
     float mUniformValue = 0.0f;
     double mFlatD = -1.0;  // the d of mFlatOptics (none yet)
     StepOptics mFlatOptics;
+
+    // kBatched frames: one batch of steps, each array over its lanes (BatchedSteps.h).
+    struct Batch {
+        double t[lanes::kLanes];
+        std::int64_t k[lanes::kLanes];
+        Vec3 x[lanes::kLanes];
+        bool active[lanes::kLanes];  // d > 0
+        bool cell[lanes::kLanes];    // the lane's value is the trilinear blend of `corners`
+        lanes::TrilinearIn corners;
+        alignas(64) double raw[lanes::kLanes];
+        alignas(64) double tau[3][lanes::kLanes], kept[3][lanes::kLanes], absorbed[3][lanes::kLanes];
+        alignas(64) double depth[3][lanes::kLanes], lightT[3][lanes::kLanes];
+        double Tb[lanes::kLanes][3];  // T before each step
+    };
+    const lanes::Kernels& mLanes;
+    Batch mBatch{};                    // zeroed: lanes past a short batch hold finite values
+    std::vector<Rgb> mBatchLightIn;    // mLightIn of each lane, lane-major
 };
 
 template <class FieldT, ShadowEstimator Estimator, bool Cached, class Kind>
@@ -135,12 +162,24 @@ Radiance RayMarcher<FieldT, Estimator, Cached, Kind>::radiance(const Vec3& eye, 
     const double u = hashUniform(p.seed, key.pixel, key.sample, 0);
     mSink.begin(p.lights.size(), t0, p.h, u);
     double L[3] = {0, 0, 0}, T[3] = {1, 1, 1};
-    forEachStep(mSpans, t0, t1, p.h, u, [&](double t, std::int64_t k) {
-        const double Tb[3] = {T[0], T[1], T[2]}, Lb[3] = {L[0], L[1], L[2]};
-        const bool go = step(ray, t, k, key, L, T);
-        mSink.stepped(t, k, Tb, T, Lb, L);
-        return go;
-    });
+    if constexpr (kBatched) {
+        int n = 0;
+        const bool go = forEachStep(mSpans, t0, t1, p.h, u, [&](double t, std::int64_t k) {
+            mBatch.t[n] = t;
+            mBatch.k[n] = k;
+            if (++n < lanes::kLanes) return true;
+            n = 0;
+            return stepBatch(ray, lanes::kLanes, key, L, T);
+        });
+        if (go && n > 0) stepBatch(ray, n, key, L, T);
+    } else {
+        forEachStep(mSpans, t0, t1, p.h, u, [&](double t, std::int64_t k) {
+            const double Tb[3] = {T[0], T[1], T[2]}, Lb[3] = {L[0], L[1], L[2]};
+            const bool go = step(ray, t, k, key, L, T);
+            mSink.stepped(t, k, Tb, T, Lb, L);
+            return go;
+        });
+    }
     out.L = Rgb(L[0], L[1], L[2]);
     out.T = Rgb(T[0], T[1], T[2]);
     mSink.end(out.L, Kind::kTerms);
@@ -282,3 +321,5 @@ Rgb RayMarcher<FieldT, Estimator, Cached, Kind>::pointLight(const Vec3& x, const
 }
 
 }  // namespace vdbmarch
+
+#include "vdbmarch/engine/integrator/BatchedSteps.h"

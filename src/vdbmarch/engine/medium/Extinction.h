@@ -17,6 +17,8 @@ struct StepOptics {
 };
 
 struct GreyExtinction {
+    /// Channels of σt that differ: the batched steps (BatchedSteps.h) form this many.
+    static constexpr int kChannels = 1;
     static StepOptics step(const Medium& m, double d, double h) {
         const double s = m.sigmaT.x * d, tau = s * h;
         const KeptAbsorbed e = keptAndAbsorbed(tau);
@@ -27,6 +29,7 @@ struct GreyExtinction {
 };
 
 struct RgbExtinction {
+    static constexpr int kChannels = 3;
     static StepOptics step(const Medium& m, double d, double h) {
         StepOptics o;
         for (int c = 0; c < 3; ++c) {

@@ -98,41 +98,70 @@ public:
         std::int64_t index = -1;
     };
 
+    /// Where depth() takes its value from at a point (lookup()).
+    enum class Source { Exact, Value, Cell };
+
+    /// @brief depth()'s work up to its trilinear blend, for batched steps: Exact (the cache
+    /// holds nothing here), Value (the depth is `value`: the near field's), Cell (the depth
+    /// is trilinear(v, f[0], f[1], f[2])).
+    template <class Near>
+    Source lookup(std::size_t l, const Vec3& x, Cursor& cursor, Near&& near, float v[8], double f[3],
+                  double& value) const {
+        const Brick b = brickOf(floorInt(x.x), floorInt(x.y), floorInt(x.z));
+        if (!sameBrick(b, cursor.brick)) {
+            cursor.brick = b;
+            cursor.index = find(b);
+        }
+        if (cursor.index < 0) return Source::Exact;
+        const Record& r = mRecords[std::size_t(cursor.index) * mLights + l];
+        if (r.shift < 0) return Source::Exact;
+        const float* grid = &mValues[r.offset];
+        if (r.near) {
+            // The exit lies on x's own cell, inside this brick's S = 1 grid.
+            Vec3 exit;
+            const double local = near(x, l, exit);
+            value = local + interpolate(grid, kBrickSize + 1, exit.x - b[0], exit.y - b[1], exit.z - b[2]);
+            return Source::Value;
+        }
+        // Cells of edge S = 2^shift: exact binary scaling, n = kBrickSize / S + 1 points per axis.
+        const double inv = 1.0 / double(1 << r.shift);
+        cellOf(grid, (kBrickSize >> r.shift) + 1, (x.x - b[0]) * inv, (x.y - b[1]) * inv, (x.z - b[2]) * inv, v, f);
+        return Source::Cell;
+    }
+
     /// @brief Interpolated τ_l toward light l at index point x, or a negative value where
     /// the cache holds nothing (the caller traces an exact shadow ray). `near(x, l, exit)`
     /// is the near field (a NearField, or any callable of that form), called only in
     /// bricks that need it.
     template <class Near>
     double depth(std::size_t l, const Vec3& x, Cursor& cursor, Near&& near) const {
-        const Brick b = brickOf(floorInt(x.x), floorInt(x.y), floorInt(x.z));
-        if (!sameBrick(b, cursor.brick)) {
-            cursor.brick = b;
-            cursor.index = find(b);
+        float v[8];
+        double f[3], value = 0.0;
+        switch (lookup(l, x, cursor, near, v, f, value)) {
+        case Source::Exact: return -1.0;
+        case Source::Value: return value;
+        case Source::Cell: break;
         }
-        if (cursor.index < 0) return -1.0;
-        const Record& r = mRecords[std::size_t(cursor.index) * mLights + l];
-        if (r.shift < 0) return -1.0;
-        const float* grid = &mValues[r.offset];
-        if (r.near) {
-            // The exit lies on x's own cell, inside this brick's S = 1 grid.
-            Vec3 exit;
-            const double local = near(x, l, exit);
-            return local + interpolate(grid, kBrickSize + 1, exit.x - b[0], exit.y - b[1], exit.z - b[2]);
-        }
-        // Cells of edge S = 2^shift: exact binary scaling, n = kBrickSize / S + 1 points per axis.
-        const double inv = 1.0 / double(1 << r.shift);
-        return interpolate(grid, (kBrickSize >> r.shift) + 1, (x.x - b[0]) * inv, (x.y - b[1]) * inv, (x.z - b[2]) * inv);
+        return trilinear(v, f[0], f[1], f[2]);
     }
-
 
     /// @brief Trilinear interpolation in an n³ grid of points (x slowest) at grid
     /// coordinates (lx, ly, lz) ∈ [0, n − 1]³; the build's tests use it too.
     static double interpolate(const float* grid, int n, double lx, double ly, double lz) {
+        float v[8];
+        double f[3];
+        cellOf(grid, n, lx, ly, lz, v, f);
+        return trilinear(v, f[0], f[1], f[2]);
+    }
+
+    /// @brief interpolate()'s cell: its eight values, in trilinear()'s order, and fractions.
+    static void cellOf(const float* grid, int n, double lx, double ly, double lz, float v[8], double f[3]) {
         const int i = std::min(int(lx), n - 2), j = std::min(int(ly), n - 2), k = std::min(int(lz), n - 2);
         const float* d = grid + (std::size_t(i) * n + j) * n + k;
         const std::size_t sy = std::size_t(n), sx = std::size_t(n) * n;
-        const float v[8] = {d[0], d[1], d[sy], d[sy + 1], d[sx], d[sx + 1], d[sx + sy], d[sx + sy + 1]};
-        return trilinear(v, lx - i, ly - j, lz - k);
+        v[0] = d[0], v[1] = d[1], v[2] = d[sy], v[3] = d[sy + 1];
+        v[4] = d[sx], v[5] = d[sx + 1], v[6] = d[sx + sy], v[7] = d[sx + sy + 1];
+        f[0] = lx - i, f[1] = ly - j, f[2] = lz - k;
     }
 
 private:

@@ -11,6 +11,7 @@
 #include "vdbmarch/pipeline/commands/LayerFlags.h"
 #include "vdbmarch/pipeline/commands/RenderLimits.h"
 #include "vdbmarch/core/Error.h"
+#include "vdbmarch/core/Lanes.h"
 #include "vdbmarch/core/OpticalDepth.h"
 #include "vdbmarch/engine/field/openvdb/SparseField.h"
 #include "vdbmarch/pipeline/io/DistinctFiles.h"
@@ -198,6 +199,9 @@ void logStats(const RenderLog& log, const RenderOutput& out, const Scene& scene,
         log.verbose(fmt::format("traversal: {}; occupancy {:.1f}%, dense copy {} (budget {})", st.traversal.reason,
                                 100.0 * st.traversal.occupancy, mib(double(st.traversal.denseBytes)),
                                 mib(double(st.traversal.budgetBytes))));
+    // The widest the CPU runs unless VDBMARCH_SIMD names a narrower one; the same pixels at each.
+    log.verbose(fmt::format("simd: {} (camera steps {} at a time, frames without grid terms, layers or deep)",
+                            lanes::levelName(lanes::kernels().level), lanes::kLanes));
     if (st.traversal.dense) log.verbose(fmt::format("dense copy built in {:.3f} s", st.setupSeconds));
     if (!st.lightCacheNote.empty()) log.verbose(st.lightCacheNote);
     if (st.lightCache.bricks > 0) {
