@@ -92,7 +92,10 @@ public:
 
     /// The uniform density of the brick holding cell (i, j, k) (UniformBrick.h); needs
     /// the pool's table, not its values.
-    float uniformDensity(int i, int j, int k) const { return mPool->uniformDensity(mMap->slot(brickOf(i, j, k))); }
+    float uniformDensity(int i, int j, int k) {
+        enter(brickOf(i, j, k));
+        return mUniform;
+    }
 
     void corners(int i, int j, int k, float v[8]) {
         constexpr int sy = BrickPool::kSide, sx = sy * sy;
@@ -109,12 +112,17 @@ private:
         return ((i & m) * BrickPool::kSide + (j & m)) * BrickPool::kSide + (k & m);
     }
     const float* brickAt(int i, int j, int k) {
-        const BrickOrigin o = brickOf(i, j, k);
-        if (!sameBrick(o, mOrigin)) {
-            mOrigin = o;
-            mBrick = mPool->brick(mMap->slot(o));
-        }
+        enter(brickOf(i, j, k));
         return mBrick;
+    }
+    /// The brick's map slot, found once per brick entered for both its values and its
+    /// uniform density (a camera sample asks for both); each only where the pool has it.
+    void enter(const BrickOrigin& o) {
+        if (sameBrick(o, mOrigin)) return;
+        mOrigin = o;
+        const std::int64_t slot = mMap->slot(o);
+        mBrick = mPool->empty() ? nullptr : mPool->brick(slot);
+        mUniform = mPool->hasUniformDensities() ? mPool->uniformDensity(slot) : 0.0f;
     }
 
     const BrickMap* mMap;
@@ -122,6 +130,7 @@ private:
     bool mNearest;
     BrickOrigin mOrigin{{1, 1, 1}};  // not a multiple of kBrickSize: no brick yet
     const float* mBrick = nullptr;
+    float mUniform = 0.0f;
 };
 
 /// A tree-shaped field's sampler: the pool's where the field has one (the branch is the

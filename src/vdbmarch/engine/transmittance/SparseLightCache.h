@@ -92,10 +92,15 @@ public:
 
     const Stats& stats() const { return mStats; }
 
-    /// Per-marcher memory of the last brick looked up (consecutive samples share bricks).
+private:
+    struct Record;
+
+public:
+    /// Per-marcher memory of the last brick looked up (consecutive samples share bricks):
+    /// its records, one per light, or none where the cache has no such brick.
     struct Cursor {
         Brick brick{{1, 1, 1}};  // not a multiple of kBrickSize: no brick
-        std::int64_t index = -1;
+        const Record* records = nullptr;
     };
 
     /// Where depth() takes its value from at a point (lookup()).
@@ -110,10 +115,11 @@ public:
         const Brick b = brickOf(floorInt(x.x), floorInt(x.y), floorInt(x.z));
         if (!sameBrick(b, cursor.brick)) {
             cursor.brick = b;
-            cursor.index = find(b);
+            const std::int64_t index = find(b);
+            cursor.records = index < 0 ? nullptr : &mRecords[std::size_t(index) * mLights];
         }
-        if (cursor.index < 0) return Source::Exact;
-        const Record& r = mRecords[std::size_t(cursor.index) * mLights + l];
+        if (!cursor.records) return Source::Exact;
+        const Record& r = cursor.records[l];
         if (r.shift < 0) return Source::Exact;
         const float* grid = &mValues[r.offset];
         if (r.near) {
@@ -123,8 +129,10 @@ public:
             value = local + interpolate(grid, kBrickSize + 1, exit.x - b[0], exit.y - b[1], exit.z - b[2]);
             return Source::Value;
         }
-        // Cells of edge S = 2^shift: exact binary scaling, n = kBrickSize / S + 1 points per axis.
-        const double inv = 1.0 / double(1 << r.shift);
+        // Cells of edge S = 2^shift: exact binary scaling (1/S from a table, not a division
+        // per sample), n = kBrickSize / S + 1 points per axis.
+        static constexpr double kInverse[4] = {1.0, 0.5, 0.25, 0.125};
+        const double inv = kInverse[r.shift];
         cellOf(grid, (kBrickSize >> r.shift) + 1, (x.x - b[0]) * inv, (x.y - b[1]) * inv, (x.z - b[2]) * inv, v, f);
         return Source::Cell;
     }
