@@ -97,7 +97,7 @@ public:
         return mUniform;
     }
 
-    void corners(int i, int j, int k, float v[8]) {
+    [[gnu::always_inline]] void corners(int i, int j, int k, float v[8]) {
         constexpr int sy = BrickPool::kSide, sx = sy * sy;
         const float* d = brickAt(i, j, k) + offset(i, j, k);
         v[0] = d[0];      v[1] = d[1];
@@ -144,7 +144,7 @@ public:
 
     double density(const Vec3& p) { return mPooled ? mPool.density(p) : treeDensity(p); }
     float voxel(int i, int j, int k) { return mPooled ? mPool.voxel(i, j, k) : treeVoxel(i, j, k); }
-    void corners(int i, int j, int k, float v[8]) {
+    [[gnu::always_inline]] void corners(int i, int j, int k, float v[8]) {
         if (mPooled) mPool.corners(i, j, k, v);
         else treeCorners(i, j, k, v);
     }

@@ -24,6 +24,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -50,7 +51,7 @@ inline bool uniform(const float v[8]) {
 /// x86-64 CPU runs this code): each lane does the scalar rule's operations in its order
 /// (IEEE double add, multiply, min and max: the same bits; min/max differ from std::min/max
 /// only on a signed zero, which adds to a corner value alike), the sum node 1 + node 2.
-inline double gaussChord(const float v[8], const int c[3], const Vec3& o, const Vec3& d, double ta, double tb) {
+[[gnu::always_inline]] inline double gaussChord(const float v[8], const int c[3], const Vec3& o, const Vec3& d, double ta, double tb) {
     constexpr double kGauss = 0.57735026918962576451;  // 1/√3: the 2-point Gauss–Legendre nodes
     const double mid = 0.5 * (ta + tb), half = 0.5 * (tb - ta);
 #if defined(__SSE2__)
@@ -183,15 +184,27 @@ double exactOpticalDepth(SamplerT& sampler, const Ray& ray, const SpanList& span
                     } else {
                         float v[8];
                         sampler.corners(cell[0], cell[1], cell[2], v);
-                        if (v[0] > 0.0f && uniform(v)) {
-                            // Inside tiles and other constant regions: the rule below gives
-                            // exactly half·(c + c) there (trilinear of equal corners is c), so
-                            // this is the same bits without its two evaluations.
-                            part = 0.5 * (tExit - tEnter) * (double(v[0]) + double(v[0]));
-                        } else if ((v[0] + v[1] + v[2] + v[3]) + (v[4] + v[5] + v[6] + v[7]) > 0.0f) {
-                            part = gaussChord(v, cell, ray.o, ray.d, tEnter, tExit);
-                        } else {
+                        // Corners are finite and ≥ 0 (DensityField.h), so on their bits: none
+                        // set is an empty cell, and, where v[0] > 0, all equal to v[0]'s is a
+                        // constant one (float == is bit equality for such values): tests
+                        // independent of each other, where a float sum or == chain waited
+                        // on each corner (-0.0 corners reach the rule, whose part is not > 0).
+                        std::uint32_t bits[8];
+                        std::memcpy(bits, v, sizeof bits);
+                        std::uint32_t any = 0, differ = 0;
+                        for (int c = 0; c < 8; ++c) {
+                            any |= bits[c];
+                            differ |= bits[c] ^ bits[0];
+                        }
+                        if (any == 0) {
                             part = 0;
+                        } else if (differ == 0 && v[0] > 0.0f) {
+                            // Inside tiles and other constant regions: the rule gives exactly
+                            // half·(c + c) there (trilinear of equal corners is c), so this is
+                            // the same bits without its two evaluations.
+                            part = 0.5 * (tExit - tEnter) * (double(v[0]) + double(v[0]));
+                        } else {
+                            part = gaussChord(v, cell, ray.o, ray.d, tEnter, tExit);
                         }
                     }
                     if (part > 0) {

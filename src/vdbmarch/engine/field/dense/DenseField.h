@@ -49,7 +49,7 @@ public:
 
         /// @brief The eight lattice values of cell [i, i+1]×[j, j+1]×[k, k+1] (absolute
         /// index coordinates), in the corner order of trilinear().
-        void corners(int ci, int cj, int ck, float v[8]) const {
+        [[gnu::always_inline]] void corners(int ci, int cj, int ck, float v[8]) const {
             const int i = ci - mM.mLo[0], j = cj - mM.mLo[1], k = ck - mM.mLo[2];
             if (i >= 0 && j >= 0 && k >= 0 && i + 1 < mM.mDim[0] && j + 1 < mM.mDim[1] && k + 1 < mM.mDim[2]) {
                 const std::size_t sy = mM.mDim[2], sx = std::size_t(mM.mDim[1]) * mM.mDim[2];
