@@ -28,13 +28,16 @@ void RayMarcher<FieldT, Estimator, Cached, Kind>::batchDensities(const Ray& ray,
         const Vec3 x = ray.at(b.t[i]);
         b.x[i] = x;
         b.cell[i] = false;
-        if (inUniformBrick(x)) {
+        // ⌊x⌋ once for the uniform table, the corners and the light cache.
+        std::array<int, 3>& c0 = b.cell0[i];
+        c0 = {floorInt(x.x), floorInt(x.y), floorInt(x.z)};
+        if (inUniformBrick(c0[0], c0[1], c0[2])) {
             b.raw[i] = mUniformValue;
         } else if (nearest) {
             b.raw[i] = mSampler.density(x);
         } else {
             // densityAt()'s cell and fractions; its trilinear() runs in the lanes below.
-            const int bx = floorInt(x.x), by = floorInt(x.y), bz = floorInt(x.z);
+            const int bx = c0[0], by = c0[1], bz = c0[2];
             float v[8];
             mSampler.corners(bx, by, bz, v);
             for (int c = 0; c < 8; ++c) b.corners.v[c][i] = v[c];
@@ -71,7 +74,7 @@ void RayMarcher<FieldT, Estimator, Cached, Kind>::batchLights(int end, const Sam
                 float v[8];
                 double f[3];
                 const auto source = mCache->lookup(
-                    d, b.x[i], mCacheCursor,
+                    d, b.x[i], b.cell0[i], mCacheCursor,
                     [&](const Vec3& y, std::size_t li, Vec3& exit) {
                         return mShadow.nearField(y, p.lights.directional[li], exit);
                     },

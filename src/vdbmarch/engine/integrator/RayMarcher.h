@@ -6,6 +6,7 @@
 /// knows is a template argument, resolved once per frame (frame/KernelChoice.h): the
 /// shadow estimator, whether a light cache answers first, and the FrameKind (grid terms,
 /// grey σt, the sink of layers or deep segments), so no sample branches on them.
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -86,8 +87,11 @@ private:
     /// so the sample needs no lookup. Asked once per brick the ray enters, and only where
     /// the sampler answers from a table and interpolation is trilinear.
     bool inUniformBrick(const Vec3& x) {
+        return mUniformShortcut && inUniformBrick(floorInt(x.x), floorInt(x.y), floorInt(x.z));
+    }
+    /// The same for the x whose ⌊x⌋ is (i, j, k).
+    bool inUniformBrick(int i, int j, int k) {
         if (!mUniformShortcut) return false;
-        const int i = floorInt(x.x), j = floorInt(x.y), k = floorInt(x.z);
         const BrickOrigin b = brickOf(i, j, k);
         if (!sameBrick(b, mUniformBrick)) {
             mUniformBrick = b;
@@ -131,6 +135,7 @@ private:
         double t[lanes::kLanes];
         std::int64_t k[lanes::kLanes];
         Vec3 x[lanes::kLanes];
+        std::array<int, 3> cell0[lanes::kLanes];  // ⌊x⌋: the density's cell, the bricks' and the cache's
         bool active[lanes::kLanes];  // d > 0
         bool cell[lanes::kLanes];    // the lane's value is the trilinear blend of `corners`
         lanes::TrilinearIn corners;

@@ -109,10 +109,11 @@ public:
     /// @brief depth()'s work up to its trilinear blend, for batched steps: Exact (the cache
     /// holds nothing here), Value (the depth is `value`: the near field's), Cell (the depth
     /// is trilinear(v, f[0], f[1], f[2])).
+    /// `floorX` is ⌊x⌋ (the caller's, found once per sample).
     template <class Near>
-    Source lookup(std::size_t l, const Vec3& x, Cursor& cursor, Near&& near, float v[8], double f[3],
-                  double& value) const {
-        const Brick b = brickOf(floorInt(x.x), floorInt(x.y), floorInt(x.z));
+    Source lookup(std::size_t l, const Vec3& x, const std::array<int, 3>& floorX, Cursor& cursor, Near&& near,
+                  float v[8], double f[3], double& value) const {
+        const Brick b = brickOf(floorX[0], floorX[1], floorX[2]);
         if (!sameBrick(b, cursor.brick)) {
             cursor.brick = b;
             const std::int64_t index = find(b);
@@ -145,7 +146,8 @@ public:
     double depth(std::size_t l, const Vec3& x, Cursor& cursor, Near&& near) const {
         float v[8];
         double f[3], value = 0.0;
-        switch (lookup(l, x, cursor, near, v, f, value)) {
+        const std::array<int, 3> floorX = {floorInt(x.x), floorInt(x.y), floorInt(x.z)};
+        switch (lookup(l, x, floorX, cursor, near, v, f, value)) {
         case Source::Exact: return -1.0;
         case Source::Value: return value;
         case Source::Cell: break;
