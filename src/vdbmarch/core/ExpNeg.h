@@ -42,11 +42,12 @@ struct Reduced {
     int n;
     double r;
 };
+/// The reduction's constants, shared with the SIMD lanes (core/lanes/LaneBodies.h).
+inline constexpr double k64InvLn2 = 92.332482616893656474;  // 64 / ln2
+inline constexpr double kLn2Hi = 6.93147180369123816490e-01 / 64, kLn2Lo = 1.90821492927058770002e-10 / 64;
 [[gnu::always_inline]] inline Reduced reduce(double x) {
-    constexpr double k64InvLn2 = 92.332482616893656474;  // 64 / ln2
-    constexpr double kHi = 6.93147180369123816490e-01 / 64, kLo = 1.90821492927058770002e-10 / 64;
     const int n = int(x * k64InvLn2 + 0.5);
-    return {n, (x - n * kHi) - n * kLo};
+    return {n, (x - n * kLn2Hi) - n * kLn2Lo};
 }
 
 /// 2^−k for 0 ≤ k ≤ 1022: a normal number, built from its bits.

@@ -52,18 +52,17 @@ struct Reduced {
     VD hi, tail, scale;
 };
 [[gnu::always_inline]] inline Reduced reduce(const VD& x) {
-    constexpr double k64InvLn2 = 92.332482616893656474;
-    constexpr double kHi = 6.93147180369123816490e-01 / 64, kLo = 1.90821492927058770002e-10 / 64;
+    using namespace expneg_detail;
     const VI n = __builtin_convertvector(x * k64InvLn2 + 0.5, VI);  // truncation, as int(·)
     const VD nd = __builtin_convertvector(n, VD);
-    const VD r = (x - nd * kHi) - nd * kLo;
+    const VD r = (x - nd * kLn2Hi) - nd * kLn2Lo;
     VD hi, lo;
     for (int i = 0; i < kLanes; ++i) {
-        const expneg_detail::Exp2Entry& t = expneg_detail::kExp2Table[n[i] & 63];
+        const Exp2Entry& t = kExp2Table[n[i] & 63];
         hi[i] = t.hi;
         lo[i] = t.lo;
     }
-    const VD q = expneg_detail::expm1Small(r);
+    const VD q = expm1Small(r);
     const VL bits = __builtin_convertvector(1023 - (n >> 6), VL) << 52;
     VD scale;
     std::memcpy(&scale, &bits, sizeof scale);
