@@ -29,7 +29,7 @@ void RayMarcher<FieldT, Estimator, Cached, Kind>::batchDensities(const Ray& ray,
         b.x[i] = x;
         b.cell[i] = false;
         // ⌊x⌋ once for the uniform table, the corners and the light cache.
-        std::array<int, 3>& c0 = b.cell0[i];
+        std::array<int, 3>& c0 = b.floorX[i];
         c0 = {floorInt(x.x), floorInt(x.y), floorInt(x.z)};
         if (inUniformBrick(c0[0], c0[1], c0[2])) {
             b.raw[i] = mUniformValue;
@@ -74,7 +74,7 @@ void RayMarcher<FieldT, Estimator, Cached, Kind>::batchLights(int end, const Sam
                 float v[8];
                 double f[3];
                 const auto source = mCache->lookup(
-                    d, b.x[i], b.cell0[i], mCacheCursor,
+                    d, b.x[i], b.floorX[i], mCacheCursor,
                     [&](const Vec3& y, std::size_t li, Vec3& exit) {
                         return mShadow.nearField(y, p.lights.directional[li], exit);
                     },

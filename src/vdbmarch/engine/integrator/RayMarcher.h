@@ -135,7 +135,7 @@ private:
         double t[lanes::kLanes];
         std::int64_t k[lanes::kLanes];
         Vec3 x[lanes::kLanes];
-        std::array<int, 3> cell0[lanes::kLanes];  // ⌊x⌋: the density's cell, the bricks' and the cache's
+        std::array<int, 3> floorX[lanes::kLanes];  // ⌊x⌋: the density's cell, the bricks' and the cache's
         bool active[lanes::kLanes];  // d > 0
         bool cell[lanes::kLanes];    // the lane's value is the trilinear blend of `corners`
         lanes::TrilinearIn corners;
